@@ -1,0 +1,67 @@
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+#include <opencv2/core.hpp>
+
+#include "core/scalar.h"
+
+namespace facetrack {
+
+// True when (u, v) lies inside the pixel centres of a width x height image, so
+// that bilinear sampling there uses no border value. Pixel (0, 0)'s centre is
+// (0, 0), as in docs/conventions.md.
+inline bool InsideImage(double u, double v, int width, int height) {
+  return u >= 0.0 && v >= 0.0 && u <= width - 1.0 && v <= height - 1.0;
+}
+
+// Bilinear interpolation of a one-channel image (CV_8UC1 or CV_32FC1, CHECKed)
+// at the real position (u, v), templated on the scalar so that automatic
+// differentiation flows through the position (the derivative is the image
+// gradient of the interpolating surface).
+//
+// Border: a position outside the pixel centres is first clamped to the
+// nearest position inside them, so it takes the value of the nearest border
+// point and has zero derivative there (edge replication). Callers that must
+// not use such values test InsideImage() first.
+template <typename T>
+T SampleBilinear(const cv::Mat& image, const T& u, const T& v) {
+  CHECK(image.type() == CV_8UC1 || image.type() == CV_32FC1) << "SampleBilinear needs CV_8UC1 or CV_32FC1";
+  CHECK(!image.empty());
+  const int width = image.cols;
+  const int height = image.rows;
+  const double uf = ScalarValue(u);
+  const double vf = ScalarValue(v);
+  // Clamp; a clamped coordinate is a constant (no derivative).
+  const bool u_clamped = !(uf >= 0.0 && uf <= width - 1.0);
+  const bool v_clamped = !(vf >= 0.0 && vf <= height - 1.0);
+  const double uc = u_clamped ? std::clamp(std::isnan(uf) ? 0.0 : uf, 0.0, width - 1.0) : uf;
+  const double vc = v_clamped ? std::clamp(std::isnan(vf) ? 0.0 : vf, 0.0, height - 1.0) : vf;
+  int x0 = static_cast<int>(std::floor(uc));
+  int y0 = static_cast<int>(std::floor(vc));
+  x0 = std::min(x0, std::max(width - 2, 0));
+  y0 = std::min(y0, std::max(height - 2, 0));
+  const int x1 = std::min(x0 + 1, width - 1);
+  const int y1 = std::min(y0 + 1, height - 1);
+  const T fx = u_clamped ? T(uc - x0) : u - T(x0);
+  const T fy = v_clamped ? T(vc - y0) : v - T(y0);
+  double p00, p01, p10, p11;  // p<row><col>
+  if (image.type() == CV_8UC1) {
+    p00 = image.at<uint8_t>(y0, x0);
+    p01 = image.at<uint8_t>(y0, x1);
+    p10 = image.at<uint8_t>(y1, x0);
+    p11 = image.at<uint8_t>(y1, x1);
+  } else {
+    p00 = image.at<float>(y0, x0);
+    p01 = image.at<float>(y0, x1);
+    p10 = image.at<float>(y1, x0);
+    p11 = image.at<float>(y1, x1);
+  }
+  const T top = T(p00) + fx * T(p01 - p00);
+  const T bottom = T(p10) + fx * T(p11 - p10);
+  return top + fy * (bottom - top);
+}
+
+}  // namespace facetrack

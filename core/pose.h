@@ -1,0 +1,103 @@
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace facetrack {
+
+// The head pose a = [rx, ry, rz, s, tx, ty] of thesis eq. 3, 4 and 6, as
+// docs/conventions.md defines it: rotations in radians about the model axes,
+// s in pixels per model unit, (tx, ty) the pixel where the model origin lands.
+// Stored as one contiguous block so that it is a Ceres parameter block as is.
+struct Pose {
+  enum Index { kRx = 0, kRy = 1, kRz = 2, kScale = 3, kTx = 4, kTy = 5, kSize = 6 };
+  std::array<double, kSize> params = {0.0, 0.0, 0.0, 1.0, 0.0, 0.0};
+
+  Pose() = default;
+  Pose(double rx, double ry, double rz, double s, double tx, double ty) : params{rx, ry, rz, s, tx, ty} {}
+  static Pose FromArray(const double* a) { return Pose(a[0], a[1], a[2], a[3], a[4], a[5]); }
+
+  double* data() { return params.data(); }
+  const double* data() const { return params.data(); }
+  double rx() const { return params[kRx]; }
+  double ry() const { return params[kRy]; }
+  double rz() const { return params[kRz]; }
+  double scale() const { return params[kScale]; }
+  double tx() const { return params[kTx]; }
+  double ty() const { return params[kTy]; }
+};
+
+// R = Rx(rx) * Ry(ry) * Rz(rz) (thesis eq. 3; matrices in docs/conventions.md).
+template <typename T>
+Eigen::Matrix<T, 3, 3> RotationMatrix(const T& rx, const T& ry, const T& rz) {
+  using std::cos;
+  using std::sin;
+  const T cx = cos(rx), sx = sin(rx);
+  const T cy = cos(ry), sy = sin(ry);
+  const T cz = cos(rz), sz = sin(rz);
+  Eigen::Matrix<T, 3, 3> r;
+  // Rx * Ry * Rz multiplied out.
+  r(0, 0) = cy * cz;
+  r(0, 1) = -cy * sz;
+  r(0, 2) = sy;
+  r(1, 0) = cx * sz + sx * sy * cz;
+  r(1, 1) = cx * cz - sx * sy * sz;
+  r(1, 2) = -sx * cy;
+  r(2, 0) = sx * sz - cx * sy * cz;
+  r(2, 1) = sx * cz + cx * sy * sz;
+  r(2, 2) = cx * cy;
+  return r;
+}
+
+// The angles (rx, ry, rz) with RotationMatrix(rx, ry, rz) == r, ry in
+// [-pi/2, pi/2]. At ry = +-pi/2 (gimbal lock) rz is taken as 0.
+inline Eigen::Vector3d EulerAnglesFromRotation(const Eigen::Matrix3d& r) {
+  const double sy = std::max(-1.0, std::min(1.0, r(0, 2)));
+  const double ry = std::asin(sy);
+  if (std::abs(sy) > 1.0 - 1e-12) {
+    // R = Rx(rx) Ry(+-pi/2) Rz(rz) depends on rx +- rz only; put it all in rx.
+    return Eigen::Vector3d(std::atan2(r(2, 1), r(1, 1)), ry, 0.0);
+  }
+  return Eigen::Vector3d(std::atan2(-r(1, 2), r(2, 2)), ry, std::atan2(-r(0, 1), r(0, 0)));
+}
+
+// The weak-perspective camera of a pose, with the rotation computed once, for
+// projecting many points (eq. 4, 6 and 19 with the conventions' pixel axes):
+// X = R * g, u = tx + s * X.x, v = ty - s * X.y.
+template <typename T>
+struct WeakPerspectiveCamera {
+  Eigen::Matrix<T, 3, 3> rotation;
+  T scale;
+  T tx;
+  T ty;
+
+  explicit WeakPerspectiveCamera(const T* pose)
+      : rotation(RotationMatrix(pose[Pose::kRx], pose[Pose::kRy], pose[Pose::kRz])),
+        scale(pose[Pose::kScale]),
+        tx(pose[Pose::kTx]),
+        ty(pose[Pose::kTy]) {}
+
+  // The model point g rotated into the camera frame (x right, y up, z toward the camera), model units.
+  Eigen::Matrix<T, 3, 1> Rotate(const Eigen::Matrix<T, 3, 1>& g) const { return rotation * g; }
+
+  // Pixel (u, v) of the model point g.
+  Eigen::Matrix<T, 2, 1> Project(const Eigen::Matrix<T, 3, 1>& g) const {
+    const Eigen::Matrix<T, 3, 1> x = rotation * g;
+    return Eigen::Matrix<T, 2, 1>(tx + scale * x.x(), ty - scale * x.y());
+  }
+};
+
+// Pixel (u, v) of model point g under pose (a 6-array as Pose::params).
+template <typename T>
+Eigen::Matrix<T, 2, 1> ProjectWeakPerspective(const T* pose, const Eigen::Matrix<T, 3, 1>& g) {
+  return WeakPerspectiveCamera<T>(pose).Project(g);
+}
+
+inline Eigen::Vector2d ProjectWeakPerspective(const Pose& pose, const Eigen::Vector3d& g) {
+  return ProjectWeakPerspective(pose.data(), g);
+}
+
+}  // namespace facetrack

@@ -1,0 +1,77 @@
+#include <catch2/catch.hpp>
+
+#include "core/landmarks.h"
+#include "test/core/test_data.h"
+#include "trackers/landmark_fit.h"
+
+using facetrack::test::Candide;
+
+namespace {
+
+// The 68 landmarks that a deformed model at `pose` produces, through the
+// correspondence table (both landmarks of an averaged pair on the vertex).
+std::vector<Eigen::Vector2d> RenderLandmarks(const Eigen::Matrix3Xd& shape, const facetrack::Pose& pose) {
+  std::vector<Eigen::Vector2d> points(68, Eigen::Vector2d::Zero());
+  for (const facetrack::LandmarkCorrespondence& c : facetrack::Ibug68ToCandide()) {
+    const Eigen::Vector2d p = facetrack::ProjectWeakPerspective(pose, Eigen::Vector3d(shape.col(c.vertex)));
+    for (int l : c.landmarks) {
+      if (l >= 0) points[l] = p;
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
+TEST_CASE("The landmark table uses each landmark and vertex at most once, in range", "[trackers][landmarks]") {
+  std::vector<int> vertex_uses(113, 0), landmark_uses(68, 0);
+  for (const facetrack::LandmarkCorrespondence& c : facetrack::Ibug68ToCandide()) {
+    REQUIRE(c.vertex >= 0);
+    REQUIRE(c.vertex < 113);
+    ++vertex_uses[c.vertex];
+    for (int l : c.landmarks) {
+      if (l < 0) continue;
+      REQUIRE(l < 68);
+      ++landmark_uses[l];
+    }
+  }
+  CHECK(*std::max_element(vertex_uses.begin(), vertex_uses.end()) == 1);
+  CHECK(*std::max_element(landmark_uses.begin(), landmark_uses.end()) == 1);
+}
+
+TEST_CASE("FitModelToLandmarks recovers the pose and units that made the landmarks", "[trackers][landmarks]") {
+  const facetrack::CandideModel& m = Candide();
+  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m.shape_units.size());
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(m.animation_units.size());
+  sigma[m.FindShapeUnit("mouth_vertical_position")] = 0.3;
+  sigma[m.FindShapeUnit("eyes_width")] = -0.2;
+  alpha[m.FindAnimationUnit("jaw_drop")] = 0.4;
+  const facetrack::Pose truth(0.1, -0.15, 0.2, 180.0, 310.0, 260.0);
+  const std::vector<Eigen::Vector2d> landmarks = RenderLandmarks(m.Deform(sigma, alpha), truth);
+
+  facetrack::LandmarkFitOptions options;
+  options.landmark_stddev_px = 0.05;  // Exact landmarks: let the prior weigh little.
+  facetrack::LandmarkFit fit;
+  std::string error;
+  REQUIRE(facetrack::FitModelToLandmarks(m, landmarks, options, &fit, &error));
+  CHECK(fit.rms_px < 0.5);
+  // About 0.6 degrees and half a pixel: the prior still pulls a little.
+  for (int k = 0; k < 3; ++k) CHECK(fit.pose.params[k] == Approx(truth.params[k]).margin(0.01));
+  CHECK(fit.pose.scale() == Approx(truth.scale()).epsilon(0.01));
+  CHECK(fit.pose.tx() == Approx(truth.tx()).margin(0.5));
+  CHECK(fit.pose.ty() == Approx(truth.ty()).margin(0.5));
+  CHECK(fit.animation[m.FindAnimationUnit("jaw_drop")] == Approx(0.4).margin(0.05));
+  CHECK(fit.shape[m.FindShapeUnit("mouth_vertical_position")] == Approx(0.3).margin(0.05));
+}
+
+TEST_CASE("FitModelToLandmarks rejects the wrong number of landmarks and unknown units", "[trackers][landmarks]") {
+  const facetrack::CandideModel& m = Candide();
+  facetrack::LandmarkFit fit;
+  std::string error;
+  CHECK_FALSE(facetrack::FitModelToLandmarks(m, std::vector<Eigen::Vector2d>(5), {}, &fit, &error));
+  CHECK(error.find("68") != std::string::npos);
+  facetrack::LandmarkFitOptions options;
+  options.animation_units.push_back("wiggle_ears");
+  CHECK_FALSE(facetrack::FitModelToLandmarks(m, std::vector<Eigen::Vector2d>(68), options, &fit, &error));
+  CHECK(error.find("wiggle_ears") != std::string::npos);
+}

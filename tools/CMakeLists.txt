@@ -1,0 +1,23 @@
+# Only the tools read and write images and videos, and parse flags.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(gflags REQUIRED)
+
+# Code shared by the executables only: file formats, drawing, flags.
+add_library(facetrack_tools_common STATIC
+  common/data_flags.h common/data_flags.cc
+  common/draw.h common/draw.cc
+  common/landmarks_io.h common/landmarks_io.cc)
+target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs gflags)
+target_compile_definitions(facetrack_tools_common PRIVATE
+  FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}")
+facetrack_warnings(facetrack_tools_common)
+
+# facetrack_tool(<name> <source>): an executable build/bin/<name>.
+function(facetrack_tool name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE facetrack_tools_common facetrack::trackers gflags glog::glog)
+  facetrack_warnings(${name})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+facetrack_tool(facetrack-model model_main.cc)

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+#include "solvers/solve.h"
+
+namespace facetrack {
+
+struct LandmarkFitOptions {
+  // Units fitted beside the pose, by the names of CandideModel::FindShapeUnit /
+  // FindAnimationUnit. Unknown names make Fit() fail with a message.
+  std::vector<std::string> shape_units = {
+      "head_height", "eyebrows_vertical_position", "eyes_vertical_position", "eyes_width", "eyes_height",
+      "eye_separation_distance", "nose_vertical_position", "mouth_vertical_position", "mouth_width",
+      "eyes_vertical_difference", "chin_width"};
+  std::vector<std::string> animation_units = {
+      "upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor",
+      "raise_l_i_eyebrow", "raise_l_m_eyebrow", "raise_l_o_eyebrow",
+      "raise_r_i_eyebrow", "raise_r_m_eyebrow", "raise_r_o_eyebrow"};
+  double shape_prior_stddev = 0.5;      // Gaussian prior on each shape parameter, CANDIDE units. > 0.
+  double animation_prior_stddev = 0.3;  // The same for each animation parameter. > 0.
+  double landmark_stddev_px = 2.0;      // Landmark noise the prior is weighed against, pixels. > 0.
+  SolveOptions solve{50};               // The fit runs once per photo: more iterations than tracking.
+  bool Check(std::string* error) const;
+};
+
+// The model fitted to a photo's 68 landmarks: pose and the units' parameters.
+struct LandmarkFit {
+  Pose pose;
+  Eigen::VectorXd shape;      // sigma of eq. 5, one entry per model shape unit (unfitted ones 0).
+  Eigen::VectorXd animation;  // alpha of eq. 5, one entry per model animation unit.
+  double rms_px = 0.0;        // RMS distance of the fitted vertices to their landmarks.
+  SolveSummary summary;
+};
+
+// Fits the pose (thesis eq. 3, 4) and the chosen units (eq. 5) to 68 iBUG
+// landmarks through Ibug68ToCandide(), as one Ceres problem of
+// DeformablePointCost residuals and a CoefficientPriorCost. Started from the
+// 2D similarity that maps the model's eye corners onto the landmarks'.
+// Returns false with a message for bad options or not 68 landmarks.
+bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vector2d>& landmarks,
+                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error);
+
+}  // namespace facetrack
