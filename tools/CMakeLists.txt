@@ -6,11 +6,20 @@ find_package(gflags REQUIRED)
 add_library(facetrack_tools_common STATIC
   common/data_flags.h common/data_flags.cc
   common/draw.h common/draw.cc
+  common/csv.h common/csv.cc
   common/landmarks_io.h common/landmarks_io.cc)
 target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs gflags)
 target_compile_definitions(facetrack_tools_common PRIVATE
   FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}")
 facetrack_warnings(facetrack_tools_common)
+
+# The synthetic sequence generator as a library, for facetrack-synth and for
+# the tests that render frames in memory.
+add_library(facetrack_synth STATIC
+  synth/head_renderer.h synth/head_renderer.cc
+  synth/sequence.h synth/sequence.cc)
+target_link_libraries(facetrack_synth PUBLIC facetrack_tools_common facetrack::core opencv_imgproc glog::glog)
+facetrack_warnings(facetrack_synth)
 
 # facetrack_tool(<name> <source>): an executable build/bin/<name>.
 function(facetrack_tool name source)
@@ -21,3 +30,5 @@ function(facetrack_tool name source)
 endfunction()
 
 facetrack_tool(facetrack-model model_main.cc)
+facetrack_tool(facetrack-synth synth_main.cc)
+target_link_libraries(facetrack-synth PRIVATE facetrack_synth opencv_videoio)

@@ -1,0 +1,69 @@
+#pragma once
+
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/pose.h"
+
+namespace facetrack {
+
+// The ten animation units of the thesis's trackers, in the conventions' column order.
+const std::vector<std::string>& TrackedAnimationUnits();
+
+// One row of the tracking CSV (docs/conventions.md).
+struct TrackingRow {
+  int frame = 0;            // 1-based.
+  double timestamp_s = 0.0;
+  double confidence = 0.0;  // 0..1
+  bool success = false;
+  Pose pose;                                  // Written only when success.
+  std::vector<double> aus;                    // One per AU column, written only when success.
+  std::optional<double> occluded;             // Ground truth only.
+  std::vector<Eigen::Vector2d> vertices_px;   // Optional x_i, y_i columns.
+};
+
+// Writes a tracking or ground-truth CSV to a temporary file beside `path`
+// and renames it over `path` in Close(), so a reader never sees half a file:
+// an interrupted run leaves the old file or none. Rows are flushed as they are
+// written (to the temporary file) so a long run can be watched.
+class TrackingCsvWriter {
+ public:
+  // au_names: column names without the au_ prefix. with_occluded: the ground
+  // truth's extra column. num_vertices > 0 adds x_0.., y_0.. columns.
+  TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded, int num_vertices = 0);
+  ~TrackingCsvWriter();  // Without Close(), the temporary file is removed.
+
+  bool Open(std::string* error);
+  void Write(const TrackingRow& row);
+  bool Close(std::string* error);  // Flush, check, rename.
+
+ private:
+  std::string path_;
+  std::string temp_path_;
+  std::vector<std::string> au_names_;
+  bool with_occluded_;
+  int num_vertices_;
+  std::ofstream out_;
+  bool open_ = false;
+};
+
+// A CSV file as columns of text, for the evaluator. Quoting is not supported
+// (the conventions forbid it).
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Column(const std::string& name) const;  // -1 when absent.
+};
+bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
+
+// Tracking rows from a CSV of the conventions; AUs in `au_names` order (NaN
+// where a column is absent). Errors name the file, line and column.
+bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names,
+                     std::vector<TrackingRow>* rows, std::string* error);
+
+}  // namespace facetrack

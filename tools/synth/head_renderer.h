@@ -1,0 +1,68 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+
+namespace facetrack {
+
+// The camera of a synthetic sequence. distance == 0: the weak perspective of
+// docs/conventions.md. distance > 0: a pinhole camera that many model units
+// in front of the model origin, with the focal length that gives the pose's
+// scale s at the origin (f = s * distance): u = tx + f X.x / (distance - X.z),
+// v = ty - f X.y / (distance - X.z). The pose's parameters keep their meaning
+// (the origin lands on (tx, ty), s pixels per model unit there), so the
+// ground truth is the same six numbers for both cameras.
+struct SynthCamera {
+  double distance = 0.0;  // Model units; 0 = weak perspective. About 5 for a face at arm's length.
+
+  // Pixel of model point g, and its depth toward the camera (larger = nearer).
+  Eigen::Vector2d Project(const Pose& pose, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& g,
+                          double* depth) const;
+};
+
+// CANDIDE-3 textured from a photo, with a skirt of extra triangles around its
+// outline that carries the rest of the head (hair, ears, neck) and fades into
+// the background, and a dark mouth interior that shows when the lips part.
+class TexturedHead {
+ public:
+  // photo: 8-bit grey or BGR. model_shape: the model fitted to the photo
+  // (CandideModel::Deform of the fit), photo_pose its pose.
+  TexturedHead(const CandideModel& model, const cv::Mat& photo, const Eigen::Matrix3Xd& model_shape,
+               const Pose& photo_pose);
+
+  struct Frame {
+    cv::Mat bgr;        // CV_32FC3, 0..255.
+    cv::Mat face_mask;  // CV_8UC1, 255 where the face itself (not skirt) is visible.
+  };
+
+  // Renders the head with the model deformed to `model_shape` (3 x 113) at
+  // `pose` over `background` (CV_32FC3, the frame's size).
+  Frame Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, const SynthCamera& camera,
+               const cv::Mat& background) const;
+
+  int NumMeshVertices() const { return static_cast<int>(uv_.size()); }
+
+ private:
+  enum Kind : uint8_t { kFace = 0, kSkirt = 1, kMouth = 2 };
+  // The full mesh's vertices for a model shape: the model's, then the skirt
+  // rings, then the mouth centre.
+  Eigen::Matrix3Xd MeshVertices(const Eigen::Matrix3Xd& model_shape) const;
+
+  int num_model_vertices_ = 0;
+  cv::Mat texture_;                          // CV_32FC3.
+  std::vector<Eigen::Vector3i> triangles_;
+  std::vector<Kind> kind_;                   // Per triangle.
+  std::vector<int> frontal_sign_;            // Per triangle: winding seen from the front (+1, -1; 0 two-sided).
+  std::vector<Eigen::Vector2d> uv_;          // Per mesh vertex: texture pixel.
+  std::vector<float> alpha_;                 // Per mesh vertex: opacity over the background.
+  std::vector<int> outline_;                 // The model's outline loop (vertex indices).
+  std::vector<int> mouth_loop_;              // The inner-lip loop.
+};
+
+}  // namespace facetrack

@@ -1,0 +1,209 @@
+// facetrack-synth: renders synthetic face sequences with exact ground truth.
+// A face photo is fitted with CANDIDE-3 through its 68 landmarks, textured
+// onto the model and a skirt that carries the rest of the head, and rendered
+// along scripted pose and animation tracks over a background photo, with
+// optional motion blur, noise, illumination changes, occluders and video
+// compression. Writes <out_dir>/<name>.avi (or .mp4, or a folder of PNGs) and
+// <out_dir>/<name>.csv, the ground truth in the columns of
+// docs/conventions.md plus `occluded`.
+//
+//   facetrack-synth --out_dir=build/synth                 # the standard set
+//   facetrack-synth --out_dir=/tmp/s --only=yrot --frames=30 --contact_sheet=/tmp/s/sheet.png
+//
+// Exit status: 0 done, 1 bad input or a failed write, 2 bad flags.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/wfm_parser.h"
+#include "tools/common/csv.h"
+#include "tools/common/data_flags.h"
+#include "tools/common/landmarks_io.h"
+#include "tools/synth/head_renderer.h"
+#include "tools/synth/sequence.h"
+#include "trackers/landmark_fit.h"
+
+DEFINE_string(out_dir, "", "Folder for the sequences and their ground truth (created).");
+DEFINE_string(set, "standard", "The named set of sequences to render. Only 'standard' so far.");
+DEFINE_string(only, "", "Render only the sequences whose name contains this text.");
+DEFINE_bool(list, false, "List the set's sequences and exit.");
+DEFINE_int32(frames, 0, "Override every sequence's frame count (0: as specified). For quick runs.");
+DEFINE_string(format, "avi", "avi (MJPG), mp4 (MPEG-4 part 2, lossy as a webcam's) or png (a folder of frames).");
+DEFINE_string(contact_sheet, "", "Also write a PNG with the middle frame of each sequence, labelled.");
+
+namespace {
+
+constexpr int kExitBadInput = 1;
+constexpr int kExitBadFlags = 2;
+
+int Fail(int status, const std::string& message) {
+  std::fprintf(stderr, "facetrack-synth: %s\n", message.c_str());
+  return status;
+}
+
+struct PreparedFace {
+  std::unique_ptr<facetrack::TexturedHead> head;
+  Eigen::VectorXd shape;
+};
+
+bool PrepareFace(const facetrack::CandideModel& model, const std::string& path, PreparedFace* face,
+                 std::string* error) {
+  const cv::Mat photo = cv::imread(path, cv::IMREAD_COLOR);
+  if (photo.empty()) {
+    *error = path + ": cannot read the face photo";
+    return false;
+  }
+  const std::string landmark_file = facetrack::FindLandmarkFile(path);
+  if (landmark_file.empty()) {
+    *error = path + ": no .pts or .ljson landmark file beside it";
+    return false;
+  }
+  std::vector<Eigen::Vector2d> landmarks;
+  if (!facetrack::ReadLandmarks(landmark_file, &landmarks, error)) return false;
+  facetrack::LandmarkFit fit;
+  if (!facetrack::FitModelToLandmarks(model, landmarks, facetrack::LandmarkFitOptions(), &fit, error)) {
+    *error = landmark_file + ": " + *error;
+    return false;
+  }
+  face->shape = fit.shape;  // Identity: kept. Expression: the sequence's own.
+  face->head = std::make_unique<facetrack::TexturedHead>(model, photo, model.Deform(fit.shape, fit.animation), fit.pose);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("Renders synthetic face sequences with ground truth.\n  facetrack-synth --out_dir=DIR");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+  if (argc > 1) return Fail(kExitBadFlags, std::string("unexpected argument '") + argv[1] + "'");
+  if (FLAGS_set != "standard") return Fail(kExitBadFlags, "--set=" + FLAGS_set + ": unknown set (known: standard)");
+  if (FLAGS_format != "avi" && FLAGS_format != "mp4" && FLAGS_format != "png") {
+    return Fail(kExitBadFlags, "--format=" + FLAGS_format + ": use avi, mp4 or png");
+  }
+  if (FLAGS_frames < 0 || FLAGS_frames > 100000) return Fail(kExitBadFlags, "--frames must be in 0..100000");
+
+  std::vector<facetrack::SequenceSpec> specs;
+  for (facetrack::SequenceSpec s : facetrack::StandardSet()) {
+    if (!FLAGS_only.empty() && s.name.find(FLAGS_only) == std::string::npos) continue;
+    if (FLAGS_frames > 0) s.frames = FLAGS_frames;
+    specs.push_back(s);
+  }
+  if (FLAGS_list) {
+    for (const auto& s : specs) std::printf("%-28s %4d frames  %s\n", s.name.c_str(), s.frames, s.face.c_str());
+    return 0;
+  }
+  if (specs.empty()) return Fail(kExitBadFlags, "--only=" + FLAGS_only + " matches no sequence (see --list)");
+  if (FLAGS_out_dir.empty()) return Fail(kExitBadFlags, "--out_dir is required");
+  std::string error;
+  for (const auto& s : specs) {
+    if (!s.Check(&error)) return Fail(kExitBadFlags, error);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out_dir, ec);
+  if (ec || !std::filesystem::is_directory(FLAGS_out_dir)) {
+    return Fail(kExitBadInput, FLAGS_out_dir + ": cannot create the output folder");
+  }
+
+  facetrack::DataPaths data;
+  if (!facetrack::DataPathsFromFlags(&data, &error)) return Fail(kExitBadInput, error);
+  facetrack::CandideModel model;
+  if (!facetrack::LoadWfm(data.model, &model, &error)) return Fail(kExitBadInput, error);
+
+  std::map<std::string, PreparedFace> faces;
+  std::map<std::string, cv::Mat> backgrounds;
+  std::vector<cv::Mat> sheet_tiles;
+  const auto start = std::chrono::steady_clock::now();
+  int total_frames = 0;
+  for (size_t si = 0; si < specs.size(); ++si) {
+    const facetrack::SequenceSpec& spec = specs[si];
+    if (!faces.count(spec.face)) {
+      PreparedFace face;
+      if (!PrepareFace(model, (std::filesystem::path(data.faces) / spec.face).string(), &face, &error)) {
+        return Fail(kExitBadInput, error);
+      }
+      faces[spec.face] = std::move(face);
+    }
+    if (!backgrounds.count(spec.background)) {
+      const std::string path = (std::filesystem::path(data.faces) / spec.background).string();
+      const cv::Mat photo = cv::imread(path, cv::IMREAD_COLOR);
+      if (photo.empty()) return Fail(kExitBadInput, path + ": cannot read the background photo");
+      const cv::Rect crop = spec.background_crop & cv::Rect(0, 0, photo.cols, photo.rows);
+      if (crop.area() == 0) return Fail(kExitBadInput, path + ": the background crop lies outside the photo");
+      backgrounds[spec.background] = photo(crop).clone();
+    }
+    const PreparedFace& face = faces[spec.face];
+    facetrack::SequenceRenderer renderer(spec, model, *face.head, face.shape, backgrounds[spec.background]);
+
+    const std::filesystem::path out_dir(FLAGS_out_dir);
+    const std::string video_path = (out_dir / (spec.name + (FLAGS_format == "png" ? "" : "." + FLAGS_format))).string();
+    const std::string temp_video = (out_dir / ("." + spec.name + ".tmp" + (FLAGS_format == "png" ? "" : "." + FLAGS_format))).string();
+    cv::VideoWriter writer;
+    if (FLAGS_format == "png") {
+      std::filesystem::remove_all(temp_video, ec);
+      std::filesystem::create_directories(temp_video, ec);
+    } else {
+      const int fourcc = FLAGS_format == "avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
+                                               : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+      if (!writer.open(temp_video, fourcc, spec.fps, cv::Size(spec.width, spec.height))) {
+        return Fail(kExitBadInput, temp_video + ": cannot open a video writer");
+      }
+    }
+    facetrack::TrackingCsvWriter csv((out_dir / (spec.name + ".csv")).string(), facetrack::TrackedAnimationUnits(),
+                                     /*with_occluded=*/true);
+    if (!csv.Open(&error)) return Fail(kExitBadInput, error);
+    for (int f = 0; f < spec.frames; ++f) {
+      facetrack::TrackingRow truth;
+      const cv::Mat frame = renderer.Render(f, &truth);
+      csv.Write(truth);
+      if (FLAGS_format == "png") {
+        char name[32];
+        std::snprintf(name, sizeof(name), "%06d.png", f + 1);
+        if (!cv::imwrite((std::filesystem::path(temp_video) / name).string(), frame)) {
+          return Fail(kExitBadInput, temp_video + ": cannot write a frame");
+        }
+      } else {
+        writer.write(frame);
+      }
+      if (f == spec.frames / 2 && !FLAGS_contact_sheet.empty()) {
+        cv::Mat tile;
+        cv::resize(frame, tile, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        sheet_tiles.push_back(tile);
+      }
+    }
+    writer.release();
+    if (FLAGS_format == "png") std::filesystem::remove_all(video_path, ec);
+    std::filesystem::rename(temp_video, video_path, ec);
+    if (ec) return Fail(kExitBadInput, video_path + ": cannot move the finished video into place: " + ec.message());
+    if (!csv.Close(&error)) return Fail(kExitBadInput, error);
+    total_frames += spec.frames;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("[%zu/%zu] %-28s %4d frames  (%.0f frames/s so far)\n", si + 1, specs.size(), spec.name.c_str(),
+                spec.frames, total_frames / std::max(elapsed, 1e-3));
+    std::fflush(stdout);
+  }
+  if (!FLAGS_contact_sheet.empty() && !sheet_tiles.empty()) {
+    const int cols = 4;
+    const int rows = static_cast<int>((sheet_tiles.size() + cols - 1) / cols);
+    cv::Mat sheet(rows * 240, cols * 320, CV_8UC3, cv::Scalar(32, 32, 32));
+    for (size_t i = 0; i < sheet_tiles.size(); ++i) {
+      sheet_tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % cols) * 320, static_cast<int>(i / cols) * 240, 320, 240)));
+    }
+    if (!cv::imwrite(FLAGS_contact_sheet, sheet)) return Fail(kExitBadInput, FLAGS_contact_sheet + ": cannot write");
+    std::printf("contact sheet: %s\n", FLAGS_contact_sheet.c_str());
+  }
+  std::printf("wrote %zu sequences, %d frames, to %s\n", specs.size(), total_frames, FLAGS_out_dir.c_str());
+  return 0;
+}
