@@ -21,6 +21,11 @@ add_library(facetrack_synth STATIC
 target_link_libraries(facetrack_synth PUBLIC facetrack_tools_common facetrack::core opencv_imgproc glog::glog)
 facetrack_warnings(facetrack_synth)
 
+# The evaluator's measures and plots, for facetrack-eval and its tests.
+add_library(facetrack_eval STATIC eval/evaluate.h eval/evaluate.cc eval/plot.h eval/plot.cc)
+target_link_libraries(facetrack_eval PUBLIC facetrack_tools_common opencv_imgproc)
+facetrack_warnings(facetrack_eval)
+
 # facetrack_tool(<name> <source>): an executable build/bin/<name>.
 function(facetrack_tool name source)
   add_executable(${name} ${source})
@@ -32,3 +37,5 @@ endfunction()
 facetrack_tool(facetrack-model model_main.cc)
 facetrack_tool(facetrack-synth synth_main.cc)
 target_link_libraries(facetrack-synth PRIVATE facetrack_synth opencv_videoio)
+facetrack_tool(facetrack-eval eval_main.cc)
+target_link_libraries(facetrack-eval PRIVATE facetrack_eval)
