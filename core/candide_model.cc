@@ -1,8 +1,8 @@
 #include "core/candide_model.h"
 
-#include <cctype>
-
 #include <glog/logging.h>
+
+#include <cctype>
 
 namespace facetrack {
 namespace {

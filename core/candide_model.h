@@ -1,10 +1,9 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace facetrack {
 
@@ -22,8 +21,8 @@ struct DeformationUnit {
 // Model frame as in docs/conventions.md: x toward the subject's left, y up, z
 // toward the camera.
 struct CandideModel {
-  Eigen::Matrix3Xd vertices;               // The base shape g0 of eq. 5, one column per vertex.
-  std::vector<Eigen::Vector3i> triangles;  // Vertex indices, as in the file.
+  Eigen::Matrix3Xd vertices;                     // The base shape g0 of eq. 5, one column per vertex.
+  std::vector<Eigen::Vector3i> triangles;        // Vertex indices, as in the file.
   std::vector<DeformationUnit> animation_units;  // A of eq. 5, file order.
   std::vector<DeformationUnit> shape_units;      // S of eq. 5, file order.
   // The file's parameter sections: (unit index, value) rows.

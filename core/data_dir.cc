@@ -1,13 +1,12 @@
 #include "core/data_dir.h"
 
-#include <filesystem>
-
 #include <glog/logging.h>
+
+#include <filesystem>
 
 namespace facetrack {
 
-bool ResolveDataDir(const std::string& data_dir, const std::string& default_dir, DataPaths* paths,
-                    std::string* error) {
+bool ResolveDataDir(const std::string& data_dir, const std::string& default_dir, DataPaths* paths, std::string* error) {
   CHECK(paths != nullptr);
   CHECK(error != nullptr);
   namespace fs = std::filesystem;

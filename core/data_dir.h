@@ -21,7 +21,6 @@ struct DataPaths {
 // next to the repository). Returns false when the folder or the model file in
 // it is missing, with a message that says where it looked and where CANDIDE-3
 // is downloaded from.
-bool ResolveDataDir(const std::string& data_dir, const std::string& default_dir, DataPaths* paths,
-                    std::string* error);
+bool ResolveDataDir(const std::string& data_dir, const std::string& default_dir, DataPaths* paths, std::string* error);
 
 }  // namespace facetrack

@@ -1,19 +1,19 @@
 #include "core/frontal_raster.h"
 
+#include <glog/logging.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Geometry>
-#include <glog/logging.h>
 
 namespace facetrack {
 namespace {
 
 // Barycentric coordinates of p in the 2D triangle (a, b, c); false when the
 // triangle is degenerate in 2D.
-bool Barycentric(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                 const Eigen::Vector2d& c, Eigen::Vector3d* w) {
+bool Barycentric(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                 Eigen::Vector3d* w) {
   const Eigen::Vector2d v0 = b - a, v1 = c - a, v2 = p - a;
   const double det = v0.x() * v1.y() - v1.x() * v0.y();
   if (std::abs(det) < 1e-14) return false;

@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace facetrack {
 
@@ -60,8 +59,8 @@ struct SurfaceGrid {
   };
   int cols = 0;
   int rows = 0;
-  std::vector<Cell> cells;                  // Row-major, only cells on the model.
-  std::vector<int> index;                   // cols * rows: position in `cells`, or -1 off the model.
+  std::vector<Cell> cells;  // Row-major, only cells on the model.
+  std::vector<int> index;   // cols * rows: position in `cells`, or -1 off the model.
 };
 
 // rect_min_xy is (x_min, y_min) and rect_max_xy is (x_max, y_max) of the

@@ -1,9 +1,9 @@
 #pragma once
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <glog/logging.h>
 #include <opencv2/core.hpp>
 
 #include "core/scalar.h"

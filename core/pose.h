@@ -1,10 +1,9 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
-
-#include <Eigen/Core>
 
 namespace facetrack {
 

@@ -1,13 +1,13 @@
 #include "core/wfm_parser.h"
 
+#include <glog/logging.h>
+
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
-
-#include <glog/logging.h>
 
 namespace facetrack {
 namespace {
@@ -43,8 +43,8 @@ std::string CommentText(const std::string& line) {
 }
 
 bool IsMarker(const std::string& comment) {
-  for (const char* m : {kVertexList, kFaceList, kAnimationUnits, kShapeUnits, kAnimationParameters,
-                        kShapeParameters, kTexture, kGlobalMotion, kEndOfFile}) {
+  for (const char* m : {kVertexList, kFaceList, kAnimationUnits, kShapeUnits, kAnimationParameters, kShapeParameters,
+                        kTexture, kGlobalMotion, kEndOfFile}) {
     if (comment == m) return true;
   }
   return false;
@@ -85,7 +85,8 @@ class WfmReader {
         return Fail(line_number(), "expected the section '# " + std::string(marker) + "', found '" + line + "'");
       }
     }
-    return Fail(end_line(), "file ends before the section '# " + std::string(marker) + "' (missing section or truncated file)");
+    return Fail(end_line(),
+                "file ends before the section '# " + std::string(marker) + "' (missing section or truncated file)");
   }
 
   // Next data line (not blank, not a comment). Comments seen on the way are
@@ -98,7 +99,8 @@ class WfmReader {
       if (line[0] == '#') {
         const std::string comment = CommentText(line);
         if (IsMarker(comment)) {
-          return Fail(line_number(), "expected " + what + ", found the section '" + line + "' (a count disagrees with the rows)");
+          return Fail(line_number(),
+                      "expected " + what + ", found the section '" + line + "' (a count disagrees with the rows)");
         }
         if (comments) comments->push_back(comment);
         continue;
@@ -117,8 +119,8 @@ class WfmReader {
       const std::string& line = lines_[p];
       if (!line.empty() && line[0] != '#') {
         std::ostringstream out;
-        out << "more rows in " << SectionName(section) << " than its count " << count << ", or the section '# "
-            << next << "' is missing: '" << line << "'";
+        out << "more rows in " << SectionName(section) << " than its count " << count << ", or the section '# " << next
+            << "' is missing: '" << line << "'";
         return Fail(static_cast<int>(p + 1), out.str());
       }
       if (IsMarker(CommentText(line))) return true;
@@ -166,8 +168,7 @@ class WfmReader {
     std::string line;
     std::vector<double> v;
     const std::string what = "the row count of " + SectionName(section);
-    return NextData(what, &line, comments) && Numbers(line, 1, what, &v) &&
-           Integer(v[0], what, 0, kMaxCount, count);
+    return NextData(what, &line, comments) && Numbers(line, 1, what, &v) && Integer(v[0], what, 0, kMaxCount, count);
   }
 
  private:
@@ -281,7 +282,8 @@ bool ParseWfm(std::istream& in, const std::string& source_name, CandideModel* mo
                       &model->animation_parameters)) {
     return fail();
   }
-  if (!ReadParameters(&r, kShapeParameters, kTexture, static_cast<int>(model->shape_units.size()), &model->shape_parameters)) {
+  if (!ReadParameters(&r, kShapeParameters, kTexture, static_cast<int>(model->shape_units.size()),
+                      &model->shape_parameters)) {
     return fail();
   }
 

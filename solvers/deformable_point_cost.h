@@ -1,9 +1,9 @@
 #pragma once
 
-#include <vector>
-
 #include <ceres/ceres.h>
+
 #include <Eigen/Core>
+#include <vector>
 
 #include "core/pose.h"
 

@@ -6,6 +6,7 @@ find_package(gflags REQUIRED)
 add_library(facetrack_tools_common STATIC
   common/data_flags.h common/data_flags.cc
   common/draw.h common/draw.cc
+  common/cli.h common/cli.cc
   common/csv.h common/csv.cc
   common/landmarks_io.h common/landmarks_io.cc)
 target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs gflags)

@@ -10,15 +10,16 @@
 // <name>.csv in --tracked (a missing one counts all frames lost).
 // Exit status: 0 done, 1 bad input, 2 bad flags.
 
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include <gflags/gflags.h>
-#include <glog/logging.h>
-#include <opencv2/imgcodecs.hpp>
-
+#include "tools/common/cli.h"
 #include "tools/common/csv.h"
 #include "tools/eval/evaluate.h"
 #include "tools/eval/plot.h"
@@ -36,13 +37,9 @@ DEFINE_string(plots_dir, "", "Write a PNG plot per sequence into this folder.");
 
 namespace {
 
-constexpr int kExitBadInput = 1;
-constexpr int kExitBadFlags = 2;
-
-int Fail(int status, const std::string& message) {
-  std::fprintf(stderr, "facetrack-eval: %s\n", message.c_str());
-  return status;
-}
+using facetrack::Fail;
+using facetrack::kExitBadFlags;
+using facetrack::kExitBadInput;
 
 struct Pair {
   std::string name;
@@ -70,8 +67,8 @@ bool ListPairs(const std::string& tracked, const std::string& truth, std::vector
   }
   for (const auto& entry : fs::directory_iterator(truth)) {
     if (entry.path().extension() != ".csv") continue;
-    pairs->push_back({entry.path().stem().string(), entry.path().string(),
-                      (fs::path(tracked) / entry.path().filename()).string()});
+    pairs->push_back(
+        {entry.path().stem().string(), entry.path().string(), (fs::path(tracked) / entry.path().filename()).string()});
   }
   std::sort(pairs->begin(), pairs->end(), [](const Pair& a, const Pair& b) { return a.name < b.name; });
   if (pairs->empty()) {
@@ -118,7 +115,7 @@ bool Score(const std::vector<Pair>& pairs, const std::string& tracked_root, std:
 }
 
 bool WriteText(const std::string& path, const std::string& text, std::string* error) {
-  const std::string temp = path + ".tmp";
+  const std::string temp = facetrack::TempPathFor(path);
   {
     std::ofstream out(temp);
     out << text;
@@ -127,22 +124,15 @@ bool WriteText(const std::string& path, const std::string& text, std::string* er
       return false;
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    *error = path + ": cannot write: " + ec.message();
-    return false;
-  }
-  return true;
+  return facetrack::RenameIntoPlace(temp, path, error);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("Scores tracked CSVs against ground truth.\n  facetrack-eval --tracked=PATH --truth=PATH");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  google::InitGoogleLogging(argv[0]);
-  if (argc > 1) return Fail(kExitBadFlags, std::string("unexpected argument '") + argv[1] + "'");
+  if (const int status = facetrack::InitTool(
+          "Scores tracked CSVs against ground truth.\n  facetrack-eval --tracked=PATH --truth=PATH", &argc, &argv))
+    return status;
   if (FLAGS_tracked.empty() || FLAGS_truth.empty()) return Fail(kExitBadFlags, "--tracked and --truth are required");
   if (FLAGS_bu_signs.size() != 3 || FLAGS_bu_signs.find_first_not_of("+-") != std::string::npos) {
     return Fail(kExitBadFlags, "--bu_signs must be three of + and -, e.g. +-+");
@@ -156,7 +146,8 @@ int main(int argc, char** argv) {
   if (!FLAGS_plots_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(FLAGS_plots_dir, ec);
-    if (!std::filesystem::is_directory(FLAGS_plots_dir)) return Fail(kExitBadInput, FLAGS_plots_dir + ": cannot create");
+    if (!std::filesystem::is_directory(FLAGS_plots_dir))
+      return Fail(kExitBadInput, FLAGS_plots_dir + ": cannot create");
   }
   std::vector<facetrack::SequenceErrors> errors;
   if (!Score(pairs, FLAGS_tracked, &errors, !FLAGS_plots_dir.empty(), &error)) return Fail(kExitBadInput, error);

@@ -12,20 +12,21 @@
 //
 // Exit status: 0 done, 1 bad input or a failed write, 2 bad flags.
 
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <string>
-
-#include <gflags/gflags.h>
-#include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <string>
 
 #include "core/wfm_parser.h"
+#include "tools/common/cli.h"
 #include "tools/common/csv.h"
 #include "tools/common/data_flags.h"
 #include "tools/common/landmarks_io.h"
@@ -39,17 +40,19 @@ DEFINE_string(only, "", "Render only the sequences whose name contains this text
 DEFINE_bool(list, false, "List the set's sequences and exit.");
 DEFINE_int32(frames, 0, "Override every sequence's frame count (0: as specified). For quick runs.");
 DEFINE_string(format, "avi", "avi (MJPG), mp4 (MPEG-4 part 2, lossy as a webcam's) or png (a folder of frames).");
+DEFINE_double(pinhole_distance, -1.0,
+              "Override the camera: 0 weak perspective, > 1.5 a pinhole this many model units from the head (focal "
+              "length = scale * distance pixels). < 0: as specified.");
+DEFINE_double(noise, -1.0, "Override the sensor noise, grey levels (< 0: as specified).");
+DEFINE_int32(blur_samples, 0, "Override the motion-blur sub-frames (0: as specified; 1: no blur).");
+DEFINE_int64(seed, -1, "Override the random seed (noise, occluder grain); < 0: each sequence's own.");
 DEFINE_string(contact_sheet, "", "Also write a PNG with the middle frame of each sequence, labelled.");
 
 namespace {
 
-constexpr int kExitBadInput = 1;
-constexpr int kExitBadFlags = 2;
-
-int Fail(int status, const std::string& message) {
-  std::fprintf(stderr, "facetrack-synth: %s\n", message.c_str());
-  return status;
-}
+using facetrack::Fail;
+using facetrack::kExitBadFlags;
+using facetrack::kExitBadInput;
 
 struct PreparedFace {
   std::unique_ptr<facetrack::TexturedHead> head;
@@ -76,17 +79,17 @@ bool PrepareFace(const facetrack::CandideModel& model, const std::string& path, 
     return false;
   }
   face->shape = fit.shape;  // Identity: kept. Expression: the sequence's own.
-  face->head = std::make_unique<facetrack::TexturedHead>(model, photo, model.Deform(fit.shape, fit.animation), fit.pose);
+  face->head =
+      std::make_unique<facetrack::TexturedHead>(model, photo, model.Deform(fit.shape, fit.animation), fit.pose);
   return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("Renders synthetic face sequences with ground truth.\n  facetrack-synth --out_dir=DIR");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  google::InitGoogleLogging(argv[0]);
-  if (argc > 1) return Fail(kExitBadFlags, std::string("unexpected argument '") + argv[1] + "'");
+  if (const int status = facetrack::InitTool(
+          "Renders synthetic face sequences with ground truth.\n  facetrack-synth --out_dir=DIR", &argc, &argv))
+    return status;
   if (FLAGS_set != "standard") return Fail(kExitBadFlags, "--set=" + FLAGS_set + ": unknown set (known: standard)");
   if (FLAGS_format != "avi" && FLAGS_format != "mp4" && FLAGS_format != "png") {
     return Fail(kExitBadFlags, "--format=" + FLAGS_format + ": use avi, mp4 or png");
@@ -97,6 +100,10 @@ int main(int argc, char** argv) {
   for (facetrack::SequenceSpec s : facetrack::StandardSet()) {
     if (!FLAGS_only.empty() && s.name.find(FLAGS_only) == std::string::npos) continue;
     if (FLAGS_frames > 0) s.frames = FLAGS_frames;
+    if (FLAGS_pinhole_distance >= 0.0) s.pinhole_distance = FLAGS_pinhole_distance;
+    if (FLAGS_noise >= 0.0) s.noise_sigma = FLAGS_noise;
+    if (FLAGS_blur_samples > 0) s.blur_samples = FLAGS_blur_samples;
+    if (FLAGS_seed >= 0) s.seed = static_cast<uint64_t>(FLAGS_seed);
     specs.push_back(s);
   }
   if (FLAGS_list) {
@@ -147,7 +154,7 @@ int main(int argc, char** argv) {
 
     const std::filesystem::path out_dir(FLAGS_out_dir);
     const std::string video_path = (out_dir / (spec.name + (FLAGS_format == "png" ? "" : "." + FLAGS_format))).string();
-    const std::string temp_video = (out_dir / ("." + spec.name + ".tmp" + (FLAGS_format == "png" ? "" : "." + FLAGS_format))).string();
+    const std::string temp_video = facetrack::TempPathFor(video_path);
     cv::VideoWriter writer;
     if (FLAGS_format == "png") {
       std::filesystem::remove_all(temp_video, ec);
@@ -178,15 +185,16 @@ int main(int argc, char** argv) {
       if (f == spec.frames / 2 && !FLAGS_contact_sheet.empty()) {
         cv::Mat tile;
         cv::resize(frame, tile, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
-        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
+                    cv::LINE_AA);
+        cv::putText(tile, spec.name, cv::Point(6, 232), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+                    cv::LINE_AA);
         sheet_tiles.push_back(tile);
       }
     }
     writer.release();
     if (FLAGS_format == "png") std::filesystem::remove_all(video_path, ec);
-    std::filesystem::rename(temp_video, video_path, ec);
-    if (ec) return Fail(kExitBadInput, video_path + ": cannot move the finished video into place: " + ec.message());
+    if (!facetrack::RenameIntoPlace(temp_video, video_path, &error)) return Fail(kExitBadInput, error);
     if (!csv.Close(&error)) return Fail(kExitBadInput, error);
     total_frames += spec.frames;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -199,7 +207,8 @@ int main(int argc, char** argv) {
     const int rows = static_cast<int>((sheet_tiles.size() + cols - 1) / cols);
     cv::Mat sheet(rows * 240, cols * 320, CV_8UC3, cv::Scalar(32, 32, 32));
     for (size_t i = 0; i < sheet_tiles.size(); ++i) {
-      sheet_tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % cols) * 320, static_cast<int>(i / cols) * 240, 320, 240)));
+      sheet_tiles[i].copyTo(
+          sheet(cv::Rect(static_cast<int>(i % cols) * 320, static_cast<int>(i / cols) * 240, 320, 240)));
     }
     if (!cv::imwrite(FLAGS_contact_sheet, sheet)) return Fail(kExitBadInput, FLAGS_contact_sheet + ": cannot write");
     std::printf("contact sheet: %s\n", FLAGS_contact_sheet.c_str());

@@ -1,9 +1,9 @@
 #include "trackers/landmark_fit.h"
 
-#include <cmath>
-
 #include <ceres/ceres.h>
 #include <glog/logging.h>
+
+#include <cmath>
 
 #include "core/landmarks.h"
 #include "solvers/deformable_point_cost.h"
@@ -94,10 +94,9 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   const double inv_sigma = 1.0 / options.landmark_stddev_px;
   for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
     // Scale the residual by 1/sigma so the prior is weighed in the same units.
-    problem.AddResidualBlock(DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex],
-                                                         CorrespondencePoint(c, landmarks)),
-                             new ceres::ScaledLoss(nullptr, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP),
-                             pose.data(), coefficients.data());
+    problem.AddResidualBlock(
+        DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex], CorrespondencePoint(c, landmarks)),
+        new ceres::ScaledLoss(nullptr, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(), coefficients.data());
   }
   Eigen::VectorXd stddev(k);
   for (int j = 0; j < k; ++j) stddev[j] = free[j].stddev;

@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/candide_model.h"
 #include "core/pose.h"
@@ -14,14 +13,20 @@ namespace facetrack {
 struct LandmarkFitOptions {
   // Units fitted beside the pose, by the names of CandideModel::FindShapeUnit /
   // FindAnimationUnit. Unknown names make Fit() fail with a message.
-  std::vector<std::string> shape_units = {
-      "head_height", "eyebrows_vertical_position", "eyes_vertical_position", "eyes_width", "eyes_height",
-      "eye_separation_distance", "nose_vertical_position", "mouth_vertical_position", "mouth_width",
-      "eyes_vertical_difference", "chin_width"};
+  std::vector<std::string> shape_units = {"head_height",
+                                          "eyebrows_vertical_position",
+                                          "eyes_vertical_position",
+                                          "eyes_width",
+                                          "eyes_height",
+                                          "eye_separation_distance",
+                                          "nose_vertical_position",
+                                          "mouth_vertical_position",
+                                          "mouth_width",
+                                          "eyes_vertical_difference",
+                                          "chin_width"};
   std::vector<std::string> animation_units = {
-      "upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor",
-      "raise_l_i_eyebrow", "raise_l_m_eyebrow", "raise_l_o_eyebrow",
-      "raise_r_i_eyebrow", "raise_r_m_eyebrow", "raise_r_o_eyebrow"};
+      "upper_lip_raiser",  "jaw_drop",          "lip_stretcher",     "lip_corner_depressor", "raise_l_i_eyebrow",
+      "raise_l_m_eyebrow", "raise_l_o_eyebrow", "raise_r_i_eyebrow", "raise_r_m_eyebrow",    "raise_r_o_eyebrow"};
   double shape_prior_stddev = 0.5;      // Gaussian prior on each shape parameter, CANDIDE units. > 0.
   double animation_prior_stddev = 0.3;  // The same for each animation parameter. > 0.
   double landmark_stddev_px = 2.0;      // Landmark noise the prior is weighed against, pixels. > 0.

@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }
-  const Eigen::Vector2d p =
-      facetrack::ProjectWeakPerspective(facetrack::Pose(0, 0, 0, 100, 320, 240), Eigen::Vector3d(model.vertices.col(17)));
+  const Eigen::Vector2d p = facetrack::ProjectWeakPerspective(facetrack::Pose(0, 0, 0, 100, 320, 240),
+                                                              Eigen::Vector3d(model.vertices.col(17)));
   facetrack::LandmarkFitOptions options;
   std::printf("consumer: %d vertices, %d triangles; vertex 17 at (%.1f, %.1f); fit options %s\n", model.NumVertices(),
               model.NumTriangles(), p.x(), p.y(), options.Check(&error) ? "valid" : "invalid");

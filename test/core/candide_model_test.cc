@@ -1,6 +1,7 @@
+#include "core/candide_model.h"
+
 #include <catch2/catch.hpp>
 
-#include "core/candide_model.h"
 #include "test/core/test_data.h"
 
 using facetrack::test::Candide;
@@ -60,8 +61,8 @@ TEST_CASE("Deform adds the units' displacements (eq. 5)", "[core]") {
   sigma[m.FindShapeUnit("mouth_vertical_position")] = 0.2;
   const Eigen::Matrix3Xd g = m.Deform(sigma, alpha);
   // Vertex 8 (lower lip): jaw drop (0, -0.26, -0.05) and mouth position (0, 0.1, 0).
-  const Eigen::Vector3d expected = m.vertices.col(8) + 0.5 * Eigen::Vector3d(0, -0.26, -0.05) +
-                                   0.2 * Eigen::Vector3d(0, 0.1, 0);
+  const Eigen::Vector3d expected =
+      m.vertices.col(8) + 0.5 * Eigen::Vector3d(0, -0.26, -0.05) + 0.2 * Eigen::Vector3d(0, 0.1, 0);
   CHECK((g.col(8) - expected).norm() < 1e-12);
   // A vertex neither unit moves (17, an eyebrow) stays.
   CHECK(g.col(17) == m.vertices.col(17));

@@ -1,8 +1,7 @@
-#include <filesystem>
+#include "core/data_dir.h"
 
 #include <catch2/catch.hpp>
-
-#include "core/data_dir.h"
+#include <filesystem>
 
 using Catch::Matchers::Contains;
 

@@ -1,6 +1,7 @@
+#include "core/frontal_raster.h"
+
 #include <catch2/catch.hpp>
 
-#include "core/frontal_raster.h"
 #include "core/pose.h"
 #include "test/core/test_data.h"
 

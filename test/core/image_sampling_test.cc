@@ -1,7 +1,8 @@
-#include <catch2/catch.hpp>
+#include "core/image_sampling.h"
+
 #include <ceres/jet.h>
 
-#include "core/image_sampling.h"
+#include <catch2/catch.hpp>
 
 using facetrack::SampleBilinear;
 

@@ -1,10 +1,10 @@
-#include <cmath>
-#include <memory>
+#include "core/pose.h"
 
-#include <catch2/catch.hpp>
 #include <ceres/ceres.h>
 
-#include "core/pose.h"
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
 
 using facetrack::Pose;
 using facetrack::ProjectWeakPerspective;

@@ -1,8 +1,7 @@
 #pragma once
 
-#include <string>
-
 #include <catch2/catch.hpp>
+#include <string>
 
 #include "core/candide_model.h"
 #include "core/wfm_parser.h"

@@ -1,10 +1,10 @@
+#include "core/wfm_parser.h"
+
+#include <catch2/catch.hpp>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include <catch2/catch.hpp>
-
-#include "core/wfm_parser.h"
 #include "test/core/test_data.h"
 
 namespace {
@@ -87,7 +87,8 @@ TEST_CASE("A count that disagrees with the rows is an error at the line where th
   CHECK_THAT(ParseError(fewer), StartsWith("bad.wfm:" + std::to_string(last_vertex_line) + ":") &&
                                     Contains("more rows in VERTEX LIST than its count 112"));
   // A unit with one row fewer than its count.
-  const std::string unit = Replace(text, "# AUV0   Upper lip raiser (AU10)\n10\n", "# AUV0   Upper lip raiser (AU10)\n11\n");
+  const std::string unit =
+      Replace(text, "# AUV0   Upper lip raiser (AU10)\n10\n", "# AUV0   Upper lip raiser (AU10)\n11\n");
   CHECK_THAT(ParseError(unit), Contains("Upper lip raiser"));
 }
 

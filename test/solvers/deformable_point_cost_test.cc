@@ -1,9 +1,9 @@
-#include <memory>
+#include "solvers/deformable_point_cost.h"
 
 #include <catch2/catch.hpp>
+#include <memory>
 
 #include "core/pose.h"
-#include "solvers/deformable_point_cost.h"
 #include "solvers/solve.h"
 
 namespace {

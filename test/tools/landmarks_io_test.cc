@@ -1,8 +1,7 @@
-#include <fstream>
+#include "tools/common/landmarks_io.h"
 
 #include <catch2/catch.hpp>
-
-#include "tools/common/landmarks_io.h"
+#include <fstream>
 
 using Catch::Matchers::Contains;
 

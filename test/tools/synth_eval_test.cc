@@ -1,8 +1,7 @@
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
-#include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -31,7 +30,8 @@ struct DotHead {
   facetrack::Pose photo_pose{0, 0, 0, 200.0, 300.0, 300.0};
   cv::Mat photo;
   explicit DotHead(int vertex) : photo(600, 600, CV_8UC3, cv::Scalar(255, 255, 255)) {
-    const Eigen::Vector2d p = facetrack::ProjectWeakPerspective(photo_pose, Eigen::Vector3d(Model().vertices.col(vertex)));
+    const Eigen::Vector2d p =
+        facetrack::ProjectWeakPerspective(photo_pose, Eigen::Vector3d(Model().vertices.col(vertex)));
     cv::circle(photo, cv::Point(cvRound(p.x() * 16), cvRound(p.y() * 16)), 2 * 16, cv::Scalar(0, 0, 0), cv::FILLED,
                cv::LINE_AA, 4);  // Sub-pixel centre.
   }
@@ -60,7 +60,8 @@ std::vector<facetrack::TrackingRow> Series(int n, double offset_rx_deg, double o
     facetrack::TrackingRow r;
     r.frame = i + 1;
     r.success = true;
-    r.pose = facetrack::Pose((5.0 * std::sin(i * 0.3) + offset_rx_deg) * kDeg, 0.1, -0.05, 150.0, 320.0 + offset_tx_px, 240.0);
+    r.pose = facetrack::Pose((5.0 * std::sin(i * 0.3) + offset_rx_deg) * kDeg, 0.1, -0.05, 150.0, 320.0 + offset_tx_px,
+                             240.0);
     r.aus = std::vector<double>(10, 0.0);
     r.aus[1] = 0.3 * std::sin(i * 0.2) + 0.3;
     rows.push_back(r);
@@ -89,7 +90,8 @@ TEST_CASE("A vertex rendered at a known pose lands where the projection says, bo
   // Weak perspective is the conventions' projection.
   double depth = 0;
   CHECK(facetrack::SynthCamera{0.0}
-            .Project(pose, facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz()), Model().vertices.col(vertex), &depth)
+            .Project(pose, facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz()), Model().vertices.col(vertex),
+                     &depth)
             .isApprox(facetrack::ProjectWeakPerspective(pose, Eigen::Vector3d(Model().vertices.col(vertex)))));
 }
 
@@ -97,7 +99,9 @@ TEST_CASE("The pinhole camera keeps the origin and the scale at it", "[tools][sy
   const facetrack::Pose pose(0.2, -0.3, 0.1, 150.0, 330.0, 250.0);
   const Eigen::Matrix3d r = facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz());
   double depth = 0;
-  CHECK(facetrack::SynthCamera{5.0}.Project(pose, r, Eigen::Vector3d::Zero(), &depth).isApprox(Eigen::Vector2d(330, 250)));
+  CHECK(facetrack::SynthCamera{5.0}
+            .Project(pose, r, Eigen::Vector3d::Zero(), &depth)
+            .isApprox(Eigen::Vector2d(330, 250)));
   // A point nearer the camera than the origin spreads out more than weak perspective.
   const Eigen::Vector3d g = r.transpose() * Eigen::Vector3d(0.3, 0.0, 0.5);  // In front of the origin.
   const double u_pin = facetrack::SynthCamera{5.0}.Project(pose, r, g, &depth).x();
@@ -211,7 +215,7 @@ TEST_CASE("Boston ground truth is read and re-referenced to the first frame", "[
   {
     std::ofstream out(path);
     out << "header row to skip\n";
-    out << "1 0 0 0 10 -5 30\n";   // roll 10, pitch -5, yaw 30
+    out << "1 0 0 0 10 -5 30\n";  // roll 10, pitch -5, yaw 30
     out << "2 0 0 0 12 -5 35\n";
     out << "3 0 0 0 10 0 30\n";
   }

@@ -1,8 +1,9 @@
+#include "trackers/landmark_fit.h"
+
 #include <catch2/catch.hpp>
 
 #include "core/landmarks.h"
 #include "test/core/test_data.h"
-#include "trackers/landmark_fit.h"
 
 using facetrack::test::Candide;
 

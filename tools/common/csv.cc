@@ -4,7 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
-#include <unistd.h>
+
+#include "tools/common/cli.h"
 
 namespace facetrack {
 
@@ -17,10 +18,11 @@ const std::vector<std::string>& TrackedAnimationUnits() {
 
 TrackingCsvWriter::TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded,
                                      int num_vertices)
-    : path_(std::move(path)), au_names_(std::move(au_names)), with_occluded_(with_occluded),
+    : path_(std::move(path)),
+      au_names_(std::move(au_names)),
+      with_occluded_(with_occluded),
       num_vertices_(num_vertices) {
-  const std::filesystem::path p(path_);
-  temp_path_ = (p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(getpid()))).string();
+  temp_path_ = TempPathFor(path_);
 }
 
 TrackingCsvWriter::~TrackingCsvWriter() {
@@ -98,14 +100,7 @@ bool TrackingCsvWriter::Close(std::string* error) {
     *error = path_ + ": write failed (disk full?)";
     return false;
   }
-  std::error_code ec;
-  std::filesystem::rename(temp_path_, path_, ec);
-  if (ec) {
-    std::remove(temp_path_.c_str());
-    *error = path_ + ": cannot rename the finished file into place: " + ec.message();
-    return false;
-  }
-  return true;
+  return RenameIntoPlace(temp_path_, path_, error);
 }
 
 int CsvTable::Column(const std::string& name) const {
@@ -157,8 +152,8 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
       continue;
     }
     if (fields.size() != table->header.size()) {
-      *error = path + ":" + std::to_string(line_number) + ": " + std::to_string(fields.size()) + " fields, the header has " +
-               std::to_string(table->header.size()) + " (truncated or malformed row)";
+      *error = path + ":" + std::to_string(line_number) + ": " + std::to_string(fields.size()) +
+               " fields, the header has " + std::to_string(table->header.size()) + " (truncated or malformed row)";
       return false;
     }
     table->rows.push_back(std::move(fields));
@@ -170,8 +165,8 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
   return true;
 }
 
-bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names,
-                     std::vector<TrackingRow>* rows, std::string* error) {
+bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names, std::vector<TrackingRow>* rows,
+                     std::string* error) {
   CsvTable table;
   if (!ReadCsv(path, &table, error)) return false;
   const char* required[] = {"frame", "success", "p_scale", "p_rx", "p_ry", "p_rz", "p_tx", "p_ty"};
@@ -183,7 +178,7 @@ bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au
   }
   const int c_frame = table.Column("frame"), c_success = table.Column("success");
   const int c_time = table.Column("timestamp"), c_conf = table.Column("confidence"), c_occ = table.Column("occluded");
-  const int c_pose[6] = {table.Column("p_rx"), table.Column("p_ry"), table.Column("p_rz"),
+  const int c_pose[6] = {table.Column("p_rx"),    table.Column("p_ry"), table.Column("p_rz"),
                          table.Column("p_scale"), table.Column("p_tx"), table.Column("p_ty")};
   std::vector<int> c_au;
   for (const std::string& au : au_names) c_au.push_back(table.Column("au_" + au));

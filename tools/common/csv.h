@@ -1,12 +1,11 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose.h"
 
@@ -17,14 +16,14 @@ const std::vector<std::string>& TrackedAnimationUnits();
 
 // One row of the tracking CSV (docs/conventions.md).
 struct TrackingRow {
-  int frame = 0;            // 1-based.
+  int frame = 0;  // 1-based.
   double timestamp_s = 0.0;
   double confidence = 0.0;  // 0..1
   bool success = false;
-  Pose pose;                                  // Written only when success.
-  std::vector<double> aus;                    // One per AU column, written only when success.
-  std::optional<double> occluded;             // Ground truth only.
-  std::vector<Eigen::Vector2d> vertices_px;   // Optional x_i, y_i columns.
+  Pose pose;                                 // Written only when success.
+  std::vector<double> aus;                   // One per AU column, written only when success.
+  std::optional<double> occluded;            // Ground truth only.
+  std::vector<Eigen::Vector2d> vertices_px;  // Optional x_i, y_i columns.
 };
 
 // Writes a tracking or ground-truth CSV to a temporary file beside `path`
@@ -63,7 +62,7 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
 
 // Tracking rows from a CSV of the conventions; AUs in `au_names` order (NaN
 // where a column is absent). Errors name the file, line and column.
-bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names,
-                     std::vector<TrackingRow>* rows, std::string* error);
+bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names, std::vector<TrackingRow>* rows,
+                     std::string* error);
 
 }  // namespace facetrack

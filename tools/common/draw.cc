@@ -7,7 +7,9 @@
 namespace facetrack {
 namespace {
 
-cv::Point2f ToPoint(const Eigen::Vector2d& p) { return cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())); }
+cv::Point2f ToPoint(const Eigen::Vector2d& p) {
+  return cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+}
 
 }  // namespace
 

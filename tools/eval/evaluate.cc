@@ -211,7 +211,8 @@ void ReferenceToFirstFrame(std::vector<TrackingRow>* rows) {
 std::string PoseTableMarkdown(const std::vector<SequenceErrors>& sequences, bool mae) {
   std::ostringstream out;
   const char* m = mae ? "MAE" : "RMS";
-  out << "| sequence | " << m << " e_xrot (deg) | e_yrot (deg) | e_zrot (deg) | e_rot (deg) | e_scale (px) | e_xtrans (px) "
+  out << "| sequence | " << m
+      << " e_xrot (deg) | e_yrot (deg) | e_zrot (deg) | e_rot (deg) | e_scale (px) | e_xtrans (px) "
       << "| e_ytrans (px) | e_trans (px) | lost frames | head losses |\n";
   out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<SequenceErrors> all = sequences;

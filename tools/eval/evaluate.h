@@ -11,15 +11,15 @@ namespace facetrack {
 // sequence. Rotations in degrees, scale and translation in pixels.
 struct SequenceErrors {
   std::string name;
-  int frames = 0;        // Ground-truth frames.
-  int lost_frames = 0;   // success = 0, missing, rotation error > 15 deg or translation error > face width / 4.
-  int head_losses = 0;   // Runs of lost frames.
+  int frames = 0;       // Ground-truth frames.
+  int lost_frames = 0;  // success = 0, missing, rotation error > 15 deg or translation error > face width / 4.
+  int head_losses = 0;  // Runs of lost frames.
   // RMS (eq. 49) and MAE over the frames that are not lost, in the order
   // rx, ry, rz (deg), scale (px at the face edge: ds * 0.61), tx, ty (px).
   double rms[6] = {0, 0, 0, 0, 0, 0};
   double mae[6] = {0, 0, 0, 0, 0, 0};
-  double e_rot() const { return rms[0] + rms[1] + rms[2]; }     // Tables 6 to 8.
-  double e_trans() const { return rms[3] + rms[4] + rms[5]; }   // e_scale + e_xtrans + e_ytrans.
+  double e_rot() const { return rms[0] + rms[1] + rms[2]; }    // Tables 6 to 8.
+  double e_trans() const { return rms[3] + rms[4] + rms[5]; }  // e_scale + e_xtrans + e_ytrans.
   // Per animation unit (TrackedAnimationUnits() order): RMS error and the
   // Pearson correlation with the truth; NaN where the truth or the tracked
   // series does not vary (correlation) or is absent.

@@ -4,14 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <map>
-
 #include <opencv2/imgproc.hpp>
 
 namespace facetrack {
 
 cv::Mat PlotSequence(const std::string& title, const std::vector<TrackingRow>& tracked,
                      const std::vector<TrackingRow>& truth) {
-  constexpr int kPanelW = 420, kPanelH = 200, kMargin = 36, kTitle = 30;
+  constexpr int kPanelW = 420, kPanelH = 200, kMargin = 36, kTitle = 56;
   cv::Mat canvas(kTitle + 2 * (kPanelH + kMargin), 3 * (kPanelW + kMargin), CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(canvas, title, cv::Point(10, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   const char* names[6] = {"rx (deg)", "ry (deg)", "rz (deg)", "s (px/unit)", "tx (px)", "ty (px)"};

@@ -1,11 +1,11 @@
 #include "tools/synth/head_renderer.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
-
-#include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
 namespace facetrack {

@@ -1,10 +1,9 @@
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "core/candide_model.h"
 #include "core/pose.h"
@@ -55,14 +54,14 @@ class TexturedHead {
   Eigen::Matrix3Xd MeshVertices(const Eigen::Matrix3Xd& model_shape) const;
 
   int num_model_vertices_ = 0;
-  cv::Mat texture_;                          // CV_32FC3.
+  cv::Mat texture_;  // CV_32FC3.
   std::vector<Eigen::Vector3i> triangles_;
-  std::vector<Kind> kind_;                   // Per triangle.
-  std::vector<int> frontal_sign_;            // Per triangle: winding seen from the front (+1, -1; 0 two-sided).
-  std::vector<Eigen::Vector2d> uv_;          // Per mesh vertex: texture pixel.
-  std::vector<float> alpha_;                 // Per mesh vertex: opacity over the background.
-  std::vector<int> outline_;                 // The model's outline loop (vertex indices).
-  std::vector<int> mouth_loop_;              // The inner-lip loop.
+  std::vector<Kind> kind_;           // Per triangle.
+  std::vector<int> frontal_sign_;    // Per triangle: winding seen from the front (+1, -1; 0 two-sided).
+  std::vector<Eigen::Vector2d> uv_;  // Per mesh vertex: texture pixel.
+  std::vector<float> alpha_;         // Per mesh vertex: opacity over the background.
+  std::vector<int> outline_;         // The model's outline loop (vertex indices).
+  std::vector<int> mouth_loop_;      // The inner-lip loop.
 };
 
 }  // namespace facetrack

@@ -1,8 +1,8 @@
 #include "tools/synth/sequence.h"
 
-#include <cmath>
-
 #include <glog/logging.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 namespace facetrack {
@@ -30,7 +30,8 @@ bool SequenceSpec::Check(std::string* error) const {
   if (blur_samples < 1 || blur_samples > 64) return fail("blur_samples must be in 1..64");
   if (!(shutter >= 0.0 && shutter <= 1.0)) return fail("shutter must be in 0..1");
   if (!(noise_sigma >= 0.0)) return fail("noise_sigma must be >= 0");
-  if (!(pinhole_distance == 0.0 || pinhole_distance > 1.5)) return fail("pinhole distance must be 0 or > 1.5 model units");
+  if (!(pinhole_distance == 0.0 || pinhole_distance > 1.5))
+    return fail("pinhole distance must be 0 or > 1.5 model units");
   if (aus.size() != TrackedAnimationUnits().size()) return fail("needs one AU track per tracked unit");
   for (const auto& track : pose) {
     for (const Wave& w : track.waves) {
@@ -75,8 +76,8 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
     Eigen::VectorXd alpha = Eigen::VectorXd::Zero(model_.animation_units.size());
     const std::vector<double> aus = AnimationAt(spec_, t);
     for (size_t i = 0; i < aus.size(); ++i) alpha[au_index_[i]] = aus[i];
-    const TexturedHead::Frame f = head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), camera,
-                                               background_);
+    const TexturedHead::Frame f =
+        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), camera, background_);
     sum += f.bgr;
     if (std::abs(dt) < 1e-12 || (k == spec_.blur_samples / 2 && face_mask.empty())) face_mask = f.face_mask;
   }
@@ -92,19 +93,22 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
     cv::Scalar color;
     switch (spec_.occluder) {
       case OccluderShape::kBox:  // A wide box (a book, a cup held up).
-        cv::rectangle(mask, cv::Rect(cv::Point(cvRound(c.x - 1.4 * r), cvRound(c.y - 0.7 * r)),
-                                     cv::Point(cvRound(c.x + 1.4 * r), cvRound(c.y + 0.7 * r))),
+        cv::rectangle(mask,
+                      cv::Rect(cv::Point(cvRound(c.x - 1.4 * r), cvRound(c.y - 0.7 * r)),
+                               cv::Point(cvRound(c.x + 1.4 * r), cvRound(c.y + 0.7 * r))),
                       255, cv::FILLED);
         color = cv::Scalar(60, 140, 200);
         break;
       case OccluderShape::kSquare:
-        cv::rectangle(mask, cv::Rect(cv::Point(cvRound(c.x - r), cvRound(c.y - r)), cv::Point(cvRound(c.x + r), cvRound(c.y + r))),
-                      255, cv::FILLED);
+        cv::rectangle(
+            mask,
+            cv::Rect(cv::Point(cvRound(c.x - r), cvRound(c.y - r)), cv::Point(cvRound(c.x + r), cvRound(c.y + r))), 255,
+            cv::FILLED);
         color = cv::Scalar(90, 90, 90);
         break;
       case OccluderShape::kBlob:  // Hand-sized and skin-coloured: the hard case.
-        cv::ellipse(mask, cv::Point(cvRound(c.x), cvRound(c.y)), cv::Size(cvRound(0.8 * r), cvRound(r)), 20.0, 0, 360, 255,
-                    cv::FILLED, cv::LINE_AA);
+        cv::ellipse(mask, cv::Point(cvRound(c.x), cvRound(c.y)), cv::Size(cvRound(0.8 * r), cvRound(r)), 20.0, 0, 360,
+                    255, cv::FILLED, cv::LINE_AA);
         color = cv::Scalar(120, 150, 200);
         break;
       case OccluderShape::kNone:
@@ -207,9 +211,9 @@ std::vector<SequenceSpec> StandardSet() {
       mouth.frames = 200;
       mouth.aus[1].waves.push_back({0.25, 50.0, -kPi / 2});  // jaw drop 0..0.5
       mouth.aus[1].base = 0.25;
-      mouth.aus[0].waves.push_back({0.15, 80.0, 0.0});       // upper lip raiser
-      mouth.aus[2].waves.push_back({0.25, 64.0, 1.0});       // lip stretcher
-      mouth.aus[3].waves.push_back({0.3, 110.0, 2.0});       // lip corner depressor
+      mouth.aus[0].waves.push_back({0.15, 80.0, 0.0});  // upper lip raiser
+      mouth.aus[2].waves.push_back({0.25, 64.0, 1.0});  // lip stretcher
+      mouth.aus[3].waves.push_back({0.3, 110.0, 2.0});  // lip corner depressor
       SequenceSpec brows = base(moving ? "eyebrows_moving" : "eyebrows_still");
       brows.frames = 200;
       for (int k = 4; k < 10; ++k) brows.aus[k].waves.push_back({0.05, 40.0 + 7.0 * k, 0.5 * k});

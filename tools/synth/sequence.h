@@ -2,10 +2,9 @@
 
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/candide_model.h"
 #include "tools/common/csv.h"
@@ -38,9 +37,9 @@ struct SequenceSpec {
   // Pose tracks in the order of Pose::params: rx, ry, rz (radians), s (pixels
   // per model unit), tx, ty (pixels). Defaults: frontal, centred, a face
   // about 160 px wide.
-  std::array<ParameterTrack, 6> pose = {ParameterTrack{0.0, {}}, ParameterTrack{0.0, {}}, ParameterTrack{0.0, {}},
-                                        ParameterTrack{130.0, {}}, ParameterTrack{320.0, {}},
-                                        ParameterTrack{240.0, {}}};
+  std::array<ParameterTrack, 6> pose = {ParameterTrack{0.0, {}},   ParameterTrack{0.0, {}},
+                                        ParameterTrack{0.0, {}},   ParameterTrack{130.0, {}},
+                                        ParameterTrack{320.0, {}}, ParameterTrack{240.0, {}}};
   // One track per TrackedAnimationUnits() entry, CANDIDE units; default 0.
   std::vector<ParameterTrack> aus = std::vector<ParameterTrack>(10);
   double pinhole_distance = 0.0;  // SynthCamera::distance; 0 = weak perspective.
