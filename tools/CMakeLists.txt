@@ -19,7 +19,8 @@ facetrack_warnings(facetrack_tools_common)
 add_library(facetrack_synth STATIC
   synth/head_renderer.h synth/head_renderer.cc
   synth/sequence.h synth/sequence.cc)
-target_link_libraries(facetrack_synth PUBLIC facetrack_tools_common facetrack::core opencv_imgproc glog::glog)
+target_link_libraries(facetrack_synth PUBLIC facetrack_tools_common facetrack::trackers opencv_imgproc opencv_imgcodecs
+                                       glog::glog)
 facetrack_warnings(facetrack_synth)
 
 # The evaluator's measures and plots, for facetrack-eval and its tests.
@@ -38,5 +39,7 @@ endfunction()
 facetrack_tool(facetrack-model model_main.cc)
 facetrack_tool(facetrack-synth synth_main.cc)
 target_link_libraries(facetrack-synth PRIVATE facetrack_synth opencv_videoio)
+facetrack_tool(facetrack-track track_main.cc)
+target_link_libraries(facetrack-track PRIVATE opencv_videoio)
 facetrack_tool(facetrack-eval eval_main.cc)
 target_link_libraries(facetrack-eval PRIVATE facetrack_eval)

@@ -29,10 +29,8 @@
 #include "tools/common/cli.h"
 #include "tools/common/csv.h"
 #include "tools/common/data_flags.h"
-#include "tools/common/landmarks_io.h"
 #include "tools/synth/head_renderer.h"
 #include "tools/synth/sequence.h"
-#include "trackers/landmark_fit.h"
 
 DEFINE_string(out_dir, "", "Folder for the sequences and their ground truth (created).");
 DEFINE_string(set, "standard", "The named set of sequences to render. Only 'standard' so far.");
@@ -45,7 +43,11 @@ DEFINE_double(pinhole_distance, -1.0,
               "length = scale * distance pixels). < 0: as specified.");
 DEFINE_double(noise, -1.0, "Override the sensor noise, grey levels (< 0: as specified).");
 DEFINE_int32(blur_samples, 0, "Override the motion-blur sub-frames (0: as specified; 1: no blur).");
+DEFINE_double(scale, 0.0, "Override the head's base scale, pixels per model unit (0: as specified).");
 DEFINE_int64(seed, -1, "Override the random seed (noise, occluder grain); < 0: each sequence's own.");
+DEFINE_bool(full_identity, false,
+            "Render the head with every shape unit fitted to the photo. Default: only the mouth's vertical position, "
+            "the one shape unit the tracker estimates, so that the true pose is that of the tracker's model.");
 DEFINE_string(contact_sheet, "", "Also write a PNG with the middle frame of each sequence, labelled.");
 
 namespace {
@@ -58,31 +60,6 @@ struct PreparedFace {
   std::unique_ptr<facetrack::TexturedHead> head;
   Eigen::VectorXd shape;
 };
-
-bool PrepareFace(const facetrack::CandideModel& model, const std::string& path, PreparedFace* face,
-                 std::string* error) {
-  const cv::Mat photo = cv::imread(path, cv::IMREAD_COLOR);
-  if (photo.empty()) {
-    *error = path + ": cannot read the face photo";
-    return false;
-  }
-  const std::string landmark_file = facetrack::FindLandmarkFile(path);
-  if (landmark_file.empty()) {
-    *error = path + ": no .pts or .ljson landmark file beside it";
-    return false;
-  }
-  std::vector<Eigen::Vector2d> landmarks;
-  if (!facetrack::ReadLandmarks(landmark_file, &landmarks, error)) return false;
-  facetrack::LandmarkFit fit;
-  if (!facetrack::FitModelToLandmarks(model, landmarks, facetrack::LandmarkFitOptions(), &fit, error)) {
-    *error = landmark_file + ": " + *error;
-    return false;
-  }
-  face->shape = fit.shape;  // Identity: kept. Expression: the sequence's own.
-  face->head =
-      std::make_unique<facetrack::TexturedHead>(model, photo, model.Deform(fit.shape, fit.animation), fit.pose);
-  return true;
-}
 
 }  // namespace
 
@@ -104,6 +81,7 @@ int main(int argc, char** argv) {
     if (FLAGS_noise >= 0.0) s.noise_sigma = FLAGS_noise;
     if (FLAGS_blur_samples > 0) s.blur_samples = FLAGS_blur_samples;
     if (FLAGS_seed >= 0) s.seed = static_cast<uint64_t>(FLAGS_seed);
+    if (FLAGS_scale > 0.0) s.pose[facetrack::Pose::kScale].base = FLAGS_scale;
     specs.push_back(s);
   }
   if (FLAGS_list) {
@@ -136,7 +114,8 @@ int main(int argc, char** argv) {
     const facetrack::SequenceSpec& spec = specs[si];
     if (!faces.count(spec.face)) {
       PreparedFace face;
-      if (!PrepareFace(model, (std::filesystem::path(data.faces) / spec.face).string(), &face, &error)) {
+      if (!facetrack::LoadTexturedHead(model, (std::filesystem::path(data.faces) / spec.face).string(),
+                                       FLAGS_full_identity, &face.head, &face.shape, &error)) {
         return Fail(kExitBadInput, error);
       }
       faces[spec.face] = std::move(face);

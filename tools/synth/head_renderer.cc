@@ -1,12 +1,16 @@
 #include "tools/synth/head_renderer.h"
 
-#include <glog/logging.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+
+#include <glog/logging.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "tools/common/landmarks_io.h"
+#include "trackers/landmark_fit.h"
 
 namespace facetrack {
 namespace {
@@ -240,6 +244,36 @@ TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, co
   cv::compare(kind, static_cast<double>(kMouth), mouth, cv::CMP_EQ);
   frame.face_mask = ~skirt_or_empty | mouth;
   return frame;
+}
+
+bool LoadTexturedHead(const CandideModel& model, const std::string& photo_path, bool full_identity,
+                      std::unique_ptr<TexturedHead>* head, Eigen::VectorXd* identity, std::string* error) {
+  const cv::Mat photo = cv::imread(photo_path, cv::IMREAD_COLOR);
+  if (photo.empty()) {
+    *error = photo_path + ": cannot read the face photo";
+    return false;
+  }
+  const std::string landmark_file = FindLandmarkFile(photo_path);
+  if (landmark_file.empty()) {
+    *error = photo_path + ": no .pts or .ljson landmark file beside it";
+    return false;
+  }
+  std::vector<Eigen::Vector2d> landmarks;
+  if (!ReadLandmarks(landmark_file, &landmarks, error)) return false;
+  LandmarkFit fit;
+  if (!FitModelToLandmarks(model, landmarks, LandmarkFitOptions(), &fit, error)) {
+    *error = landmark_file + ": " + *error;
+    return false;
+  }
+  *identity = Eigen::VectorXd::Zero(fit.shape.size());
+  const int mouth = model.FindShapeUnit("mouth_vertical_position");
+  if (full_identity) {
+    *identity = fit.shape;
+  } else if (mouth >= 0) {
+    (*identity)[mouth] = fit.shape[mouth];
+  }
+  *head = std::make_unique<TexturedHead>(model, photo, model.Deform(fit.shape, fit.animation), fit.pose);
+  return true;
 }
 
 }  // namespace facetrack

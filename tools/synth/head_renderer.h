@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,5 +64,14 @@ class TexturedHead {
   std::vector<int> outline_;         // The model's outline loop (vertex indices).
   std::vector<int> mouth_loop_;      // The inner-lip loop.
 };
+
+// A face photo made ready for rendering: its landmarks (the .pts or .ljson
+// beside it) fitted with FitModelToLandmarks(), the texture mapped through
+// the fit. `identity` gets the shape units the head is rendered with: all of
+// the fit's when full_identity, else only the mouth's vertical position (the
+// one shape unit the tracker estimates, so that the true pose is the pose of
+// the tracker's model). false with a message naming the file.
+bool LoadTexturedHead(const CandideModel& model, const std::string& photo_path, bool full_identity,
+                      std::unique_ptr<TexturedHead>* head, Eigen::VectorXd* identity, std::string* error);
 
 }  // namespace facetrack

@@ -1,0 +1,81 @@
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <Eigen/Core>
+
+#include "core/pose.h"
+#include "core/scalar.h"
+
+namespace facetrack {
+
+// Optical-flow registration residual for one tracked vertex (thesis eq. 20,
+// per point). Parameter block pose (6): [rx, ry, rz, s, tx, ty], see
+// docs/conventions.md. Residuals (2): projected model vertex minus the point
+// that optical flow tracked, pixels (u, v).
+class PointRegistrationCost {
+ public:
+  PointRegistrationCost(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px)
+      : vertex_(vertex), tracked_px_(tracked_px) {}
+
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    const Eigen::Matrix<T, 2, 1> projected = ProjectWeakPerspective(pose, Eigen::Matrix<T, 3, 1>(vertex_.cast<T>()));
+    residual[0] = projected.x() - T(tracked_px_.x());
+    residual[1] = projected.y() - T(tracked_px_.y());
+    return true;
+  }
+
+  // Ownership passes to the ceres::Problem.
+  static ceres::CostFunction* Create(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px) {
+    return new ceres::AutoDiffCostFunction<PointRegistrationCost, 2, 6>(new PointRegistrationCost(vertex, tracked_px));
+  }
+
+ private:
+  const Eigen::Vector3d vertex_;  // By value, never a reference into caller data.
+  const Eigen::Vector2d tracked_px_;
+};
+
+// The thesis's own form of the registration (eq. 20, 21): one residual, the
+// sum over all points of the distance between the projected vertex and its
+// tracked point, so that E = r^2 is the squared summed distance. Parameter
+// block pose (6). Residuals (1): pixels.
+//
+// A distance has no derivative at zero (autodiff of the norm of a zero vector
+// gives NaN); a point exactly on its target contributes 0 with a zero
+// gradient (a subgradient of the norm).
+class SummedDistanceCost {
+ public:
+  SummedDistanceCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px)
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)) {}
+
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    const WeakPerspectiveCamera<T> camera(pose);
+    T sum(0.0);
+    for (size_t i = 0; i < vertices_.size(); ++i) {
+      const Eigen::Matrix<T, 2, 1> d =
+          camera.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>())) - tracked_px_[i].cast<T>();
+      const T squared = d.squaredNorm();
+      if (ScalarValue(squared) > 1e-24) {
+        using std::sqrt;
+        sum += sqrt(squared);  // eq. 20
+      }
+    }
+    residual[0] = sum;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px) {
+    return new ceres::AutoDiffCostFunction<SummedDistanceCost, 1, 6>(
+        new SummedDistanceCost(std::move(vertices), std::move(tracked_px)));
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d> vertices_;
+  const std::vector<Eigen::Vector2d> tracked_px_;
+};
+
+}  // namespace facetrack

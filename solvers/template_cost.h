@@ -1,0 +1,73 @@
+#pragma once
+
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/image_sampling.h"
+#include "core/pose.h"
+
+namespace facetrack {
+
+// The normalisation of the ZSSD-N residual, taken from the previous fitted
+// frame (thesis eq. 30 to 32) so that it is computed once per solve.
+struct ZssdNormalization {
+  double template_mean = 0.0;  // mean of I_T over the template points.
+  double image_mean = 0.0;     // mean of I(W(x, a_{t-1})) in the previous fitted frame.
+  double v = 1.0;              // eq. 31: sqrt(c * sum (I_T - mean)^2 * sum (I - mean)^2), with c of eq. 32. > 0.
+};
+
+// Template residuals of the head tracker (thesis eq. 24, 30): for each
+// template point x_i (a 3D point on the model), the zero-mean template
+// intensity minus the zero-mean image intensity at the projected point,
+// divided by sqrt(v) (eq. 28, 30). Parameter block pose (6): [rx, ry, rz, s,
+// tx, ty]. Residuals (N, one per point): unitless.
+//
+// The image is one float channel (CV_32FC1), sampled bilinearly with the
+// position's derivative (core/image_sampling.h); points projected outside
+// the image take the border value.
+class TemplateCost {
+ public:
+  // The image is held by reference (a cv::Mat header shares its pixels): it
+  // must outlive the solve. points and intensities have one entry per point.
+  TemplateCost(const cv::Mat& image, std::vector<Eigen::Vector3d> points, std::vector<double> template_intensities,
+               const ZssdNormalization& normalization)
+      : image_(image),
+        points_(std::move(points)),
+        template_(std::move(template_intensities)),
+        norm_(normalization),
+        inv_sqrt_v_(1.0 / std::sqrt(normalization.v)) {}
+
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    const WeakPerspectiveCamera<T> camera(pose);
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const Eigen::Matrix<T, 2, 1> uv = camera.Project(Eigen::Matrix<T, 3, 1>(points_[i].cast<T>()));
+      const T intensity = SampleBilinear(image_, uv.x(), uv.y());
+      // eq. 30: [(I_T(x) - mean I_T) - (I(W(x, a)) - mean I_{t-1})] / sqrt(v_{t-1})
+      residual[i] = (T(template_[i] - norm_.template_mean) - (intensity - T(norm_.image_mean))) * T(inv_sqrt_v_);
+    }
+    return true;
+  }
+
+  int num_points() const { return static_cast<int>(points_.size()); }
+
+  // Ownership passes to the ceres::Problem.
+  static ceres::CostFunction* Create(const cv::Mat& image, std::vector<Eigen::Vector3d> points,
+                                     std::vector<double> template_intensities, const ZssdNormalization& normalization) {
+    const int n = static_cast<int>(points.size());
+    return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6>(
+        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization), n);
+  }
+
+ private:
+  const cv::Mat image_;
+  const std::vector<Eigen::Vector3d> points_;
+  const std::vector<double> template_;
+  const ZssdNormalization norm_;
+  const double inv_sqrt_v_;
+};
+
+}  // namespace facetrack

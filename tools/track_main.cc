@@ -1,0 +1,323 @@
+// facetrack-track: tracks the head in a video, a folder of images or a camera
+// and writes the pose per frame as a CSV in OpenFace's column names
+// (docs/conventions.md), optionally with an overlay video.
+//
+//   facetrack-track --video=clip.mp4 --out_csv=clip.csv --overlay=clip_overlay.avi
+//   facetrack-track --images=frames/ --out_csv=frames.csv --no_optical_flow
+//
+// Exit status: 0 done, 1 bad input (unreadable, empty or truncated input, an
+// unwritable output), 2 bad flags, 3 read but no frame tracked (no face).
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/wfm_parser.h"
+#include "tools/common/cli.h"
+#include "tools/common/csv.h"
+#include "tools/common/data_flags.h"
+#include "tools/common/draw.h"
+#include "trackers/pipeline.h"
+
+DEFINE_string(video, "", "Input video file.");
+DEFINE_string(images, "", "Input folder of images (png, jpg, ppm, bmp, tif), in name order.");
+DEFINE_int32(camera, -1, "Input camera index (>= 0).");
+DEFINE_string(out_csv, "", "Output CSV (required).");
+DEFINE_string(overlay, "", "Optional overlay video (.avi: MJPG, .mp4: MPEG-4): wireframe, axes, lost frames marked.");
+DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
+DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
+DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
+// Stage options (trackers/pipeline.h and the stage headers say what each means).
+DEFINE_bool(optical_flow, true, "Run the optical-flow pre-estimation (false: the table 6/7 ablation).");
+DEFINE_bool(template_refinement, true, "Run the template refinement.");
+DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
+DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
+DEFINE_string(flow_residual, "per_point", "Registration residual: summed (eq. 20), per_point, or cauchy.");
+DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
+DEFINE_int32(flow_window_px, 15, "Lucas-Kanade window, pixels (odd).");
+DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
+DEFINE_int32(flow_iterations, 10, "Pre-estimation iterations (table 1: 10).");
+DEFINE_int32(template_iterations, 10, "Template iterations (table 1: 10).");
+DEFINE_double(max_template_error, 0.6, "ZSSD-N above which a frame is not acceptable (4.2.4).");
+DEFINE_double(reproject_motion_px, 10.0, "4.2.4 d: re-project the flow points below this motion.");
+DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of the flow distances.");
+DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
+DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
+DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
+
+using facetrack::Fail;
+using facetrack::kExitBadFlags;
+using facetrack::kExitBadInput;
+
+namespace {
+
+constexpr int kExitNoFace = 3;
+
+bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
+  options->use_optical_flow = FLAGS_optical_flow;
+  options->use_template = FLAGS_template_refinement;
+  options->flow.remove_outliers = FLAGS_flow_outliers;
+  options->templ.remove_outliers = FLAGS_template_outliers;
+  if (FLAGS_flow_residual == "summed") {
+    options->flow.residual = facetrack::RegistrationResidual::kSummedDistance;
+  } else if (FLAGS_flow_residual == "per_point") {
+    options->flow.residual = facetrack::RegistrationResidual::kPerPoint;
+  } else if (FLAGS_flow_residual == "cauchy") {
+    options->flow.residual = facetrack::RegistrationResidual::kPerPointCauchy;
+  } else {
+    *error = "--flow_residual=" + FLAGS_flow_residual + ": use summed, per_point or cauchy";
+    return false;
+  }
+  options->templ.grid.grid_step_px = FLAGS_grid_step_px;
+  options->flow.window_px = FLAGS_flow_window_px;
+  options->flow.pyramid_levels = FLAGS_flow_levels;
+  options->flow.solve.max_iterations = FLAGS_flow_iterations;
+  options->templ.solve.max_iterations = FLAGS_template_iterations;
+  options->max_template_error = FLAGS_max_template_error;
+  options->reproject_motion_px = FLAGS_reproject_motion_px;
+  options->reproject_sigma_px2 = FLAGS_reproject_sigma_px2;
+  options->templ.outlier_sigma = FLAGS_outlier_sigma;
+  options->flow.outlier_c = FLAGS_flow_outlier_c;
+  options->init.min_face_px = FLAGS_min_face_px;
+  return options->Check(error);
+}
+
+// The input: a video, a camera, or a sorted folder of images.
+class FrameSource {
+ public:
+  bool Open(std::string* error) {
+    const int given = !FLAGS_video.empty() + !FLAGS_images.empty() + (FLAGS_camera >= 0);
+    if (given != 1) {
+      *error = "give exactly one input: --video, --images or --camera";
+      return false;
+    }
+    if (!FLAGS_images.empty()) {
+      name_ = FLAGS_images;
+      std::error_code ec;
+      if (!std::filesystem::is_directory(FLAGS_images, ec)) {
+        *error = FLAGS_images + ": not a folder";
+        return false;
+      }
+      for (const auto& entry : std::filesystem::directory_iterator(FLAGS_images, ec)) {
+        std::string ext = entry.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".pgm" || ext == ".bmp" ||
+            ext == ".tif" || ext == ".tiff") {
+          files_.push_back(entry.path().string());
+        }
+      }
+      std::sort(files_.begin(), files_.end());
+      if (files_.empty()) {
+        *error = FLAGS_images + ": no images in the folder";
+        return false;
+      }
+      fps_ = 25.0;
+      expected_ = static_cast<int>(files_.size());
+      return true;
+    }
+    if (!FLAGS_video.empty()) {
+      name_ = FLAGS_video;
+      if (!std::filesystem::is_regular_file(FLAGS_video)) {
+        *error = FLAGS_video + ": no such file";
+        return false;
+      }
+      if (std::filesystem::file_size(FLAGS_video) == 0) {
+        *error = FLAGS_video + ": the file is empty";
+        return false;
+      }
+      capture_.open(FLAGS_video);
+    } else {
+      name_ = "camera " + std::to_string(FLAGS_camera);
+      capture_.open(FLAGS_camera);
+    }
+    if (!capture_.isOpened()) {
+      *error = name_ + ": cannot open as a video (not a video, or a format OpenCV's FFmpeg cannot read)";
+      return false;
+    }
+    fps_ = capture_.get(cv::CAP_PROP_FPS);
+    if (!(fps_ > 0.0 && fps_ < 1000.0)) fps_ = 25.0;
+    expected_ = FLAGS_camera >= 0 ? 0 : static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_COUNT));
+    return true;
+  }
+
+  bool Read(cv::Mat* frame, std::string* error) {
+    if (!files_.empty()) {
+      if (next_ >= files_.size()) return false;
+      const std::string& path = files_[next_++];
+      *frame = cv::imread(path, cv::IMREAD_UNCHANGED);
+      if (frame->empty()) {
+        *error = path + ": cannot read the image";
+        return false;
+      }
+      return true;
+    }
+    return capture_.read(*frame) && !frame->empty();
+  }
+
+  const std::string& name() const { return name_; }
+  double fps() const { return fps_; }
+  int expected() const { return expected_; }  // 0 when unknown.
+
+ private:
+  std::string name_;
+  cv::VideoCapture capture_;
+  std::vector<std::string> files_;
+  size_t next_ = 0;
+  double fps_ = 25.0;
+  int expected_ = 0;
+};
+
+void DrawOverlay(const facetrack::Pipeline& pipeline, const facetrack::FrameResult& r, double fps, cv::Mat* canvas) {
+  if (r.success) {
+    facetrack::DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose,
+                             r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
+    facetrack::DrawPoseAxes(r.pose, 0.4, canvas);
+  } else {
+    cv::rectangle(*canvas, cv::Rect(0, 0, canvas->cols, canvas->rows), cv::Scalar(0, 0, 255), 6);
+    cv::putText(*canvas, "LOST", cv::Point(12, 40), cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(0, 0, 255), 2,
+                cv::LINE_AA);
+  }
+  char text[128];
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %.1f ms%s", r.frame, r.confidence, r.timings.total_ms,
+                r.initialized ? "  (detected)" : "");
+  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
+              cv::LINE_AA);
+  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  (void)fps;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (const int status = facetrack::InitTool(
+          "Tracks the head pose in a video.\n  facetrack-track --video=PATH --out_csv=PATH [--overlay=PATH]", &argc,
+          &argv)) {
+    return status;
+  }
+  std::string error;
+  if (FLAGS_out_csv.empty()) return Fail(kExitBadFlags, "--out_csv is required");
+  if (FLAGS_max_frames < 0) return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
+  facetrack::PipelineOptions options;
+  if (!OptionsFromFlags(&options, &error)) return Fail(kExitBadFlags, error);
+  if (!FLAGS_overlay.empty()) {
+    const std::string ext = std::filesystem::path(FLAGS_overlay).extension().string();
+    if (ext != ".avi" && ext != ".mp4") return Fail(kExitBadFlags, "--overlay must end in .avi or .mp4");
+  }
+
+  facetrack::DataPaths data;
+  if (!facetrack::DataPathsFromFlags(&data, &error)) return Fail(kExitBadInput, error);
+  facetrack::CandideModel model;
+  if (!facetrack::LoadWfm(data.model, &model, &error)) return Fail(kExitBadInput, error);
+  facetrack::Pipeline pipeline(model, options);
+  if (!pipeline.Init(&error)) return Fail(kExitBadInput, error);
+
+  FrameSource source;
+  if (!source.Open(&error)) return Fail(kExitBadInput, error);
+  facetrack::TrackingCsvWriter csv(FLAGS_out_csv, {}, false, FLAGS_vertices ? model.NumVertices() : 0);
+  if (!csv.Open(&error)) return Fail(kExitBadInput, error);
+  cv::VideoWriter overlay;
+  const std::string overlay_temp = FLAGS_overlay.empty() ? "" : facetrack::TempPathFor(FLAGS_overlay);
+
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto last_progress = start;
+  std::vector<double> track_ms;
+  double decode_ms = 0.0;
+  int frames = 0, tracked = 0, losses = 0, detections = 0;
+  cv::Size size;
+  std::string read_error;
+  const bool tty = isatty(2);
+  while (FLAGS_max_frames == 0 || frames < FLAGS_max_frames) {
+    const auto t_read = Clock::now();
+    cv::Mat frame;
+    if (!source.Read(&frame, &read_error)) break;
+    decode_ms += std::chrono::duration<double, std::milli>(Clock::now() - t_read).count();
+    if (frames == 0) size = frame.size();
+    const facetrack::FrameResult r = pipeline.Track(frame);
+    ++frames;
+    track_ms.push_back(r.timings.total_ms);
+    tracked += r.success;
+    losses += r.lost;
+    detections += r.initialized;
+
+    facetrack::TrackingRow row;
+    row.frame = frames;
+    row.timestamp_s = (frames - 1) / source.fps();
+    row.confidence = r.confidence;
+    row.success = r.success;
+    row.pose = r.pose;
+    if (FLAGS_vertices && r.success) {
+      const facetrack::WeakPerspectiveCamera<double> camera(r.pose.data());
+      for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline.shape().col(i)));
+    }
+    csv.Write(row);
+
+    if (!FLAGS_overlay.empty()) {
+      cv::Mat canvas = facetrack::ToBgr8(frame);
+      if (!overlay.isOpened()) {
+        const bool avi = std::filesystem::path(FLAGS_overlay).extension() == ".avi";
+        const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+        if (!overlay.open(overlay_temp, fourcc, source.fps(), canvas.size())) {
+          return Fail(kExitBadInput, FLAGS_overlay + ": cannot open the overlay video for writing");
+        }
+      }
+      if (canvas.size() == size) {
+        DrawOverlay(pipeline, r, source.fps(), &canvas);
+        overlay.write(canvas);
+      }
+    }
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_progress).count();
+    if (FLAGS_progress && (since > (tty ? 0.5 : 10.0))) {
+      last_progress = now;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const double fps = frames / elapsed;
+      char line[160];
+      if (source.expected() > 0) {
+        const double left = std::max(0, source.expected() - frames) / std::max(fps, 1e-6);
+        std::snprintf(line, sizeof(line), "frame %d/%d  %.0f fps  %d:%02d left  tracked %.0f%%", frames,
+                      source.expected(), fps, static_cast<int>(left) / 60, static_cast<int>(left) % 60,
+                      100.0 * tracked / frames);
+      } else {
+        std::snprintf(line, sizeof(line), "frame %d  %.0f fps  tracked %.0f%%", frames, fps, 100.0 * tracked / frames);
+      }
+      std::fprintf(stderr, tty ? "\r%s   " : "%s\n", line);
+    }
+  }
+  if (FLAGS_progress && tty) std::fprintf(stderr, "\n");
+  if (overlay.isOpened()) {
+    overlay.release();
+    if (!facetrack::RenameIntoPlace(overlay_temp, FLAGS_overlay, &error)) return Fail(kExitBadInput, error);
+  }
+  if (!read_error.empty()) return Fail(kExitBadInput, read_error);
+  if (frames == 0) return Fail(kExitBadInput, source.name() + ": no frame could be read (empty or corrupt input)");
+  if (!csv.Close(&error)) return Fail(kExitBadInput, error);
+
+  std::vector<double> sorted = track_ms;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0.0;
+  for (double v : track_ms) sum += v;
+  std::printf("%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections; tracking %.2f ms/frame mean, "
+              "%.2f median; decoding %.2f ms/frame; wrote %s%s%s\n",
+              source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, sum / frames,
+              sorted[sorted.size() / 2], decode_ms / frames, FLAGS_out_csv.c_str(), FLAGS_overlay.empty() ? "" : ", ",
+              FLAGS_overlay.c_str());
+  if (source.expected() > 0 && frames < source.expected() - 1 && FLAGS_max_frames == 0) {
+    return Fail(kExitBadInput, source.name() + ": the video ended after " + std::to_string(frames) + " of its " +
+                                   std::to_string(source.expected()) + " frames (truncated or corrupt); the CSV holds "
+                                   "the frames read");
+  }
+  if (tracked == 0) return Fail(kExitNoFace, source.name() + ": no face was found in any frame");
+  return 0;
+}

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+
+namespace facetrack {
+
+struct FaceInitializerOptions {
+  std::string cascade_dir = "/usr/share/opencv4/haarcascades";   // Debian's opencv-data.
+  // Cascades in cascade_dir (or paths), tried in order until one finds a
+  // face and then until one finds a pair of eyes in it (the second eye
+  // cascade is trained on faces with glasses).
+  std::vector<std::string> face_cascades = {"haarcascade_frontalface_alt2.xml", "haarcascade_frontalface_default.xml"};
+  std::vector<std::string> eye_cascades = {"haarcascade_eye.xml", "haarcascade_eye_tree_eyeglasses.xml"};
+  int min_face_px = 48;             // Smallest face searched for, pixels of the full frame. > 0.
+  int detect_width_px = 320;        // The frame is reduced to this width for the face search. >= 80.
+  bool locate_mouth = true;         // Fit the mouth's vertical shape unit (eq. 18) at initialisation.
+  double mouth_shape_factor = 10.0;  // eq. 18: f, shape-unit steps per model unit of mouth offset. > 0.
+  bool Check(std::string* error) const;
+};
+
+// What initialisation found (thesis section 4.2.1).
+struct FaceInitialization {
+  Pose pose;                       // rx = ry = 0; rz, s, (tx, ty) from the eyes (eq. 14-17).
+  double mouth_shape = 0.0;        // eq. 18: the "mouth vertical position" shape unit.
+  cv::Rect face;                   // The Viola-Jones face box, full-frame pixels.
+  cv::Point2d right_eye, left_eye; // Subject's right (image left) and left eye centres.
+  double mouth_model_y = 0.0;      // Where the lip line was found, model units.
+};
+
+// Viola-Jones face and eye detection, then the model's placement. Holds only
+// the loaded cascades: no per-frame state.
+class FaceInitializer {
+ public:
+  // Loads the cascades; false with a message naming the file that failed.
+  bool Load(const FaceInitializerOptions& options, std::string* error);
+
+  // Looks for a face with two eyes in an 8-bit grey frame; nothing when there
+  // is none (or the eyes are not found: the caller tries again on the next
+  // frame rather than guess). roi, when not empty, is searched first (a
+  // region where the face was last seen), then the whole frame.
+  std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
+                                           const cv::Rect& roi = cv::Rect());
+
+ private:
+  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const cv::Rect& region);
+  FaceInitializerOptions options_;
+  std::vector<cv::CascadeClassifier> faces_;
+  std::vector<cv::CascadeClassifier> eyes_;
+};
+
+// eq. 14-17 on two eye centres (image pixels): roll, scale and translation of
+// the frontal model whose eye centres land on them. Exposed for tests.
+Pose PoseFromEyes(const CandideModel& model, const cv::Point2d& right_eye, const cv::Point2d& left_eye);
+
+// The model's eye centres (subject's right, left): the means of the eye corners.
+Eigen::Vector3d ModelRightEye(const CandideModel& model);
+Eigen::Vector3d ModelLeftEye(const CandideModel& model);
+
+}  // namespace facetrack

@@ -1,0 +1,80 @@
+#include "trackers/head_template.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+
+#include "core/image_sampling.h"
+
+namespace facetrack {
+
+bool HeadTemplateOptions::Check(std::string* error) const {
+  if (grid_step_px <= 0 || grid_step_px > 200) {
+    *error = "template grid_step_px must be in 1..200, got " + std::to_string(grid_step_px);
+    return false;
+  }
+  if (!(inset >= 0.0 && inset < 0.5)) {
+    *error = "template inset must be in [0, 0.5)";
+    return false;
+  }
+  return true;
+}
+
+HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
+                                 const HeadTemplateOptions& options) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  const FrontalRaster raster(shape, triangles);
+  // eq. 37, 38: the grid over the frontal view, its step grid_step_px at the pose's scale.
+  const double step = options.grid_step_px / pose.scale();
+  const Eigen::Vector2d lo = raster.min_xy(), hi = raster.max_xy();
+  const int cols = std::max(1, static_cast<int>((hi.x() - lo.x()) / step));
+  const int rows = std::max(1, static_cast<int>((hi.y() - lo.y()) / step));
+  const SurfaceGrid grid = MakeSurfaceGrid(raster, lo, hi, cols, rows);
+  const WeakPerspectiveCamera<double> camera(pose.data());
+  const std::vector<bool> front = FrontFacingTriangles(shape, triangles, camera.rotation);
+  HeadTemplate head;
+  for (const SurfaceGrid::Cell& cell : grid.cells) {
+    if (!front[cell.point.triangle]) continue;
+    // Inset: the model's outline runs along the face's silhouette, where the
+    // background shows through; a point must have model surface around it.
+    const Eigen::Vector3d p = cell.point.On(shape, triangles);
+    bool inside = true;
+    for (const Eigen::Vector2d& d : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
+                                     Eigen::Vector2d(0, -1)}) {
+      if (!raster.Intersect(p.head<2>() + options.inset * d)) inside = false;
+    }
+    if (!inside) continue;
+    const Eigen::Vector2d uv = camera.Project(p);
+    if (!InsideImage(uv.x(), uv.y(), image.cols, image.rows)) continue;
+    head.points.push_back(cell.point);
+    head.intensities.push_back(SampleBilinear(image, uv.x(), uv.y()));
+  }
+  double sum = 0.0;
+  for (double v : head.intensities) sum += v;
+  head.mean = head.intensities.empty() ? 0.0 : sum / head.intensities.size();
+  for (double v : head.intensities) head.sum_sq += (v - head.mean) * (v - head.mean);
+  return head;
+}
+
+std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                                            const std::vector<Eigen::Vector3i>& triangles) {
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(head.points.size());
+  for (const SurfacePoint& p : head.points) points.push_back(p.On(shape, triangles));
+  return points;
+}
+
+std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose) {
+  const WeakPerspectiveCamera<double> camera(pose.data());
+  std::vector<double> values;
+  values.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector2d uv = camera.Project(p);
+    values.push_back(SampleBilinear(image, uv.x(), uv.y()));
+  }
+  return values;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/frontal_raster.h"
+#include "core/pose.h"
+#include "solvers/template_cost.h"
+
+namespace facetrack {
+
+// The face template of the head tracker (thesis section 4.2.3, figure 5): a
+// grid of points projected onto the model in the frontal view, with the
+// intensity of each in the frame it was taken from.
+struct HeadTemplate {
+  std::vector<SurfacePoint> points;  // On the model surface; follow its deformation.
+  std::vector<double> intensities;   // I_T, grey levels (of the smoothed frame).
+  double mean = 0.0;                 // mean of I_T.
+  double sum_sq = 0.0;               // sum (I_T - mean)^2.
+  int size() const { return static_cast<int>(points.size()); }
+};
+
+struct HeadTemplateOptions {
+  int grid_step_px = 8;       // Grid spacing at the initial scale, pixels. > 0. 8 gives ~400 points on a 160 px face.
+  double inset = 0.06;        // Points this close (model units) to the model's outline are left out: background. >= 0.
+  bool Check(std::string* error) const;
+};
+
+// Extracts the template from a frame (CV_32FC1) at a pose, on a model shape.
+// Points on back-facing triangles or outside the image are left out.
+HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
+                                 const HeadTemplateOptions& options);
+
+// The 3D positions of the template's points on a shape.
+std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                                            const std::vector<Eigen::Vector3i>& triangles);
+
+// The image intensities at the template's points under a pose.
+std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose);
+
+}  // namespace facetrack

@@ -1,0 +1,151 @@
+#include "trackers/optical_flow_tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <glog/logging.h>
+#include <opencv2/video/tracking.hpp>
+
+#include "solvers/point_registration_cost.h"
+
+namespace facetrack {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+bool OpticalFlowOptions::Check(std::string* error) const {
+  if (window_px < 5 || window_px % 2 == 0 || window_px > 101) {
+    *error = "optical flow window_px must be odd and in 5..101, got " + std::to_string(window_px);
+    return false;
+  }
+  if (pyramid_levels < 0 || pyramid_levels > 6) {
+    *error = "optical flow pyramid_levels must be in 0..6";
+    return false;
+  }
+  if (!(outlier_c > 0.0) || !(robust_scale_px > 0.0)) {
+    *error = "optical flow outlier_c and robust_scale_px must be > 0";
+    return false;
+  }
+  return solve.Check(error);
+}
+
+std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const std::vector<bool>& valid, double c) {
+  std::vector<double> sq;
+  for (size_t i = 0; i < distances.size(); ++i) {
+    if (valid[i]) sq.push_back(distances[i] * distances[i]);
+  }
+  std::vector<bool> outliers(distances.size(), false);
+  if (sq.size() < 4) return outliers;
+  std::vector<double> sorted = sq;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  double mean = 0.0;
+  for (double v : sq) mean += v;
+  mean /= sq.size();
+  double var = 0.0;
+  for (double v : sq) var += (v - mean) * (v - mean);
+  const double sigma = std::sqrt(var / sq.size());
+  if (!(sigma > 1e-12)) return outliers;
+  for (size_t i = 0; i < distances.size(); ++i) {
+    if (valid[i]) outliers[i] = std::abs((distances[i] * distances[i] - median) / sigma) > c;  // eq. 23
+  }
+  return outliers;
+}
+
+OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
+                                   const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
+                                   const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
+                                   const Pose& start, const OpticalFlowOptions& options) {
+  const size_t n = points.size();
+  CHECK_EQ(active.size(), n);
+  CHECK_EQ(outliers.size(), n);
+  CHECK_EQ(static_cast<size_t>(vertices.cols()), n);
+  OpticalFlowResult result;
+  result.pose = start;
+  result.tracked.assign(n, Eigen::Vector2d::Zero());
+  result.tracked_ok.assign(n, false);
+  result.distances.assign(n, 0.0);
+  result.outliers_next.assign(n, false);
+
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<cv::Point2f> from, to;
+  std::vector<int> index;
+  for (size_t i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    from.emplace_back(static_cast<float>(points[i].x()), static_cast<float>(points[i].y()));
+    index.push_back(static_cast<int>(i));
+  }
+  std::vector<uchar> status;
+  std::vector<float> err;
+  if (!from.empty()) {
+    cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, from, to, status, err,
+                             cv::Size(options.window_px, options.window_px), options.pyramid_levels,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03));
+  }
+  result.flow_ms = MsSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  std::vector<Eigen::Vector3d> fit_vertices;
+  std::vector<Eigen::Vector2d> fit_points;
+  for (size_t k = 0; k < index.size(); ++k) {
+    const int i = index[k];
+    if (!status[k]) continue;
+    result.tracked[i] = Eigen::Vector2d(to[k].x, to[k].y);
+    result.tracked_ok[i] = true;
+    if (options.remove_outliers && outliers[i]) {
+      ++result.points_dropped;
+      continue;
+    }
+    fit_vertices.push_back(vertices.col(i));
+    fit_points.push_back(result.tracked[i]);
+  }
+  result.points_used = static_cast<int>(fit_points.size());
+  if (result.points_used < 6) {
+    result.fit_ms = MsSince(t0);
+    return result;  // Not enough to fit six parameters.
+  }
+  ceres::Problem problem;
+  switch (options.residual) {
+    case RegistrationResidual::kSummedDistance:
+      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points), nullptr, result.pose.data());
+      break;
+    case RegistrationResidual::kPerPoint:
+    case RegistrationResidual::kPerPointCauchy:
+      for (size_t k = 0; k < fit_points.size(); ++k) {
+        ceres::LossFunction* loss = options.residual == RegistrationResidual::kPerPointCauchy
+                                        ? new ceres::CauchyLoss(options.robust_scale_px)
+                                        : nullptr;
+        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k]), loss,
+                                 result.pose.data());
+      }
+      break;
+  }
+  problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
+  result.summary = Solve(options.solve, &problem);
+  result.ok = result.summary.usable;
+
+  // Distances at the fit, for the next frame's outliers (eq. 23) and the
+  // switching rule's sigma_optflow (section 4.2.4).
+  const WeakPerspectiveCamera<double> camera(result.pose.data());
+  std::vector<double> sq;
+  for (size_t i = 0; i < n; ++i) {
+    if (!result.tracked_ok[i]) continue;
+    result.distances[i] = (camera.Project(vertices.col(i)) - result.tracked[i]).norm();
+    sq.push_back(result.distances[i] * result.distances[i]);
+  }
+  double mean = 0.0, var = 0.0;
+  for (double v : sq) mean += v;
+  mean /= std::max<size_t>(1, sq.size());
+  for (double v : sq) var += (v - mean) * (v - mean);
+  result.sigma_sq_distance = std::sqrt(var / std::max<size_t>(1, sq.size()));
+  result.outliers_next = DistanceOutliers(result.distances, result.tracked_ok, options.outlier_c);
+  result.fit_ms = MsSince(t0);
+  return result;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,261 @@
+#include "trackers/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <glog/logging.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "core/frontal_raster.h"
+#include "core/image_sampling.h"
+
+namespace facetrack {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Any supported frame as 8-bit grey.
+cv::Mat ToGray8(const cv::Mat& frame) {
+  cv::Mat eight = frame;
+  if (frame.depth() == CV_16U) frame.convertTo(eight, CV_8U, 1.0 / 257.0);
+  CHECK_EQ(eight.depth(), CV_8U) << "frames must be 8-bit or 16-bit";
+  cv::Mat gray;
+  switch (eight.channels()) {
+    case 1:
+      gray = eight;
+      break;
+    case 3:
+      cv::cvtColor(eight, gray, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(eight, gray, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      LOG(FATAL) << "frames must have 1, 3 or 4 channels";
+  }
+  return gray;
+}
+
+// The box of the projected model, for the re-detection's region of interest.
+cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose) {
+  const WeakPerspectiveCamera<double> camera(pose.data());
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (Eigen::Index i = 0; i < shape.cols(); ++i) {
+    const Eigen::Vector2d p = camera.Project(shape.col(i));
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  return cv::Rect(cv::Point(cvFloor(x0), cvFloor(y0)), cv::Point(cvCeil(x1), cvCeil(y1)));
+}
+
+}  // namespace
+
+bool PipelineOptions::Check(std::string* error) const {
+  if (!init.Check(error) || !flow.Check(error) || !templ.Check(error)) return false;
+  if (!use_optical_flow && !use_template) {
+    *error = "at least one of the optical flow and the template stage must run";
+    return false;
+  }
+  if (!(reproject_motion_px >= 0.0) || !(reproject_sigma_px2 >= 0.0)) {
+    *error = "reproject_motion_px and reproject_sigma_px2 must be >= 0";
+    return false;
+  }
+  if (!(max_template_error > 0.0)) {
+    *error = "max_template_error must be > 0";
+    return false;
+  }
+  if (max_bad_frames < 0) {
+    *error = "max_bad_frames must be >= 0";
+    return false;
+  }
+  if (!(smooth_sigma_px >= 0.0 && smooth_sigma_px <= 10.0)) {
+    *error = "smooth_sigma_px must be in 0..10";
+    return false;
+  }
+  return true;
+}
+
+Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : model_(model), options_(options) {
+  mouth_shape_unit_ = model.FindShapeUnit("mouth_vertical_position");
+  shape_params_ = Eigen::VectorXd::Zero(model.shape_units.size());
+  animation_params_ = Eigen::VectorXd::Zero(model.animation_units.size());
+  shape_ = model.vertices;
+}
+
+bool Pipeline::Init(std::string* error) {
+  if (!options_.Check(error)) return false;
+  if (mouth_shape_unit_ < 0) {
+    *error = "the model has no 'Mouth vertical position' shape unit";
+    return false;
+  }
+  return initializer_.Load(options_.init, error);
+}
+
+void Pipeline::ResetFlowPoints(const Pose& pose) {
+  const WeakPerspectiveCamera<double> camera(pose.data());
+  const std::vector<bool> visible =
+      VisibleVertices(model_.NumVertices(), model_.triangles, FrontFacingTriangles(shape_, model_.triangles, camera.rotation));
+  flow_points_.resize(model_.NumVertices());
+  flow_active_.assign(model_.NumVertices(), false);
+  for (int i = 0; i < model_.NumVertices(); ++i) {
+    flow_points_[i] = camera.Project(shape_.col(i));
+    flow_active_[i] = visible[i] && InsideImage(flow_points_[i].x(), flow_points_[i].y(), frame_size_.width,
+                                                frame_size_.height);
+  }
+}
+
+bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
+  const auto t0 = Clock::now();
+  cv::Rect roi;
+  if (!last_face_.empty()) {
+    // Around where the face was last seen, twice its size.
+    roi = cv::Rect(last_face_.x - last_face_.width / 2, last_face_.y - last_face_.height / 2, last_face_.width * 2,
+                   last_face_.height * 2);
+  }
+  const std::optional<FaceInitialization> found = initializer_.Detect(gray, model_, roi);
+  result->timings.detect_ms += MsSince(t0);
+  if (!found) return false;
+  shape_params_.setZero();
+  shape_params_[mouth_shape_unit_] = found->mouth_shape;  // eq. 18
+  animation_params_.setZero();
+  shape_ = model_.Deform(shape_params_, animation_params_);
+  pose_ = found->pose;
+  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.templ.grid);
+  template_state_ = InitialTemplateState(template_);
+  ResetFlowPoints(pose_);
+  flow_outliers_.assign(model_.NumVertices(), false);
+  bad_frames_ = 0;
+  tracking_ = template_.size() >= 20;
+  last_face_ = ProjectedBox(shape_, pose_);
+  result->initialized = tracking_;
+  result->success = tracking_;
+  result->pose = pose_;
+  result->confidence = tracking_ ? 1.0 : 0.0;
+  result->template_points = template_.size();
+  return tracking_;
+}
+
+FrameResult Pipeline::Track(const cv::Mat& frame) {
+  const auto t_start = Clock::now();
+  FrameResult result;
+  result.frame = ++frame_;
+  CHECK(!frame.empty());
+  if (frame.size() != frame_size_) {
+    tracking_ = false;  // A new size: start over.
+    previous_pyramid_.clear();
+    last_face_ = cv::Rect();
+    frame_size_ = frame.size();
+  }
+  auto t0 = Clock::now();
+  const cv::Mat gray = ToGray8(frame);
+  cv::Mat smooth;
+  gray.convertTo(smooth, CV_32F);
+  if (options_.smooth_sigma_px > 0.0) cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), options_.smooth_sigma_px);
+  std::vector<cv::Mat> pyramid;
+  if (options_.use_optical_flow) {
+    cv::buildOpticalFlowPyramid(gray, pyramid, cv::Size(options_.flow.window_px, options_.flow.window_px),
+                                options_.flow.pyramid_levels);
+  }
+  result.timings.convert_ms = MsSince(t0);
+
+  if (!tracking_ || (options_.use_optical_flow && previous_pyramid_.empty())) {
+    Initialize(gray, smooth, &result);
+  } else {
+    const Pose previous = pose_;
+    Pose estimate = pose_;
+    OpticalFlowResult flow;
+    // 1. Optical-flow pre-estimation (4.2.2).
+    if (options_.use_optical_flow) {
+      flow = TrackOpticalFlow(previous_pyramid_, pyramid, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
+                              options_.flow);
+      result.timings.flow_lk_ms = flow.flow_ms;
+      result.timings.flow_fit_ms = flow.fit_ms;
+      result.flow_summary = flow.summary;
+      result.flow_points = flow.points_used;
+      result.flow_outliers = flow.points_dropped;
+      if (flow.ok) estimate = flow.pose;
+    }
+    // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
+    {
+      const WeakPerspectiveCamera<double> a(estimate.data()), b(previous.data());
+      double sum = 0.0;
+      for (int i = 0; i < model_.NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
+      result.motion_px = sum / model_.NumVertices();
+    }
+    // 2. Template refinement (4.2.3).
+    bool acceptable = true;
+    Pose refined = estimate;
+    TemplateResult templ;
+    if (options_.use_template) {
+      t0 = Clock::now();
+      templ = RefinePose(smooth, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
+                         estimate, options_.templ);
+      result.timings.template_ms = MsSince(t0);
+      result.template_summary = templ.summary;
+      result.template_error = templ.zssd;
+      result.template_points = templ.points_used;
+      result.template_outliers = template_.size() - templ.points_used;
+      acceptable = templ.summary.usable && templ.zssd <= options_.max_template_error;
+      refined = templ.pose;
+    }
+    // A pose that leaves the picture or shrinks to nothing is lost whatever the error says.
+    const bool plausible = refined.scale() > 5.0 && refined.scale() < 4.0 * std::max(frame.cols, frame.rows) &&
+                           refined.tx() > -0.5 * frame.cols && refined.tx() < 1.5 * frame.cols &&
+                           refined.ty() > -0.5 * frame.rows && refined.ty() < 1.5 * frame.rows;
+    acceptable = acceptable && plausible;
+    // 3. The switching scheme (4.2.4).
+    if (acceptable) {
+      bad_frames_ = 0;
+      pose_ = refined;
+      if (options_.use_template) template_state_ = templ.next;
+      const bool slow = result.motion_px <= options_.reproject_motion_px;
+      const bool scattered = options_.use_optical_flow && flow.sigma_sq_distance > options_.reproject_sigma_px2;
+      if (!options_.use_optical_flow || !options_.use_template || slow || scattered) {
+        ResetFlowPoints(pose_);
+        result.reprojected = true;
+      }
+    } else {
+      ++bad_frames_;
+      // Fast motion may excuse a few poor frames; slow motion does not.
+      if (!plausible || result.motion_px < options_.reproject_motion_px || bad_frames_ > options_.max_bad_frames) {
+        tracking_ = false;
+        result.lost = true;
+      } else {
+        pose_ = refined;
+      }
+    }
+    if (tracking_ && !result.reprojected && options_.use_optical_flow) {
+      // Keep following the flow's points; those it lost are dropped.
+      for (int i = 0; i < model_.NumVertices(); ++i) {
+        if (flow.tracked_ok[i]) {
+          flow_points_[i] = flow.tracked[i];
+        } else {
+          flow_active_[i] = false;
+        }
+      }
+    }
+    if (options_.use_optical_flow) flow_outliers_ = flow.outliers_next;
+    if (tracking_) {
+      result.success = true;
+      result.pose = pose_;
+      result.confidence = options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0;
+      if (!acceptable) result.confidence *= 0.5;
+      last_face_ = ProjectedBox(shape_, pose_);
+      // 4. The feature trackers (section 4.3) run here, on pose_.
+    } else {
+      // 5. Lost: re-locate the head in this same frame and restart both trackers.
+      Initialize(gray, smooth, &result);
+    }
+  }
+  if (options_.use_optical_flow) previous_pyramid_ = std::move(pyramid);
+  result.timings.total_ms = MsSince(t_start);
+  return result;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,100 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+#include "solvers/solve.h"
+#include "trackers/face_initializer.h"
+#include "trackers/head_template.h"
+#include "trackers/optical_flow_tracker.h"
+#include "trackers/template_tracker.h"
+
+namespace facetrack {
+
+struct PipelineOptions {
+  FaceInitializerOptions init;        // Viola-Jones initialisation (4.2.1).
+  OpticalFlowOptions flow;            // Pre-estimation (4.2.2).
+  TemplateTrackerOptions templ;       // Refinement (4.2.3).
+  bool use_optical_flow = true;       // Ablation: false starts the template from the previous pose.
+  bool use_template = true;           // Ablation: false keeps the optical-flow estimate.
+  double reproject_motion_px = 10.0;  // 4.2.4: d, re-project the flow points when d_optflow <= d (eq. 36).
+  double reproject_sigma_px2 = 100.0; // 4.2.4: c, ... or when sigma_optflow > c.
+  double max_template_error = 0.6;    // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
+  int max_bad_frames = 3;             // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
+  double smooth_sigma_px = 1.0;       // Gaussian smoothing of the frame for the template, pixels. >= 0.
+  bool Check(std::string* error) const;
+};
+
+// What one frame gave: the pose when tracked, how far to trust it, how long
+// each stage took and what its solver did.
+struct FrameResult {
+  int frame = 0;                // 1-based, in the order Track() was called.
+  bool success = false;         // The pose is tracked in this frame.
+  bool initialized = false;     // Viola-Jones (re)placed the model in this frame.
+  bool lost = false;            // The head was lost in this frame (4.2.4).
+  double confidence = 0.0;      // 0..1: 1 - ZSSD-N / 2, the template's correlation with the frame.
+  Pose pose;
+  double template_error = 0.0;  // ZSSD-N (eq. 26) of the refined pose.
+  double motion_px = 0.0;       // d_optflow (eq. 36).
+  bool reprojected = false;     // The flow points were re-projected from the refined pose.
+  int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
+  SolveSummary flow_summary, template_summary;
+  struct Timings {
+    double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, features_ms = 0,
+           total_ms = 0;
+  } timings;
+};
+
+// The head tracker of the thesis (section 4.2): per frame, optical flow, then
+// template, then the feature trackers (section 4.3, to come), with the
+// switching scheme, head-loss detection and re-initialisation of 4.2.4. The
+// one holder of per-frame state.
+class Pipeline {
+ public:
+  Pipeline(const CandideModel& model, const PipelineOptions& options);
+
+  // Checks the options and loads the cascades; false with a message.
+  bool Init(std::string* error);
+
+  // One frame: 8-bit or 16-bit, grey, BGR or BGRA. Frames must keep one size
+  // (a change of size restarts the tracker).
+  FrameResult Track(const cv::Mat& frame);
+
+  // The model's current shape (identity and expression), for drawing and CSVs.
+  const Eigen::Matrix3Xd& shape() const { return shape_; }
+  const CandideModel& model() const { return model_; }
+  bool tracking() const { return tracking_; }
+
+ private:
+  bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  void ResetFlowPoints(const Pose& pose);
+
+  const CandideModel& model_;
+  const PipelineOptions options_;
+  FaceInitializer initializer_;
+  int mouth_shape_unit_ = -1;
+
+  // Per-frame state.
+  int frame_ = 0;
+  bool tracking_ = false;
+  cv::Size frame_size_;
+  Eigen::VectorXd shape_params_;
+  Eigen::VectorXd animation_params_;
+  Eigen::Matrix3Xd shape_;
+  Pose pose_;
+  std::vector<cv::Mat> previous_pyramid_;
+  std::vector<Eigen::Vector2d> flow_points_;
+  std::vector<bool> flow_active_;
+  std::vector<bool> flow_outliers_;
+  HeadTemplate template_;
+  TemplateTrackState template_state_;
+  int bad_frames_ = 0;
+  cv::Rect last_face_;
+};
+
+}  // namespace facetrack

@@ -1,0 +1,121 @@
+#include "trackers/template_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <glog/logging.h>
+
+namespace facetrack {
+
+bool TemplateTrackerOptions::Check(std::string* error) const {
+  if (!grid.Check(error)) return false;
+  if (!(outlier_sigma > 0.0)) {
+    *error = "template outlier_sigma must be > 0";
+    return false;
+  }
+  if (!(max_outlier_share >= 0.0 && max_outlier_share <= 0.9)) {
+    *error = "template max_outlier_share must be in 0..0.9";
+    return false;
+  }
+  return solve.Check(error);
+}
+
+TemplateTrackState InitialTemplateState(const HeadTemplate& head) {
+  TemplateTrackState state;
+  state.normalization.template_mean = head.mean;
+  state.normalization.image_mean = head.mean;
+  state.normalization.v = std::max(1e-9, head.sum_sq);  // eq. 27 with I = I_T: sqrt(sum^2 * sum^2).
+  state.outliers.assign(head.size(), false);
+  state.points_used_before = head.size();
+  return state;
+}
+
+TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                          const TemplateTrackState& state, const Pose& start, const TemplateTrackerOptions& options) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  CHECK_EQ(static_cast<int>(points.size()), head.size());
+  CHECK_EQ(static_cast<int>(state.outliers.size()), head.size());
+  std::vector<Eigen::Vector3d> used_points;
+  std::vector<double> used_intensities;
+  std::vector<int> used_index;
+  for (int i = 0; i < head.size(); ++i) {
+    if (options.remove_outliers && state.outliers[i]) continue;
+    used_points.push_back(points[i]);
+    used_intensities.push_back(head.intensities[i]);
+    used_index.push_back(i);
+  }
+  TemplateResult result;
+  result.points_used = static_cast<int>(used_points.size());
+  // eq. 31, 32: v corrected for the change in the number of points.
+  ZssdNormalization norm = state.normalization;
+  const double n_p = std::max(1, result.points_used);
+  const double c = static_cast<double>(state.points_used_before) * head.size() / (n_p * n_p);
+  norm.v = std::sqrt(c) * state.normalization.v;
+
+  result.pose = start;
+  ceres::Problem problem;
+  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm), nullptr,
+                           result.pose.data());
+  problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
+  result.summary = Solve(options.solve, &problem);
+
+  // The result measured over every template point: ZSSD-N (eq. 26) over the
+  // points used, the next frame's normalisation (eq. 27 at the result) and
+  // outliers (eq. 33-35).
+  const std::vector<double> sampled = SampleAtPoints(image, points, result.pose);
+  double image_mean = 0.0;
+  for (double v : sampled) image_mean += v;
+  image_mean /= std::max<size_t>(1, sampled.size());
+  double used_t = 0.0, used_i = 0.0;
+  for (int i : used_index) {
+    used_t += head.intensities[i];
+    used_i += sampled[i];
+  }
+  used_t /= n_p;
+  used_i /= n_p;
+  double ssd = 0.0, st = 0.0, si = 0.0;
+  for (int i : used_index) {
+    const double t = head.intensities[i] - used_t, v = sampled[i] - used_i;
+    ssd += (t - v) * (t - v);
+    st += t * t;
+    si += v * v;
+  }
+  result.zssd = ssd / std::sqrt(std::max(1e-12, st * si));  // eq. 26
+
+  double sum_sq_image = 0.0;
+  for (double v : sampled) sum_sq_image += (v - image_mean) * (v - image_mean);
+  result.next.normalization.template_mean = head.mean;
+  result.next.normalization.image_mean = image_mean;
+  result.next.normalization.v = std::max(1e-9, std::sqrt(head.sum_sq * sum_sq_image));  // eq. 27
+  result.next.points_used_before = head.size();
+
+  // eq. 34: x_i = e_norm^2 (eq. 30 at the result, with the new normalisation).
+  std::vector<double> x(head.size());
+  const double inv_sqrt_v = 1.0 / std::sqrt(result.next.normalization.v);
+  for (int i = 0; i < head.size(); ++i) {
+    const double e = ((head.intensities[i] - head.mean) - (sampled[i] - image_mean)) * inv_sqrt_v;
+    x[i] = e * e;
+  }
+  std::vector<double> sorted = x;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+  double var = 0.0;
+  for (double v : x) var += (v - median) * (v - median);
+  const double sigma_x = std::sqrt(var / std::max<size_t>(1, x.size()));  // eq. 35
+  result.next.outliers.assign(head.size(), false);
+  std::vector<int> candidates;
+  for (int i = 0; i < head.size(); ++i) {
+    if (x[i] > options.outlier_sigma * sigma_x) candidates.push_back(i);  // eq. 33
+  }
+  // Never drop more than max_outlier_share: keep the best of the candidates.
+  const size_t max_out = static_cast<size_t>(options.max_outlier_share * head.size());
+  if (candidates.size() > max_out) {
+    std::sort(candidates.begin(), candidates.end(), [&](int a, int b) { return x[a] > x[b]; });
+    candidates.resize(max_out);
+  }
+  for (int i : candidates) result.next.outliers[i] = true;
+  return result;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/pose.h"
+#include "solvers/solve.h"
+#include "solvers/template_cost.h"
+#include "trackers/head_template.h"
+
+namespace facetrack {
+
+struct TemplateTrackerOptions {
+  HeadTemplateOptions grid;      // The template's point grid.
+  bool remove_outliers = true;   // eq. 33-35: drop the previous frame's occluded points.
+  double outlier_sigma = 1.0;    // eq. 33: a point is an outlier when e^2 > this * sigma_x (thesis: 1). > 0.
+  double max_outlier_share = 0.5;  // At most this share of the points is dropped (the worst first). 0..0.9.
+  SolveOptions solve;            // Thesis table 1: at most 10 iterations.
+  bool Check(std::string* error) const;
+};
+
+// The template tracker's state carried from one frame to the next (held by
+// the Pipeline): the previous fitted frame's normalisation and outliers.
+struct TemplateTrackState {
+  ZssdNormalization normalization;  // eq. 30-32, from the previous fitted frame.
+  std::vector<bool> outliers;       // eq. 33: excluded in this frame. One per template point.
+  int points_used_before = 0;       // N_{p,t-1} of eq. 32.
+};
+
+struct TemplateResult {
+  Pose pose;
+  SolveSummary summary;
+  double zssd = 0.0;         // eq. 26 at the result over the points used: 0 perfect, 2 uncorrelated.
+  int points_used = 0;       // N_p.
+  TemplateTrackState next;   // For the next frame: normalisation at the result, new outliers.
+};
+
+// Refines a pose with the ZSSD-N template residual (thesis section 4.2.3):
+// builds one ceres::Problem of a TemplateCost over the inlier points, solves
+// it from `start`, then measures the result and the next frame's outliers.
+// image: the frame as CV_32FC1 (smoothed as the template was).
+TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                          const TemplateTrackState& state, const Pose& start, const TemplateTrackerOptions& options);
+
+// The state at the frame the template was taken from.
+TemplateTrackState InitialTemplateState(const HeadTemplate& head);
+
+}  // namespace facetrack
