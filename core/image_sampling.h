@@ -28,8 +28,10 @@ inline bool InsideImage(double u, double v, int width, int height) {
 // not use such values test InsideImage() first.
 template <typename T>
 T SampleBilinear(const cv::Mat& image, const T& u, const T& v) {
-  CHECK(image.type() == CV_8UC1 || image.type() == CV_32FC1) << "SampleBilinear needs CV_8UC1 or CV_32FC1";
-  CHECK(!image.empty());
+  // Programmer errors (glog's LOG(FATAL); no CHECK macro in headers that tests include).
+  if (image.empty() || (image.type() != CV_8UC1 && image.type() != CV_32FC1)) {
+    LOG(FATAL) << "SampleBilinear needs a non-empty CV_8UC1 or CV_32FC1 image";
+  }
   const int width = image.cols;
   const int height = image.rows;
   const double uf = ScalarValue(u);

@@ -95,12 +95,8 @@ bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
 // The input: a video, a camera, or a sorted folder of images.
 class FrameSource {
  public:
+  // Exactly one of --video, --images, --camera (checked with the flags).
   bool Open(std::string* error) {
-    const int given = !FLAGS_video.empty() + !FLAGS_images.empty() + (FLAGS_camera >= 0);
-    if (given != 1) {
-      *error = "give exactly one input: --video, --images or --camera";
-      return false;
-    }
     if (!FLAGS_images.empty()) {
       name_ = FLAGS_images;
       std::error_code ec;
@@ -206,6 +202,9 @@ int main(int argc, char** argv) {
     return status;
   }
   std::string error;
+  if (!FLAGS_video.empty() + !FLAGS_images.empty() + (FLAGS_camera >= 0) != 1) {
+    return Fail(kExitBadFlags, "give exactly one input: --video, --images or --camera");
+  }
   if (FLAGS_out_csv.empty()) return Fail(kExitBadFlags, "--out_csv is required");
   if (FLAGS_max_frames < 0) return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
   facetrack::PipelineOptions options;

@@ -107,86 +107,86 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
   cv::equalizeHist(small, small);
-  std::vector<cv::Rect> faces;
   const int min_face = std::max(20, static_cast<int>(options_.min_face_px * reduce));
-  for (cv::CascadeClassifier& cascade : faces_) {
-    cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face));
-    if (!faces.empty()) break;
-  }
-  std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
-  for (const cv::Rect& f_small : faces) {
-    const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
-                        cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));
-    // Eyes in the upper part of the face box, at full resolution.
-    const cv::Rect upper =
-        cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) & cv::Rect(0, 0, gray.cols, gray.rows);
-    if (upper.empty()) continue;
-    cv::Mat eyes_roi;
-    cv::equalizeHist(gray(upper), eyes_roi);
-    // The best pair: one eye in each half, at similar heights, far enough apart.
-    double best = -1.0;
-    cv::Point2d best_r, best_l;
-    for (cv::CascadeClassifier& cascade : eyes_) {
-      if (best >= 0.0) break;
-      std::vector<cv::Rect> eyes;
-      cascade.detectMultiScale(eyes_roi, eyes, 1.1, 3, cv::CASCADE_SCALE_IMAGE,
-                               cv::Size(std::max(8, face.width / 10), std::max(8, face.width / 10)),
-                               cv::Size(face.width / 2, face.width / 2));
-      for (size_t i = 0; i < eyes.size(); ++i) {
-        for (size_t j = 0; j < eyes.size(); ++j) {
-          const cv::Point2d a(upper.x + eyes[i].x + eyes[i].width / 2.0, upper.y + eyes[i].y + eyes[i].height / 2.0);
-          const cv::Point2d b(upper.x + eyes[j].x + eyes[j].width / 2.0, upper.y + eyes[j].y + eyes[j].height / 2.0);
-          const double mid = face.x + face.width / 2.0;
-          if (!(a.x < mid && b.x > mid)) continue;
-          const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
-          if (dx < 0.32 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
-          const double score = std::min(eyes[i].area(), eyes[j].area()) / (1.0 + dy);
-          if (score > best) {
-            best = score;
-            best_r = a;
-            best_l = b;
+  // Each face cascade in turn, until a face of it shows two eyes.
+  for (cv::CascadeClassifier& face_cascade : faces_) {
+    std::vector<cv::Rect> faces;
+    face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face));
+    std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+    for (const cv::Rect& f_small : faces) {
+      const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
+                          cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));
+      // Eyes in the upper part of the face box, at full resolution.
+      const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
+                             cv::Rect(0, 0, gray.cols, gray.rows);
+      if (upper.empty()) continue;
+      cv::Mat eyes_roi;
+      cv::equalizeHist(gray(upper), eyes_roi);
+      // The best pair: one eye in each half, at similar heights, far enough apart.
+      double best = -1.0;
+      cv::Point2d best_r, best_l;
+      for (cv::CascadeClassifier& cascade : eyes_) {
+        if (best >= 0.0) break;
+        std::vector<cv::Rect> eyes;
+        cascade.detectMultiScale(eyes_roi, eyes, 1.1, 3, cv::CASCADE_SCALE_IMAGE,
+                                 cv::Size(std::max(8, face.width / 10), std::max(8, face.width / 10)),
+                                 cv::Size(face.width / 2, face.width / 2));
+        for (size_t i = 0; i < eyes.size(); ++i) {
+          for (size_t j = 0; j < eyes.size(); ++j) {
+            const cv::Point2d a(upper.x + eyes[i].x + eyes[i].width / 2.0, upper.y + eyes[i].y + eyes[i].height / 2.0);
+            const cv::Point2d b(upper.x + eyes[j].x + eyes[j].width / 2.0, upper.y + eyes[j].y + eyes[j].height / 2.0);
+            const double mid = face.x + face.width / 2.0;
+            if (!(a.x < mid && b.x > mid)) continue;
+            const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
+            if (dx < 0.32 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
+            const double score = std::min(eyes[i].area(), eyes[j].area()) / (1.0 + dy);
+            if (score > best) {
+              best = score;
+              best_r = a;
+              best_l = b;
+            }
           }
         }
       }
-    }
-    if (best < 0.0) continue;
-    FaceInitialization init;
-    init.face = face;
-    init.right_eye = best_r;
-    init.left_eye = best_l;
-    init.pose = PoseFromEyes(model, best_r, best_l);
-    init.mouth_model_y = kModelLipLineY;
-    if (options_.locate_mouth) {
-      // No mouth cascade ships with OpenCV 4: the lip line is the darkest
-      // row of the face's lower middle, sampled in model coordinates through
-      // the eye-based pose (docs/decisions.md).
-      const WeakPerspectiveCamera<double> camera(init.pose.data());
-      double darkest = 1e300;
-      std::vector<double> profile;
-      const double y_from = -0.33, y_to = -0.62, step = 0.005;
-      for (double y = y_from; y >= y_to; y -= step) {
-        double sum = 0.0;
-        int n = 0;
-        for (double x = -0.12; x <= 0.12; x += 0.02) {
-          const Eigen::Vector2d uv = camera.Project(Eigen::Vector3d(x, y, 0.1));
-          if (!InsideImage(uv.x(), uv.y(), gray.cols, gray.rows)) continue;
-          sum += SampleBilinear(gray, uv.x(), uv.y());
-          ++n;
+      if (best < 0.0) continue;
+      FaceInitialization init;
+      init.face = face;
+      init.right_eye = best_r;
+      init.left_eye = best_l;
+      init.pose = PoseFromEyes(model, best_r, best_l);
+      init.mouth_model_y = kModelLipLineY;
+      if (options_.locate_mouth) {
+        // No mouth cascade ships with OpenCV 4: the lip line is the darkest
+        // row of the face's lower middle, sampled in model coordinates through
+        // the eye-based pose (docs/decisions.md).
+        const WeakPerspectiveCamera<double> camera(init.pose.data());
+        double darkest = 1e300;
+        std::vector<double> profile;
+        const double y_from = -0.33, y_to = -0.62, step = 0.005;
+        for (double y = y_from; y >= y_to; y -= step) {
+          double sum = 0.0;
+          int n = 0;
+          for (double x = -0.12; x <= 0.12; x += 0.02) {
+            const Eigen::Vector2d uv = camera.Project(Eigen::Vector3d(x, y, 0.1));
+            if (!InsideImage(uv.x(), uv.y(), gray.cols, gray.rows)) continue;
+            sum += SampleBilinear(gray, uv.x(), uv.y());
+            ++n;
+          }
+          profile.push_back(n > 0 ? sum / n : 1e300);
         }
-        profile.push_back(n > 0 ? sum / n : 1e300);
-      }
-      // Smooth over three rows, take the minimum.
-      for (size_t k = 1; k + 1 < profile.size(); ++k) {
-        const double v = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
-        if (v < darkest) {
-          darkest = v;
-          init.mouth_model_y = y_from - k * step;
+        // Smooth over three rows, take the minimum.
+        for (size_t k = 1; k + 1 < profile.size(); ++k) {
+          const double v = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
+          if (v < darkest) {
+            darkest = v;
+            init.mouth_model_y = y_from - k * step;
+          }
         }
+        // eq. 18: the shape unit that moves the model's lip line there.
+        init.mouth_shape = std::clamp(options_.mouth_shape_factor * (init.mouth_model_y - kModelLipLineY), -1.5, 1.5);
       }
-      // eq. 18: the shape unit that moves the model's lip line there.
-      init.mouth_shape = std::clamp(options_.mouth_shape_factor * (init.mouth_model_y - kModelLipLineY), -1.5, 1.5);
+      return init;
     }
-    return init;
   }
   return std::nullopt;
 }

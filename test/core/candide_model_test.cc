@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/candide_model.h"
 
-#include <catch2/catch.hpp>
 
 #include "test/core/test_data.h"
 

@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/data_dir.h"
 
-#include <catch2/catch.hpp>
 #include <filesystem>
 
 using Catch::Matchers::Contains;

@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/frontal_raster.h"
 
-#include <catch2/catch.hpp>
 
 #include "core/pose.h"
 #include "test/core/test_data.h"

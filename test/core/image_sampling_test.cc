@@ -1,8 +1,9 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/image_sampling.h"
 
 #include <ceres/jet.h>
 
-#include <catch2/catch.hpp>
 
 using facetrack::SampleBilinear;
 

@@ -1,8 +1,9 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/pose.h"
 
 #include <ceres/ceres.h>
 
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
 

@@ -1,6 +1,7 @@
 #pragma once
 
-#include <catch2/catch.hpp>
+#include "test/catch.h"  // First: see the header.
+
 #include <string>
 
 #include "core/candide_model.h"

@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "core/wfm_parser.h"
 
-#include <catch2/catch.hpp>
 #include <fstream>
 #include <sstream>
 #include <string>

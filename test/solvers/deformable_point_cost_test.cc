@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "solvers/deformable_point_cost.h"
 
-#include <catch2/catch.hpp>
 #include <memory>
 
 #include "core/pose.h"

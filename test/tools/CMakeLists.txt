@@ -32,5 +32,57 @@ facetrack_cli_test(synth_negative_frames 2 "--frames must be in" ${synth_tool} -
 facetrack_cli_test(synth_bad_pinhole 2 "pinhole distance must be 0 or > 1.5" ${synth_tool} --out_dir=${cli_out}/x --pinhole_distance=0.5)
 facetrack_cli_test(eval_missing_truth 1 "/nonexistent: no such file or folder" ${eval_tool} --tracked=/tmp --truth=/nonexistent)
 facetrack_cli_test(eval_needs_flags 2 "--tracked and --truth are required" ${eval_tool})
-facetrack_cli_test(eval_empty_folder 1 "no .csv ground-truth files" ${eval_tool} --tracked=${cli_out} --truth=${cli_out})
-set_tests_properties(cli:eval_empty_folder PROPERTIES FIXTURES_REQUIRED none)
+file(MAKE_DIRECTORY ${cli_out}/empty_folder)
+facetrack_cli_test(eval_empty_folder 1 "no .csv ground-truth files"
+                   ${eval_tool} --tracked=${cli_out}/empty_folder --truth=${cli_out}/empty_folder)
+
+# facetrack-track on a short rendered video (made by the synth test above).
+set(track_tool $<TARGET_FILE:facetrack-track>)
+set_tests_properties(cli:synth_writes_sequence PROPERTIES FIXTURES_SETUP synth_video)
+facetrack_cli_test(track_writes_csv 0 "4 frames, tracked 4 \\(100.0%\\), 0 head losses, 1 detections.*wrote"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/track.csv
+                   --overlay=${cli_out}/track.avi)
+set_tests_properties(cli:track_writes_csv PROPERTIES FIXTURES_REQUIRED synth_video FIXTURES_SETUP track_csv)
+facetrack_cli_test(eval_scores_track 0 "lenna_zrot_fast \\| [0-9]+\\.[0-9]+ \\|.*0/4 \\| 0 \\|"
+                   ${eval_tool} --tracked=${cli_out}/track.csv --truth=${cli_out}/synth/lenna_zrot_fast.csv)
+set_tests_properties(cli:eval_scores_track PROPERTIES FIXTURES_REQUIRED track_csv)
+facetrack_cli_test(eval_truth_against_itself 0 "lenna_zrot_fast \\| 0.00 \\| 0.00 \\| 0.00 \\| 0.00 \\| 0.00 \\| 0.00 \\| 0.00 \\| 0.00 \\| 0/4 \\| 0 \\|"
+                   ${eval_tool} --tracked=${cli_out}/synth/lenna_zrot_fast.csv --truth=${cli_out}/synth/lenna_zrot_fast.csv)
+set_tests_properties(cli:eval_truth_against_itself PROPERTIES FIXTURES_REQUIRED synth_video)
+
+# Bad flags: status 2 and a message naming the flag.
+facetrack_cli_test(track_needs_input 2 "give exactly one input" ${track_tool} --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_two_inputs 2 "give exactly one input"
+                   ${track_tool} --video=a.avi --images=${cli_out} --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_needs_out_csv 2 "--out_csv is required" ${track_tool} --video=a.avi)
+facetrack_cli_test(track_stray_argument 2 "unexpected argument 'clip.avi'" ${track_tool} clip.avi)
+facetrack_cli_test(track_negative_max_frames 2 "--max_frames must be >= 0, got -5"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --max_frames=-5)
+facetrack_cli_test(track_zero_grid_step 2 "grid_step_px must be in 1..200, got 0"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --grid_step_px=0)
+facetrack_cli_test(track_bad_residual 2 "--flow_residual=bogus"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --flow_residual=bogus)
+facetrack_cli_test(track_bad_overlay 2 "--overlay must end in .avi or .mp4"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --overlay=x.gif)
+facetrack_cli_test(track_no_stage 2 "at least one of the optical flow and the template stage"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --optical_flow=false --template_refinement=false)
+
+# Bad input: status 1 and a message naming the input; 3 for no face.
+file(WRITE ${cli_out}/empty.avi "")
+file(WRITE ${cli_out}/not_a_video.avi "this is text, not a video\n")
+file(MAKE_DIRECTORY ${cli_out}/no_images)
+file(MAKE_DIRECTORY ${cli_out}/no_face)
+string(REPEAT "128 " 4096 grey_pixels)
+file(WRITE ${cli_out}/no_face/grey.pgm "P2\n64 64\n255\n${grey_pixels}\n")
+facetrack_cli_test(track_missing_video 1 "/nonexistent.avi: no such file"
+                   ${track_tool} --video=/nonexistent.avi --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_empty_video 1 "empty.avi: the file is empty"
+                   ${track_tool} --video=${cli_out}/empty.avi --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_not_a_video 1 "not_a_video.avi: cannot open as a video"
+                   ${track_tool} --video=${cli_out}/not_a_video.avi --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_empty_folder 1 "no_images: no images in the folder"
+                   ${track_tool} --images=${cli_out}/no_images --out_csv=${cli_out}/x.csv)
+facetrack_cli_test(track_no_face 3 "no face was found in any frame"
+                   ${track_tool} --images=${cli_out}/no_face --out_csv=${cli_out}/no_face.csv)
+facetrack_cli_test(track_unwritable_csv 1 "cannot write"
+                   ${track_tool} --images=${cli_out}/no_face --out_csv=/nonexistent/dir/x.csv)

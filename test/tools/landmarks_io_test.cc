@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "tools/common/landmarks_io.h"
 
-#include <catch2/catch.hpp>
 #include <fstream>
 
 using Catch::Matchers::Contains;

@@ -1,4 +1,5 @@
-#include <catch2/catch.hpp>
+#include "test/catch.h"  // First: see the header.
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>

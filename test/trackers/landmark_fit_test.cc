@@ -1,6 +1,7 @@
+#include "test/catch.h"  // First: see the header.
+
 #include "trackers/landmark_fit.h"
 
-#include <catch2/catch.hpp>
 
 #include "core/landmarks.h"
 #include "test/core/test_data.h"

@@ -1,0 +1,286 @@
+#include "test/catch.h"  // First: see the header.
+
+#include <cmath>
+#include <memory>
+
+#include <opencv2/video/tracking.hpp>
+
+#include "solvers/point_registration_cost.h"
+#include "solvers/template_cost.h"
+#include "test/trackers/render_helpers.h"
+#include "trackers/face_initializer.h"
+#include "trackers/optical_flow_tracker.h"
+#include "trackers/pipeline.h"
+#include "trackers/template_tracker.h"
+
+using facetrack::Pose;
+using facetrack::test::Candide;
+using facetrack::test::Deg;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+bool GradientAgrees(ceres::CostFunction* cost, const double* pose) {
+  const double* params[] = {pose};
+  // GradientChecker differentiates with Ridders' method from a step of 1 % of
+  // each parameter: 3 px of translation, across pixel edges of the bilinear
+  // image and around the kinks of a summed distance. A small first step
+  // measures the derivative these functors actually have.
+  ceres::NumericDiffOptions numeric_diff;
+  numeric_diff.ridders_relative_initial_step_size = 1e-6;
+  ceres::GradientChecker checker(cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
+  ceres::GradientChecker::ProbeResults results;
+  const bool agrees = checker.Probe(params, 1e-6, &results);
+  if (!agrees) WARN(results.error_log);
+  return agrees;
+}
+
+Eigen::Matrix3Xd NeutralShape() {
+  return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
+}
+
+}  // namespace
+
+TEST_CASE("PointRegistrationCost and SummedDistanceCost have the Jacobian of finite differences", "[trackers][cost]") {
+  const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
+  std::unique_ptr<ceres::CostFunction> point(facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}));
+  CHECK(GradientAgrees(point.get(), pose));
+  std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
+  std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
+  std::unique_ptr<ceres::CostFunction> summed(facetrack::SummedDistanceCost::Create(vertices, tracked));
+  CHECK(GradientAgrees(summed.get(), pose));
+}
+
+TEST_CASE("SummedDistanceCost stays finite when a point sits exactly on its target", "[trackers][cost]") {
+  const double pose[6] = {0.0, 0.0, 0.0, 100.0, 300.0, 200.0};
+  const Eigen::Vector3d v(0.1, 0.2, 0.0);
+  const Eigen::Vector2d exact = facetrack::ProjectWeakPerspective(Pose::FromArray(pose), v);
+  std::unique_ptr<ceres::CostFunction> cost(
+      facetrack::SummedDistanceCost::Create({v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}));
+  double residual = 0.0, jacobian[6];
+  double* jacobians[] = {jacobian};
+  const double* params[] = {pose};
+  REQUIRE(cost->Evaluate(params, &residual, jacobians));
+  CHECK(std::isfinite(residual));
+  for (double j : jacobian) CHECK(std::isfinite(j));
+  CHECK(residual == Approx(std::hypot(5.0, 5.0)));
+}
+
+TEST_CASE("TemplateCost has the Jacobian of finite differences", "[trackers][cost]") {
+  cv::Mat image(200, 200, CV_32FC1);
+  for (int y = 0; y < 200; ++y) {
+    for (int x = 0; x < 200; ++x) image.at<float>(y, x) = 100.0f + 50.0f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
+  }
+  std::vector<Eigen::Vector3d> points = {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}, {0.0, 0.0, 0.2}};
+  facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
+  std::unique_ptr<ceres::CostFunction> cost(
+      facetrack::TemplateCost::Create(image, points, {120.0, 80.0, 95.0, 110.0}, norm));
+  const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};  // Off the pixel grid.
+  CHECK(GradientAgrees(cost.get(), pose));
+}
+
+TEST_CASE("The initialiser places the model on a rendered frontal face", "[trackers][init]") {
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  const Pose truth(0.0, 0.0, 4 * kDeg, 130.0, 330.0, 245.0);
+  const auto found = init.Detect(facetrack::test::Gray(facetrack::test::RenderAt(truth)), Candide());
+  REQUIRE(found.has_value());
+  // The eye detector's boxes place the eyes within a few pixels: about 6 %
+  // in scale, 2 degrees of roll and 8 px.
+  CHECK(found->pose.scale() == Approx(truth.scale()).epsilon(0.08));
+  CHECK(std::abs(Deg(found->pose.rz() - truth.rz())) < 2.5);
+  CHECK(std::abs(found->pose.tx() - truth.tx()) < 8.0);
+  CHECK(std::abs(found->pose.ty() - truth.ty()) < 8.0);
+  // The lip line found near the model's (-0.461 at the rendered mouth shape).
+  CHECK(std::abs(found->mouth_model_y - (-0.461 + 0.1 * facetrack::test::Face().identity[10])) < 0.06);
+  // No face: nothing, not a guess.
+  cv::Mat empty;
+  facetrack::test::Face().background.convertTo(empty, CV_8UC3);
+  CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide()).has_value());
+}
+
+TEST_CASE("The initialiser names a cascade it cannot load", "[trackers][init]") {
+  facetrack::FaceInitializer init;
+  facetrack::FaceInitializerOptions options;
+  options.face_cascades = {"/nonexistent/face.xml"};
+  std::string error;
+  CHECK_FALSE(init.Load(options, &error));
+  CHECK(error.find("/nonexistent/face.xml") != std::string::npos);
+}
+
+TEST_CASE("The optical-flow stage recovers a known motion between rendered frames", "[trackers][flow]") {
+  const Pose from(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const Pose to(2 * kDeg, 4 * kDeg, -2 * kDeg, 132.0, 327.0, 236.0);
+  const cv::Mat a = facetrack::test::Gray(facetrack::test::RenderAt(from));
+  const cv::Mat b = facetrack::test::Gray(facetrack::test::RenderAt(to));
+  facetrack::OpticalFlowOptions options;
+  std::vector<cv::Mat> pa, pb;
+  cv::buildOpticalFlowPyramid(a, pa, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
+  cv::buildOpticalFlowPyramid(b, pb, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  const facetrack::WeakPerspectiveCamera<double> camera(from.data());
+  const std::vector<bool> visible = facetrack::VisibleVertices(
+      shape.cols(), Candide().triangles, facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < shape.cols(); ++i) points.push_back(camera.Project(shape.col(i)));
+  auto track = [&](facetrack::RegistrationResidual residual) {
+    options.residual = residual;
+    return facetrack::TrackOpticalFlow(pa, pb, points, visible, std::vector<bool>(shape.cols(), false), shape, from,
+                                       options);
+  };
+  auto rotation_error = [&](const facetrack::OpticalFlowResult& r) {
+    double e = 0.0;
+    for (int k = 0; k < 3; ++k) e = std::max(e, std::abs(Deg(r.pose.params[k] - to.params[k])));
+    return e;
+  };
+  const facetrack::OpticalFlowResult summed = track(facetrack::RegistrationResidual::kSummedDistance);
+  for (auto residual : {facetrack::RegistrationResidual::kPerPoint, facetrack::RegistrationResidual::kPerPointCauchy}) {
+    const facetrack::OpticalFlowResult r = track(residual);
+    INFO("residual form " << static_cast<int>(residual));
+    REQUIRE(r.ok);
+    CHECK(r.points_used > 60);
+    CHECK(rotation_error(r) < 0.5);
+    CHECK(std::abs(r.pose.scale() - to.scale()) < 1.0);
+    CHECK(std::abs(r.pose.tx() - to.tx()) < 0.5);
+    CHECK(std::abs(r.pose.ty() - to.ty()) < 0.5);
+    CHECK(r.summary.iterations <= 10);
+    // The thesis's summed distance (eq. 20) is one residual: Levenberg-Marquardt
+    // sees a rank-one J^T J and stops far off (docs/solvers.md).
+    CHECK(rotation_error(summed) > rotation_error(r));
+  }
+  REQUIRE(summed.ok);
+  CHECK(summed.summary.final_cost < summed.summary.initial_cost);
+}
+
+TEST_CASE("eq. 23 marks the distances far from the median as outliers", "[trackers][flow]") {
+  std::vector<double> d(50);
+  for (int i = 0; i < 50; ++i) d[i] = 0.5 + 0.01 * i;
+  d[7] = 9.0;
+  d[31] = 12.0;
+  const std::vector<bool> out = facetrack::DistanceOutliers(d, std::vector<bool>(50, true), 2.0);
+  CHECK(out[7]);
+  CHECK(out[31]);
+  CHECK(std::count(out.begin(), out.end(), true) == 2);
+}
+
+TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[trackers][template]") {
+  const Pose truth(3 * kDeg, -5 * kDeg, 2 * kDeg, 131.0, 323.0, 238.0);
+  const Pose start(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);  // Where the template was taken.
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  const facetrack::HeadTemplateOptions grid;
+  const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
+      facetrack::test::SmoothFloat(facetrack::test::RenderAt(start)), shape, Candide().triangles, start, grid);
+  CHECK(head.size() > 250);
+  CHECK(head.size() < 700);
+  facetrack::TemplateTrackerOptions options;
+  const facetrack::TemplateResult r = facetrack::RefinePose(
+      facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth)), head,
+      facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), start, options);
+  REQUIRE(r.summary.usable);
+  for (int k = 0; k < 3; ++k) CHECK(std::abs(Deg(r.pose.params[k] - truth.params[k])) < 0.5);
+  CHECK(std::abs(r.pose.scale() - truth.scale()) < 1.0);
+  CHECK(std::abs(r.pose.tx() - truth.tx()) < 0.5);
+  CHECK(std::abs(r.pose.ty() - truth.ty()) < 0.5);
+  CHECK(r.zssd < 0.2);
+  CHECK(r.summary.iterations <= 10);
+}
+
+TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][template]") {
+  const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  const cv::Mat frame = facetrack::test::RenderAt(pose);
+  const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape,
+                                                                      Candide().triangles, pose, {});
+  cv::Mat occluded = frame.clone();
+  const cv::Rect patch(330, 200, 60, 60);  // Over the subject's left eye.
+  occluded(patch).setTo(cv::Scalar(10, 10, 10));
+  const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, shape, Candide().triangles);
+  const facetrack::TemplateResult r =
+      facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points,
+                            facetrack::InitialTemplateState(head), pose, facetrack::TemplateTrackerOptions());
+  int in_patch = 0, in_patch_outliers = 0, outside_outliers = 0;
+  const facetrack::WeakPerspectiveCamera<double> camera(pose.data());
+  for (int i = 0; i < head.size(); ++i) {
+    const Eigen::Vector2d uv = camera.Project(points[i]);
+    if (patch.contains(cv::Point(cvRound(uv.x()), cvRound(uv.y())))) {
+      ++in_patch;
+      in_patch_outliers += r.next.outliers[i];
+    } else {
+      outside_outliers += r.next.outliers[i];
+    }
+  }
+  REQUIRE(in_patch > 10);
+  // The thesis's threshold (one sigma of the squared residuals, which the
+  // occluded points themselves inflate) catches the patch where it differs
+  // from the face (not where black covers the dark eye and brow) and nothing else.
+  CHECK(in_patch_outliers > 0.5 * in_patch);
+  CHECK(outside_outliers < 0.05 * (head.size() - in_patch));
+}
+
+TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]") {
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  double max_rotation_error_deg = 0.0, max_translation_drift_px = 0.0;
+  Eigen::Vector2d first_offset;
+  for (int f = 0; f < 40; ++f) {
+    const double t = f / 40.0;
+    const Pose truth(6 * kDeg * std::sin(2 * M_PI * t), 15 * kDeg * std::sin(2 * M_PI * t), 0.0, 130.0,
+                     320.0 + 30.0 * std::sin(2 * M_PI * t), 240.0);
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
+    REQUIRE(r.success);
+    CHECK(r.initialized == (f == 0));
+    for (int k = 0; k < 3; ++k) max_rotation_error_deg = std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
+    const Eigen::Vector2d offset(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty());
+    if (f == 0) first_offset = offset;
+    max_translation_drift_px = std::max(max_translation_drift_px, (offset - first_offset).norm());
+  }
+  // The detector's placement error stays; tracking adds little to it.
+  CHECK(max_rotation_error_deg < 4.0);
+  CHECK(max_translation_drift_px < 4.0);
+}
+
+TEST_CASE("A face that leaves the picture is re-acquired within a few frames of its return", "[trackers][pipeline]") {
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  cv::Mat empty;
+  facetrack::test::Face().background.convertTo(empty, CV_8UC3);
+  const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  int f = 0;
+  for (; f < 5; ++f) REQUIRE(pipeline.Track(facetrack::test::RenderAt(pose)).success);
+  // Gone for ten frames.
+  bool lost = false;
+  for (int k = 0; k < 10; ++k) lost = !pipeline.Track(empty).success || lost;
+  CHECK(lost);
+  CHECK_FALSE(pipeline.Track(empty).success);
+  // Back, a little elsewhere.
+  const Pose back(0.0, 5 * kDeg, 0.0, 125.0, 300.0, 250.0);
+  int frames_to_reacquire = -1;
+  for (int k = 0; k < 10; ++k) {
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(back));
+    if (r.success) {
+      frames_to_reacquire = k;
+      break;
+    }
+  }
+  CHECK(frames_to_reacquire >= 0);
+  CHECK(frames_to_reacquire <= 2);
+}
+
+TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {
+  std::string error;
+  facetrack::PipelineOptions options;
+  CHECK(options.Check(&error));
+  options.templ.grid.grid_step_px = 0;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("grid_step_px") != std::string::npos);
+  options = facetrack::PipelineOptions();
+  options.flow.window_px = 4;
+  CHECK_FALSE(options.Check(&error));
+  options = facetrack::PipelineOptions();
+  options.use_optical_flow = options.use_template = false;
+  CHECK_FALSE(options.Check(&error));
+}
