@@ -8,12 +8,12 @@
 // Exit status: 0 done, 1 bad input (unreadable, empty or truncated input, an
 // unwritable output), 2 bad flags, 3 read but no frame tracked (no face).
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <gflags/gflags.h>
@@ -34,6 +34,8 @@ DEFINE_string(images, "", "Input folder of images (png, jpg, ppm, bmp, tif), in 
 DEFINE_int32(camera, -1, "Input camera index (>= 0).");
 DEFINE_string(out_csv, "", "Output CSV (required).");
 DEFINE_string(overlay, "", "Optional overlay video (.avi: MJPG, .mp4: MPEG-4): wireframe, axes, lost frames marked.");
+DEFINE_string(contact_sheet, "",
+              "Optional JPEG/PNG: 12 overlay frames spread over the input, in a 4 x 3 grid, for a quick look.");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
@@ -173,7 +175,7 @@ class FrameSource {
   int expected_ = 0;
 };
 
-void DrawOverlay(const facetrack::Pipeline& pipeline, const facetrack::FrameResult& r, double fps, cv::Mat* canvas) {
+void DrawOverlay(const facetrack::Pipeline& pipeline, const facetrack::FrameResult& r, cv::Mat* canvas) {
   if (r.success) {
     facetrack::DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose,
                              r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
@@ -188,9 +190,8 @@ void DrawOverlay(const facetrack::Pipeline& pipeline, const facetrack::FrameResu
                 r.initialized ? "  (detected)" : "");
   cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
               cv::LINE_AA);
-  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  (void)fps;
+  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
+              1, cv::LINE_AA);
 }
 
 }  // namespace
@@ -206,7 +207,8 @@ int main(int argc, char** argv) {
     return Fail(kExitBadFlags, "give exactly one input: --video, --images or --camera");
   }
   if (FLAGS_out_csv.empty()) return Fail(kExitBadFlags, "--out_csv is required");
-  if (FLAGS_max_frames < 0) return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
+  if (FLAGS_max_frames < 0)
+    return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
   facetrack::PipelineOptions options;
   if (!OptionsFromFlags(&options, &error)) return Fail(kExitBadFlags, error);
   if (!FLAGS_overlay.empty()) {
@@ -236,6 +238,8 @@ int main(int argc, char** argv) {
   int frames = 0, tracked = 0, losses = 0, detections = 0;
   cv::Size size;
   std::string read_error;
+  constexpr int kSheetTiles = 12;
+  std::vector<cv::Mat> sheet;
   const bool tty = isatty(2);
   while (FLAGS_max_frames == 0 || frames < FLAGS_max_frames) {
     const auto t_read = Clock::now();
@@ -262,18 +266,31 @@ int main(int argc, char** argv) {
     }
     csv.Write(row);
 
-    if (!FLAGS_overlay.empty()) {
+    const int sheet_every = std::max(1, (FLAGS_max_frames > 0 ? FLAGS_max_frames : source.expected()) / kSheetTiles);
+    const bool sheet_frame = !FLAGS_contact_sheet.empty() && (frames - 1) % sheet_every == sheet_every / 2 &&
+                             static_cast<int>(sheet.size()) < kSheetTiles;
+    if (!FLAGS_overlay.empty() || sheet_frame) {
+      // One drawing serves the overlay video and the contact sheet; frames
+      // of another size than the first are skipped (the tracker restarts).
       cv::Mat canvas = facetrack::ToBgr8(frame);
-      if (!overlay.isOpened()) {
-        const bool avi = std::filesystem::path(FLAGS_overlay).extension() == ".avi";
-        const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-        if (!overlay.open(overlay_temp, fourcc, source.fps(), canvas.size())) {
-          return Fail(kExitBadInput, FLAGS_overlay + ": cannot open the overlay video for writing");
-        }
-      }
       if (canvas.size() == size) {
-        DrawOverlay(pipeline, r, source.fps(), &canvas);
-        overlay.write(canvas);
+        DrawOverlay(pipeline, r, &canvas);
+        if (sheet_frame) {
+          cv::Mat tile;
+          cv::resize(canvas, tile, cv::Size(320, 320 * size.height / size.width), 0, 0, cv::INTER_AREA);
+          sheet.push_back(tile);
+        }
+        if (!FLAGS_overlay.empty()) {
+          if (!overlay.isOpened()) {
+            const bool avi = std::filesystem::path(FLAGS_overlay).extension() == ".avi";
+            const int fourcc =
+                avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+            if (!overlay.open(overlay_temp, fourcc, source.fps(), size)) {
+              return Fail(kExitBadInput, FLAGS_overlay + ": cannot open the overlay video for writing");
+            }
+          }
+          overlay.write(canvas);
+        }
       }
     }
     const auto now = Clock::now();
@@ -299,6 +316,17 @@ int main(int argc, char** argv) {
     overlay.release();
     if (!facetrack::RenameIntoPlace(overlay_temp, FLAGS_overlay, &error)) return Fail(kExitBadInput, error);
   }
+  if (!sheet.empty()) {
+    cv::Mat grid(sheet[0].rows * ((sheet.size() + 3) / 4), sheet[0].cols * 4, CV_8UC3, cv::Scalar(32, 32, 32));
+    for (size_t i = 0; i < sheet.size(); ++i) {
+      sheet[i].copyTo(grid(cv::Rect(static_cast<int>(i % 4) * sheet[0].cols, static_cast<int>(i / 4) * sheet[0].rows,
+                                    sheet[0].cols, sheet[0].rows)));
+    }
+    const std::string temp = facetrack::TempPathFor(FLAGS_contact_sheet);
+    if (!cv::imwrite(temp, grid) || !facetrack::RenameIntoPlace(temp, FLAGS_contact_sheet, &error)) {
+      return Fail(kExitBadInput, FLAGS_contact_sheet + ": cannot write the contact sheet");
+    }
+  }
   if (!read_error.empty()) return Fail(kExitBadInput, read_error);
   if (frames == 0) return Fail(kExitBadInput, source.name() + ": no frame could be read (empty or corrupt input)");
   if (!csv.Close(&error)) return Fail(kExitBadInput, error);
@@ -307,14 +335,16 @@ int main(int argc, char** argv) {
   std::sort(sorted.begin(), sorted.end());
   double sum = 0.0;
   for (double v : track_ms) sum += v;
-  std::printf("%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections; tracking %.2f ms/frame mean, "
-              "%.2f median; decoding %.2f ms/frame; wrote %s%s%s\n",
-              source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, sum / frames,
-              sorted[sorted.size() / 2], decode_ms / frames, FLAGS_out_csv.c_str(), FLAGS_overlay.empty() ? "" : ", ",
-              FLAGS_overlay.c_str());
+  std::printf(
+      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections; tracking %.2f ms/frame mean, "
+      "%.2f median; decoding %.2f ms/frame; wrote %s%s%s\n",
+      source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, sum / frames,
+      sorted[sorted.size() / 2], decode_ms / frames, FLAGS_out_csv.c_str(), FLAGS_overlay.empty() ? "" : ", ",
+      FLAGS_overlay.c_str());
   if (source.expected() > 0 && frames < source.expected() - 1 && FLAGS_max_frames == 0) {
     return Fail(kExitBadInput, source.name() + ": the video ended after " + std::to_string(frames) + " of its " +
-                                   std::to_string(source.expected()) + " frames (truncated or corrupt); the CSV holds "
+                                   std::to_string(source.expected()) +
+                                   " frames (truncated or corrupt); the CSV holds "
                                    "the frames read");
   }
   if (tracked == 0) return Fail(kExitNoFace, source.name() + ": no face was found in any frame");
