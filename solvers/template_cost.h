@@ -17,6 +17,8 @@ struct ZssdNormalization {
   double template_mean = 0.0;  // mean of I_T over the template points.
   double image_mean = 0.0;     // mean of I(W(x, a_{t-1})) in the previous fitted frame.
   double v = 1.0;              // eq. 31: sqrt(c * sum (I_T - mean)^2 * sum (I - mean)^2), with c of eq. 32. > 0.
+  double image_gain = 1.0;     // Multiplies the zero-mean image term: 1 in the thesis; sigma_T / sigma_I makes the
+                               // residual blind to a change of contrast (docs/decisions.md). > 0.
 };
 
 // Template residuals of the head tracker (thesis eq. 24, 30): for each
@@ -46,8 +48,10 @@ class TemplateCost {
     for (size_t i = 0; i < points_.size(); ++i) {
       const Eigen::Matrix<T, 2, 1> uv = camera.Project(Eigen::Matrix<T, 3, 1>(points_[i].cast<T>()));
       const T intensity = SampleBilinear(image_, uv.x(), uv.y());
-      // eq. 30: [(I_T(x) - mean I_T) - (I(W(x, a)) - mean I_{t-1})] / sqrt(v_{t-1})
-      residual[i] = (T(template_[i] - norm_.template_mean) - (intensity - T(norm_.image_mean))) * T(inv_sqrt_v_);
+      // eq. 30: [(I_T(x) - mean I_T) - g (I(W(x, a)) - mean I_{t-1})] / sqrt(v_{t-1}), g = image_gain.
+      residual[i] =
+          (T(template_[i] - norm_.template_mean) - T(norm_.image_gain) * (intensity - T(norm_.image_mean))) *
+          T(inv_sqrt_v_);
     }
     return true;
   }

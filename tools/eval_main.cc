@@ -31,6 +31,9 @@ DEFINE_string(label, "tracked", "Name of the --tracked run in the comparison tab
 DEFINE_string(compare_label, "compare", "Name of the --compare run in the comparison table.");
 DEFINE_bool(bu, false, "The truth is Boston University .dat: rotations only, both re-referenced to frame 1.");
 DEFINE_string(bu_signs, "+++", "Signs applied to the Boston pitch, yaw, roll to match the conventions' rx, ry, rz.");
+DEFINE_bool(first_frame, false,
+            "Shift the tracked series by its error in its first tracked frame, so that the initialisation's placement "
+            "error drops out and what remains is what tracking added. (--bu re-references both to frame 1.)");
 DEFINE_string(out_md, "", "Also write the Markdown tables here.");
 DEFINE_string(out_csv, "", "Also write the per-sequence errors as CSV here.");
 DEFINE_string(plots_dir, "", "Write a PNG plot per sequence into this folder.");
@@ -101,6 +104,8 @@ bool Score(const std::vector<Pair>& pairs, const std::string& tracked_root, std:
     if (FLAGS_bu) {
       facetrack::ReferenceToFirstFrame(&truth);
       facetrack::ReferenceToFirstFrame(&tracked);
+    } else if (FLAGS_first_frame) {
+      facetrack::AlignToTruthAtFirstFrame(truth, &tracked);
     }
     out->push_back(facetrack::Evaluate(p.name, tracked, truth));
     if (plots) {

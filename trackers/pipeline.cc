@@ -16,6 +16,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns in one frame.
+
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Any supported frame as 8-bit grey.
@@ -110,6 +112,20 @@ void Pipeline::ResetFlowPoints(const Pose& pose) {
   }
 }
 
+cv::Mat Pipeline::MatchFlowBrightness(const cv::Mat& gray) const {
+  const cv::Rect roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (!tracking_ || roi.area() < 64 || !(flow_reference_std_ > 0.0)) return gray;
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(gray(roi), mean, stddev);
+  if (!(stddev[0] > 1.0)) return gray;
+  const double alpha = flow_reference_std_ / stddev[0];
+  const double beta = flow_reference_mean_ - alpha * mean[0];
+  if (std::abs(alpha - 1.0) < 0.03 && std::abs(beta) < 3.0) return gray;  // Unchanged light: no copy.
+  cv::Mat matched;
+  gray.convertTo(matched, CV_8U, alpha, beta);
+  return matched;
+}
+
 bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
   const auto t0 = Clock::now();
   cv::Rect roi;
@@ -133,6 +149,14 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
   last_face_ = ProjectedBox(shape_, pose_);
+  const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
+  flow_reference_mean_ = flow_reference_std_ = 0.0;
+  if (face_roi.area() >= 64) {
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(gray(face_roi), mean, stddev);
+    flow_reference_mean_ = mean[0];
+    flow_reference_std_ = stddev[0];
+  }
   result->initialized = tracking_;
   result->success = tracking_;
   result->pose = pose_;
@@ -158,9 +182,9 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   gray.convertTo(smooth, CV_32F);
   if (options_.smooth_sigma_px > 0.0) cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), options_.smooth_sigma_px);
   std::vector<cv::Mat> pyramid;
+  const cv::Size flow_window(options_.flow.window_px, options_.flow.window_px);
   if (options_.use_optical_flow) {
-    cv::buildOpticalFlowPyramid(gray, pyramid, cv::Size(options_.flow.window_px, options_.flow.window_px),
-                                options_.flow.pyramid_levels);
+    cv::buildOpticalFlowPyramid(MatchFlowBrightness(gray), pyramid, flow_window, options_.flow.pyramid_levels);
   }
   result.timings.convert_ms = MsSince(t0);
 
@@ -179,7 +203,13 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       result.flow_summary = flow.summary;
       result.flow_points = flow.points_used;
       result.flow_outliers = flow.points_dropped;
-      if (flow.ok) estimate = flow.pose;
+      // A pre-estimate that jumps further than a head can move between two
+      // frames (flow broken by a cut, a flash, an occluder) is not used.
+      const bool sane = std::abs(flow.pose.rx() - pose_.rx()) < kMaxFlowTurnRad &&
+                        std::abs(flow.pose.ry() - pose_.ry()) < kMaxFlowTurnRad &&
+                        std::abs(flow.pose.rz() - pose_.rz()) < kMaxFlowTurnRad &&
+                        flow.pose.scale() > 0.7 * pose_.scale() && flow.pose.scale() < 1.4 * pose_.scale();
+      if (flow.ok && sane) estimate = flow.pose;
     }
     // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
     {
@@ -227,7 +257,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
         tracking_ = false;
         result.lost = true;
       } else {
-        pose_ = refined;
+        pose_ = refined;  // Kept to go on from, but not reported: the frame is not acceptable.
       }
     }
     if (tracking_ && !result.reprojected && options_.use_optical_flow) {
@@ -242,15 +272,18 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     }
     if (options_.use_optical_flow) flow_outliers_ = flow.outliers_next;
     if (tracking_) {
-      result.success = true;
+      result.success = acceptable;
       result.pose = pose_;
-      result.confidence = options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0;
-      if (!acceptable) result.confidence *= 0.5;
+      result.confidence =
+          acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
       last_face_ = ProjectedBox(shape_, pose_);
       // 4. The feature trackers (section 4.3) run here, on pose_.
     } else {
       // 5. Lost: re-locate the head in this same frame and restart both trackers.
-      Initialize(gray, smooth, &result);
+      if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
+        // The pyramid was brought to the old face's light; the new reference is this frame as it is.
+        cv::buildOpticalFlowPyramid(gray, pyramid, flow_window, options_.flow.pyramid_levels);
+      }
     }
   }
   if (options_.use_optical_flow) previous_pyramid_ = std::move(pyramid);

@@ -72,6 +72,7 @@ class Pipeline {
 
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  cv::Mat MatchFlowBrightness(const cv::Mat& gray) const;
   void ResetFlowPoints(const Pose& pose);
 
   const CandideModel& model_;
@@ -95,6 +96,11 @@ class Pipeline {
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
   cv::Rect last_face_;
+  // The face region's grey mean and spread at initialisation: every frame is
+  // brought to them before Lucas-Kanade, whose brightness constancy a change
+  // of light would break.
+  double flow_reference_mean_ = 0.0;
+  double flow_reference_std_ = 0.0;
 };
 
 }  // namespace facetrack

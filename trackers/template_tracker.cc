@@ -47,11 +47,33 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   }
   TemplateResult result;
   result.points_used = static_cast<int>(used_points.size());
-  // eq. 31, 32: v corrected for the change in the number of points.
-  ZssdNormalization norm = state.normalization;
   const double n_p = std::max(1, result.points_used);
-  const double c = static_cast<double>(state.points_used_before) * head.size() / (n_p * n_p);
-  norm.v = std::sqrt(c) * state.normalization.v;
+  ZssdNormalization norm = state.normalization;
+  if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
+    // eq. 27 over this frame at the starting pose and the points used.
+    const std::vector<double> at_start = SampleAtPoints(image, used_points, start);
+    double mean = 0.0, t_mean = 0.0;
+    for (size_t i = 0; i < at_start.size(); ++i) {
+      mean += at_start[i];
+      t_mean += used_intensities[i];
+    }
+    mean /= n_p;
+    t_mean /= n_p;
+    double ss_i = 0.0, ss_t = 0.0;
+    for (size_t i = 0; i < at_start.size(); ++i) {
+      ss_i += (at_start[i] - mean) * (at_start[i] - mean);
+      ss_t += (used_intensities[i] - t_mean) * (used_intensities[i] - t_mean);
+    }
+    norm.template_mean = t_mean;
+    norm.image_mean = mean;
+    // The image's contrast brought to the template's: sigma_T / sigma_I.
+    norm.image_gain = ss_i > 1e-9 ? std::sqrt(ss_t / ss_i) : 1.0;
+    norm.v = std::max(1e-9, std::sqrt(ss_t * ss_i) * norm.image_gain);
+  } else {
+    // eq. 31, 32: the previous frame's v corrected for the change in the number of points.
+    const double c = static_cast<double>(state.points_used_before) * head.size() / (n_p * n_p);
+    norm.v = std::sqrt(c) * state.normalization.v;
+  }
 
   result.pose = start;
   ceres::Problem problem;
@@ -90,11 +112,12 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   result.next.normalization.v = std::max(1e-9, std::sqrt(head.sum_sq * sum_sq_image));  // eq. 27
   result.next.points_used_before = head.size();
 
-  // eq. 34: x_i = e_norm^2 (eq. 30 at the result, with the new normalisation).
+  // eq. 34: x_i = e_norm^2 (eq. 30 at the result, with the new normalisation
+  // and the contrast correction the solve used).
   std::vector<double> x(head.size());
   const double inv_sqrt_v = 1.0 / std::sqrt(result.next.normalization.v);
   for (int i = 0; i < head.size(); ++i) {
-    const double e = ((head.intensities[i] - head.mean) - (sampled[i] - image_mean)) * inv_sqrt_v;
+    const double e = ((head.intensities[i] - head.mean) - norm.image_gain * (sampled[i] - image_mean)) * inv_sqrt_v;
     x[i] = e * e;
   }
   std::vector<double> sorted = x;

@@ -17,6 +17,12 @@ struct TemplateTrackerOptions {
   bool remove_outliers = true;   // eq. 33-35: drop the previous frame's occluded points.
   double outlier_sigma = 1.0;    // eq. 33: a point is an outlier when e^2 > this * sigma_x (thesis: 1). > 0.
   double max_outlier_share = 0.5;  // At most this share of the points is dropped (the worst first). 0..0.9.
+  // Where the image mean and spread of the residual (eq. 30) come from: the
+  // previous fitted frame (the thesis: fails on sudden light changes), or
+  // this frame at the starting pose (one more pass over the points; follows
+  // a sudden change). docs/decisions.md measures both.
+  enum class Normalization { kPreviousFrame, kStartPose };
+  Normalization normalization = Normalization::kStartPose;
   SolveOptions solve;            // Thesis table 1: at most 10 iterations.
   bool Check(std::string* error) const;
 };

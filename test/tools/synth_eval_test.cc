@@ -238,6 +238,19 @@ TEST_CASE("Boston ground truth is read and re-referenced to the first frame", "[
   CHECK(error.find("facetrack_test_bu.dat:2") != std::string::npos);
 }
 
+TEST_CASE("Aligning at the first tracked frame removes a constant placement error", "[tools][eval]") {
+  const auto truth = Series(30, 0.0, 0.0);
+  auto tracked = Series(30, 2.0, -4.0);  // 2 degrees and -4 px off throughout...
+  tracked[0].success = false;             // ...and not tracked in frame 1.
+  tracked[20].pose.params[1] += 1.0 * kDeg;  // One frame with an extra degree.
+  facetrack::AlignToTruthAtFirstFrame(truth, &tracked);
+  const facetrack::SequenceErrors e = facetrack::Evaluate("a", tracked, truth);
+  CHECK(e.lost_frames == 1);
+  CHECK(e.rms[0] == Approx(0.0).margin(1e-9));
+  CHECK(e.rms[4] == Approx(0.0).margin(1e-9));
+  CHECK(e.rms[1] == Approx(std::sqrt(1.0 / 29.0)));
+}
+
 TEST_CASE("A truncated CSV row is an error naming the line", "[tools][eval]") {
   const std::string path = "/tmp/facetrack_test_trunc.csv";
   std::ofstream(path) << "frame,face_id,timestamp,confidence,success,p_scale,p_rx,p_ry,p_rz,p_tx,p_ty\n"

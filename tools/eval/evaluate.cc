@@ -203,8 +203,25 @@ void ReferenceToFirstFrame(std::vector<TrackingRow>* rows) {
   const Pose ref = first->pose;
   for (TrackingRow& r : *rows) {
     for (int k = 0; k < 3; ++k) r.pose.params[k] -= ref.params[k];
-    // Translation and scale carry no meaning against the Boston angles.
     for (int k = 3; k < 6; ++k) r.pose.params[k] = 0.0;
+  }
+}
+
+void AlignToTruthAtFirstFrame(const std::vector<TrackingRow>& truth, std::vector<TrackingRow>* tracked) {
+  std::map<int, const TrackingRow*> truth_by_frame;
+  for (const TrackingRow& g : truth) truth_by_frame[g.frame] = &g;
+  Pose offset;
+  bool found = false;
+  for (const TrackingRow& r : *tracked) {
+    const auto it = truth_by_frame.find(r.frame);
+    if (!r.success || it == truth_by_frame.end()) continue;
+    for (int k = 0; k < Pose::kSize; ++k) offset.params[k] = r.pose.params[k] - it->second->pose.params[k];
+    found = true;
+    break;
+  }
+  if (!found) return;
+  for (TrackingRow& r : *tracked) {
+    for (int k = 0; k < Pose::kSize; ++k) r.pose.params[k] -= offset.params[k];
   }
 }
 

@@ -43,11 +43,15 @@ SequenceErrors MeanOver(const std::vector<SequenceErrors>& sequences);
 bool ReadBostonGroundTruth(const std::string& path, const double signs[3], std::vector<TrackingRow>* rows,
                            std::string* error);
 
-// Both series re-referenced to their first frame (the usual protocol for the
-// Boston set, whose tracker starts at an arbitrary orientation): each
-// rotation minus its value in frame 1 (of the tracked series, its first
-// successful frame).
+// The Boston protocol (section 5.1.1): a series' rotations minus their values
+// in its first successful frame; scale and translation, which the Boston
+// truth does not give, set to 0.
 void ReferenceToFirstFrame(std::vector<TrackingRow>* rows);
+
+// The tracked series shifted, every parameter, by its error in its first
+// tracked frame, so that the placement error of the initialisation drops out
+// and what remains is what tracking added (drift, noise, losses).
+void AlignToTruthAtFirstFrame(const std::vector<TrackingRow>& truth, std::vector<TrackingRow>* tracked);
 
 // Tables in the thesis's layout (tables 3 to 8): Markdown and CSV.
 std::string PoseTableMarkdown(const std::vector<SequenceErrors>& sequences, bool mae);
