@@ -14,28 +14,33 @@ namespace facetrack {
 // Optical-flow registration residual for one tracked vertex (thesis eq. 20,
 // per point). Parameter block pose (6): [rx, ry, rz, s, tx, ty], see
 // docs/conventions.md. Residuals (2): projected model vertex minus the point
-// that optical flow tracked, pixels (u, v).
+// that optical flow tracked, pixels (u, v). focal_px: the camera of
+// PoseCamera (0: weak perspective).
 class PointRegistrationCost {
  public:
-  PointRegistrationCost(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px)
-      : vertex_(vertex), tracked_px_(tracked_px) {}
+  PointRegistrationCost(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px, double focal_px = 0.0)
+      : vertex_(vertex), tracked_px_(tracked_px), focal_px_(focal_px) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
-    const Eigen::Matrix<T, 2, 1> projected = ProjectWeakPerspective(pose, Eigen::Matrix<T, 3, 1>(vertex_.cast<T>()));
+    const Eigen::Matrix<T, 2, 1> projected =
+        PoseCamera<T>(pose, focal_px_).Project(Eigen::Matrix<T, 3, 1>(vertex_.cast<T>()));
     residual[0] = projected.x() - T(tracked_px_.x());
     residual[1] = projected.y() - T(tracked_px_.y());
     return true;
   }
 
   // Ownership passes to the ceres::Problem.
-  static ceres::CostFunction* Create(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px) {
-    return new ceres::AutoDiffCostFunction<PointRegistrationCost, 2, 6>(new PointRegistrationCost(vertex, tracked_px));
+  static ceres::CostFunction* Create(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px,
+                                     double focal_px = 0.0) {
+    return new ceres::AutoDiffCostFunction<PointRegistrationCost, 2, 6>(
+        new PointRegistrationCost(vertex, tracked_px, focal_px));
   }
 
  private:
   const Eigen::Vector3d vertex_;  // By value, never a reference into caller data.
   const Eigen::Vector2d tracked_px_;
+  const double focal_px_;
 };
 
 // The thesis's own form of the registration (eq. 20, 21): one residual, the
@@ -48,12 +53,13 @@ class PointRegistrationCost {
 // gradient (a subgradient of the norm).
 class SummedDistanceCost {
  public:
-  SummedDistanceCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px)
-      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)) {}
+  SummedDistanceCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
+                     double focal_px = 0.0)
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), focal_px_(focal_px) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
-    const WeakPerspectiveCamera<T> camera(pose);
+    const PoseCamera<T> camera(pose, focal_px_);
     T sum(0.0);
     for (size_t i = 0; i < vertices_.size(); ++i) {
       const Eigen::Matrix<T, 2, 1> d =
@@ -68,14 +74,16 @@ class SummedDistanceCost {
     return true;
   }
 
-  static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px) {
+  static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
+                                     double focal_px = 0.0) {
     return new ceres::AutoDiffCostFunction<SummedDistanceCost, 1, 6>(
-        new SummedDistanceCost(std::move(vertices), std::move(tracked_px)));
+        new SummedDistanceCost(std::move(vertices), std::move(tracked_px), focal_px));
   }
 
  private:
   const std::vector<Eigen::Vector3d> vertices_;
   const std::vector<Eigen::Vector2d> tracked_px_;
+  const double focal_px_;
 };
 
 }  // namespace facetrack

@@ -35,16 +35,17 @@ class TemplateCost {
   // The image is held by reference (a cv::Mat header shares its pixels): it
   // must outlive the solve. points and intensities have one entry per point.
   TemplateCost(const cv::Mat& image, std::vector<Eigen::Vector3d> points, std::vector<double> template_intensities,
-               const ZssdNormalization& normalization)
+               const ZssdNormalization& normalization, double focal_px = 0.0)
       : image_(image),
         points_(std::move(points)),
         template_(std::move(template_intensities)),
         norm_(normalization),
-        inv_sqrt_v_(1.0 / std::sqrt(normalization.v)) {}
+        inv_sqrt_v_(1.0 / std::sqrt(normalization.v)),
+        focal_px_(focal_px) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
-    const WeakPerspectiveCamera<T> camera(pose);
+    const PoseCamera<T> camera(pose, focal_px_);
     for (size_t i = 0; i < points_.size(); ++i) {
       const Eigen::Matrix<T, 2, 1> uv = camera.Project(Eigen::Matrix<T, 3, 1>(points_[i].cast<T>()));
       const T intensity = SampleBilinear(image_, uv.x(), uv.y());
@@ -60,10 +61,11 @@ class TemplateCost {
 
   // Ownership passes to the ceres::Problem.
   static ceres::CostFunction* Create(const cv::Mat& image, std::vector<Eigen::Vector3d> points,
-                                     std::vector<double> template_intensities, const ZssdNormalization& normalization) {
+                                     std::vector<double> template_intensities, const ZssdNormalization& normalization,
+                                     double focal_px = 0.0) {
     const int n = static_cast<int>(points.size());
     return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6>(
-        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization), n);
+        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, focal_px), n);
   }
 
  private:
@@ -72,6 +74,7 @@ class TemplateCost {
   const std::vector<double> template_;
   const ZssdNormalization norm_;
   const double inv_sqrt_v_;
+  const double focal_px_;  // PoseCamera's; 0: weak perspective.
 };
 
 }  // namespace facetrack

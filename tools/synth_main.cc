@@ -38,9 +38,9 @@ DEFINE_string(only, "", "Render only the sequences whose name contains this text
 DEFINE_bool(list, false, "List the set's sequences and exit.");
 DEFINE_int32(frames, 0, "Override every sequence's frame count (0: as specified). For quick runs.");
 DEFINE_string(format, "avi", "avi (MJPG), mp4 (MPEG-4 part 2, lossy as a webcam's) or png (a folder of frames).");
-DEFINE_double(pinhole_distance, -1.0,
-              "Override the camera: 0 weak perspective, > 1.5 a pinhole this many model units from the head (focal "
-              "length = scale * distance pixels). < 0: as specified.");
+DEFINE_double(focal_px, -1.0,
+              "Override the camera: 0 weak perspective, else a pinhole of this focal length in pixels (the head's "
+              "distance is then focal_px / scale model units). < 0: as specified.");
 DEFINE_double(noise, -1.0, "Override the sensor noise, grey levels (< 0: as specified).");
 DEFINE_int32(blur_samples, 0, "Override the motion-blur sub-frames (0: as specified; 1: no blur).");
 DEFINE_double(scale, 0.0, "Override the head's base scale, pixels per model unit (0: as specified).");
@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   for (facetrack::SequenceSpec s : facetrack::StandardSet()) {
     if (!FLAGS_only.empty() && s.name.find(FLAGS_only) == std::string::npos) continue;
     if (FLAGS_frames > 0) s.frames = FLAGS_frames;
-    if (FLAGS_pinhole_distance >= 0.0) s.pinhole_distance = FLAGS_pinhole_distance;
+    if (FLAGS_focal_px >= 0.0) s.focal_px = FLAGS_focal_px;
     if (FLAGS_noise >= 0.0) s.noise_sigma = FLAGS_noise;
     if (FLAGS_blur_samples > 0) s.blur_samples = FLAGS_blur_samples;
     if (FLAGS_seed >= 0) s.seed = static_cast<uint64_t>(FLAGS_seed);

@@ -56,6 +56,9 @@ DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of 
 DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
 DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
+DEFINE_double(focal_px, 0.0,
+              "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
+              "width for a webcam).");
 
 using facetrack::Fail;
 using facetrack::kExitBadFlags;
@@ -91,6 +94,7 @@ bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
   options->templ.outlier_sigma = FLAGS_outlier_sigma;
   options->flow.outlier_c = FLAGS_flow_outlier_c;
   options->init.min_face_px = FLAGS_min_face_px;
+  options->focal_px = FLAGS_focal_px;
   return options->Check(error);
 }
 
@@ -177,9 +181,9 @@ class FrameSource {
 
 void DrawOverlay(const facetrack::Pipeline& pipeline, const facetrack::FrameResult& r, cv::Mat* canvas) {
   if (r.success) {
-    facetrack::DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose,
+    facetrack::DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.focal_px(),
                              r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
-    facetrack::DrawPoseAxes(r.pose, 0.4, canvas);
+    facetrack::DrawPoseAxes(r.pose, pipeline.focal_px(), 0.4, canvas);
   } else {
     cv::rectangle(*canvas, cv::Rect(0, 0, canvas->cols, canvas->rows), cv::Scalar(0, 0, 255), 6);
     cv::putText(*canvas, "LOST", cv::Point(12, 40), cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(0, 0, 255), 2,
@@ -261,7 +265,7 @@ int main(int argc, char** argv) {
     row.success = r.success;
     row.pose = r.pose;
     if (FLAGS_vertices && r.success) {
-      const facetrack::WeakPerspectiveCamera<double> camera(r.pose.data());
+      const facetrack::PoseCamera<double> camera(r.pose.data(), pipeline.focal_px());
       for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline.shape().col(i)));
     }
     csv.Write(row);

@@ -159,7 +159,7 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
         // No mouth cascade ships with OpenCV 4: the lip line is the darkest
         // row of the face's lower middle, sampled in model coordinates through
         // the eye-based pose (docs/decisions.md).
-        const WeakPerspectiveCamera<double> camera(init.pose.data());
+        const PoseCamera<double> camera(init.pose.data());
         double darkest = 1e300;
         std::vector<double> profile;
         const double y_from = -0.33, y_to = -0.62, step = 0.005;

@@ -22,7 +22,7 @@ bool HeadTemplateOptions::Check(std::string* error) const {
 }
 
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
-                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
                                  const HeadTemplateOptions& options) {
   CHECK_EQ(image.type(), CV_32FC1);
   const FrontalRaster raster(shape, triangles);
@@ -32,7 +32,7 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
   const int cols = std::max(1, static_cast<int>((hi.x() - lo.x()) / step));
   const int rows = std::max(1, static_cast<int>((hi.y() - lo.y()) / step));
   const SurfaceGrid grid = MakeSurfaceGrid(raster, lo, hi, cols, rows);
-  const WeakPerspectiveCamera<double> camera(pose.data());
+  const PoseCamera<double> camera(pose.data(), focal_px);
   const std::vector<bool> front = FrontFacingTriangles(shape, triangles, camera.rotation);
   HeadTemplate head;
   for (const SurfaceGrid::Cell& cell : grid.cells) {
@@ -66,8 +66,9 @@ std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eige
   return points;
 }
 
-std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose) {
-  const WeakPerspectiveCamera<double> camera(pose.data());
+std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose,
+                                   double focal_px) {
+  const PoseCamera<double> camera(pose.data(), focal_px);
   std::vector<double> values;
   values.reserve(points.size());
   for (const Eigen::Vector3d& p : points) {

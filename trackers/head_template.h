@@ -28,17 +28,19 @@ struct HeadTemplateOptions {
   bool Check(std::string* error) const;
 };
 
-// Extracts the template from a frame (CV_32FC1) at a pose, on a model shape.
-// Points on back-facing triangles or outside the image are left out.
+// Extracts the template from a frame (CV_32FC1) at a pose, on a model shape,
+// seen through PoseCamera(pose, focal_px). Points on back-facing triangles or
+// outside the image are left out.
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
-                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
                                  const HeadTemplateOptions& options);
 
 // The 3D positions of the template's points on a shape.
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
                                             const std::vector<Eigen::Vector3i>& triangles);
 
-// The image intensities at the template's points under a pose.
-std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose);
+// The image intensities at the template's points under a pose and camera.
+std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose,
+                                   double focal_px);
 
 }  // namespace facetrack

@@ -60,7 +60,7 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
-                                   const Pose& start, const OpticalFlowOptions& options) {
+                                   const Pose& start, double focal_px, const OpticalFlowOptions& options) {
   const size_t n = points.size();
   CHECK_EQ(active.size(), n);
   CHECK_EQ(outliers.size(), n);
@@ -112,7 +112,8 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   ceres::Problem problem;
   switch (options.residual) {
     case RegistrationResidual::kSummedDistance:
-      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points), nullptr, result.pose.data());
+      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points, focal_px), nullptr,
+                               result.pose.data());
       break;
     case RegistrationResidual::kPerPoint:
     case RegistrationResidual::kPerPointCauchy:
@@ -120,7 +121,7 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
         ceres::LossFunction* loss = options.residual == RegistrationResidual::kPerPointCauchy
                                         ? new ceres::CauchyLoss(options.robust_scale_px)
                                         : nullptr;
-        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k]), loss,
+        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], focal_px), loss,
                                  result.pose.data());
       }
       break;
@@ -131,7 +132,7 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
 
   // Distances at the fit, for the next frame's outliers (eq. 23) and the
   // switching rule's sigma_optflow (section 4.2.4).
-  const WeakPerspectiveCamera<double> camera(result.pose.data());
+  const PoseCamera<double> camera(result.pose.data(), focal_px);
   std::vector<double> sq;
   for (size_t i = 0; i < n; ++i) {
     if (!result.tracked_ok[i]) continue;

@@ -49,11 +49,12 @@ struct OpticalFlowResult {
 // from the previous to the current frame with pyramidal Lucas-Kanade, and
 // fits the pose to them from `start` (eq. 20, 21), leaving out the previous
 // frame's outliers. Pyramids come from cv::buildOpticalFlowPyramid with the
-// same window and levels. vertices: the model's current shape.
+// same window and levels. vertices: the model's current shape. focal_px: the
+// camera of PoseCamera (0: weak perspective).
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
-                                   const Pose& start, const OpticalFlowOptions& options);
+                                   const Pose& start, double focal_px, const OpticalFlowOptions& options);
 
 // eq. 23 on a set of distances: |(x^2 - M) / sigma| > c, with M the median and
 // sigma the standard deviation of the squared distances (docs/decisions.md).

@@ -43,8 +43,8 @@ cv::Mat ToGray8(const cv::Mat& frame) {
 }
 
 // The box of the projected model, for the re-detection's region of interest.
-cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose) {
-  const WeakPerspectiveCamera<double> camera(pose.data());
+cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, double focal_px) {
+  const PoseCamera<double> camera(pose.data(), focal_px);
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (Eigen::Index i = 0; i < shape.cols(); ++i) {
     const Eigen::Vector2d p = camera.Project(shape.col(i));
@@ -76,6 +76,10 @@ bool PipelineOptions::Check(std::string* error) const {
     *error = "max_bad_frames must be >= 0";
     return false;
   }
+  if (!(focal_px == 0.0 || (focal_px >= 50.0 && focal_px <= 1e5))) {
+    *error = "focal_px must be 0 (weak perspective) or in 50..100000 pixels";
+    return false;
+  }
   if (!(smooth_sigma_px >= 0.0 && smooth_sigma_px <= 10.0)) {
     *error = "smooth_sigma_px must be in 0..10";
     return false;
@@ -100,7 +104,7 @@ bool Pipeline::Init(std::string* error) {
 }
 
 void Pipeline::ResetFlowPoints(const Pose& pose) {
-  const WeakPerspectiveCamera<double> camera(pose.data());
+  const PoseCamera<double> camera(pose.data(), options_.focal_px);
   const std::vector<bool> visible =
       VisibleVertices(model_.NumVertices(), model_.triangles, FrontFacingTriangles(shape_, model_.triangles, camera.rotation));
   flow_points_.resize(model_.NumVertices());
@@ -142,13 +146,13 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
-  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.templ.grid);
+  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid);
   template_state_ = InitialTemplateState(template_);
   ResetFlowPoints(pose_);
   flow_outliers_.assign(model_.NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
-  last_face_ = ProjectedBox(shape_, pose_);
+  last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
   const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
   flow_reference_mean_ = flow_reference_std_ = 0.0;
   if (face_roi.area() >= 64) {
@@ -197,7 +201,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     // 1. Optical-flow pre-estimation (4.2.2).
     if (options_.use_optical_flow) {
       flow = TrackOpticalFlow(previous_pyramid_, pyramid, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
-                              options_.flow);
+                              options_.focal_px, options_.flow);
       result.timings.flow_lk_ms = flow.flow_ms;
       result.timings.flow_fit_ms = flow.fit_ms;
       result.flow_summary = flow.summary;
@@ -213,7 +217,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     }
     // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
     {
-      const WeakPerspectiveCamera<double> a(estimate.data()), b(previous.data());
+      const PoseCamera<double> a(estimate.data(), options_.focal_px), b(previous.data(), options_.focal_px);
       double sum = 0.0;
       for (int i = 0; i < model_.NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
       result.motion_px = sum / model_.NumVertices();
@@ -225,7 +229,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     if (options_.use_template) {
       t0 = Clock::now();
       templ = RefinePose(smooth, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
-                         estimate, options_.templ);
+                         estimate, options_.focal_px, options_.templ);
       result.timings.template_ms = MsSince(t0);
       result.template_summary = templ.summary;
       result.template_error = templ.zssd;
@@ -276,7 +280,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       result.pose = pose_;
       result.confidence =
           acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
-      last_face_ = ProjectedBox(shape_, pose_);
+      last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
       // 4. The feature trackers (section 4.3) run here, on pose_.
     } else {
       // 5. Lost: re-locate the head in this same frame and restart both trackers.

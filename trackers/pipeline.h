@@ -27,6 +27,10 @@ struct PipelineOptions {
   double max_template_error = 0.6;    // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
   int max_bad_frames = 3;             // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
   double smooth_sigma_px = 1.0;       // Gaussian smoothing of the frame for the template, pixels. >= 0.
+  // The camera every stage fits with (core/pose.h, PoseCamera): 0 for the
+  // thesis's weak perspective, or a pinhole focal length in pixels (about
+  // the frame width for a webcam). docs/decisions.md measures both. >= 0.
+  double focal_px = 0.0;
   bool Check(std::string* error) const;
 };
 
@@ -68,6 +72,7 @@ class Pipeline {
   // The model's current shape (identity and expression), for drawing and CSVs.
   const Eigen::Matrix3Xd& shape() const { return shape_; }
   const CandideModel& model() const { return model_; }
+  double focal_px() const { return options_.focal_px; }  // The camera of the poses (core/pose.h, PoseCamera).
   bool tracking() const { return tracking_; }
 
  private:

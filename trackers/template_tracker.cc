@@ -32,7 +32,8 @@ TemplateTrackState InitialTemplateState(const HeadTemplate& head) {
 }
 
 TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                          const TemplateTrackState& state, const Pose& start, const TemplateTrackerOptions& options) {
+                          const TemplateTrackState& state, const Pose& start, double focal_px,
+                          const TemplateTrackerOptions& options) {
   CHECK_EQ(image.type(), CV_32FC1);
   CHECK_EQ(static_cast<int>(points.size()), head.size());
   CHECK_EQ(static_cast<int>(state.outliers.size()), head.size());
@@ -51,7 +52,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   ZssdNormalization norm = state.normalization;
   if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
     // eq. 27 over this frame at the starting pose and the points used.
-    const std::vector<double> at_start = SampleAtPoints(image, used_points, start);
+    const std::vector<double> at_start = SampleAtPoints(image, used_points, start, focal_px);
     double mean = 0.0, t_mean = 0.0;
     for (size_t i = 0; i < at_start.size(); ++i) {
       mean += at_start[i];
@@ -77,7 +78,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
 
   result.pose = start;
   ceres::Problem problem;
-  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm), nullptr,
+  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, focal_px), nullptr,
                            result.pose.data());
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
   result.summary = Solve(options.solve, &problem);
@@ -85,7 +86,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   // The result measured over every template point: ZSSD-N (eq. 26) over the
   // points used, the next frame's normalisation (eq. 27 at the result) and
   // outliers (eq. 33-35).
-  const std::vector<double> sampled = SampleAtPoints(image, points, result.pose);
+  const std::vector<double> sampled = SampleAtPoints(image, points, result.pose, focal_px);
   double image_mean = 0.0;
   for (double v : sampled) image_mean += v;
   image_mean /= std::max<size_t>(1, sampled.size());

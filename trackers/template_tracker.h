@@ -47,8 +47,10 @@ struct TemplateResult {
 // builds one ceres::Problem of a TemplateCost over the inlier points, solves
 // it from `start`, then measures the result and the next frame's outliers.
 // image: the frame as CV_32FC1 (smoothed as the template was).
+// focal_px: the camera of PoseCamera (0: weak perspective).
 TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                          const TemplateTrackState& state, const Pose& start, const TemplateTrackerOptions& options);
+                          const TemplateTrackState& state, const Pose& start, double focal_px,
+                          const TemplateTrackerOptions& options);
 
 // The state at the frame the template was taken from.
 TemplateTrackState InitialTemplateState(const HeadTemplate& head);

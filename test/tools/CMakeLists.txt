@@ -29,7 +29,8 @@ facetrack_cli_test(synth_writes_sequence 0 "wrote 1 sequences, 4 frames"
 facetrack_cli_test(synth_bad_format 2 "--format=gif: use avi, mp4 or png" ${synth_tool} --out_dir=${cli_out}/x --format=gif)
 facetrack_cli_test(synth_no_match 2 "matches no sequence" ${synth_tool} --out_dir=${cli_out}/x --only=nothing)
 facetrack_cli_test(synth_negative_frames 2 "--frames must be in" ${synth_tool} --out_dir=${cli_out}/x --frames=-5)
-facetrack_cli_test(synth_bad_pinhole 2 "pinhole distance must be 0 or > 1.5" ${synth_tool} --out_dir=${cli_out}/x --pinhole_distance=0.5)
+facetrack_cli_test(synth_bad_focal 2 "focal_px must be 0 .weak perspective. or in 50..100000"
+                   ${synth_tool} --out_dir=${cli_out}/x --focal_px=10)
 facetrack_cli_test(eval_missing_truth 1 "/nonexistent: no such file or folder" ${eval_tool} --tracked=/tmp --truth=/nonexistent)
 facetrack_cli_test(eval_needs_flags 2 "--tracked and --truth are required" ${eval_tool})
 file(MAKE_DIRECTORY ${cli_out}/empty_folder)

@@ -78,35 +78,25 @@ TEST_CASE("A vertex rendered at a known pose lands where the projection says, bo
   const facetrack::TexturedHead head(Model(), dot.photo, Model().vertices, dot.photo_pose);
   const cv::Mat background(480, 640, CV_32FC3, cv::Scalar::all(255));
   const facetrack::Pose pose(10 * kDeg, -20 * kDeg, 5 * kDeg, 150.0, 330.0, 250.0);
-  for (double distance : {0.0, 5.0}) {
-    const facetrack::SynthCamera camera{distance};
-    const facetrack::TexturedHead::Frame frame = head.Render(Model().vertices, pose, camera, background);
-    double depth = 0;
-    const Eigen::Vector2d expected = camera.Project(pose, facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz()),
-                                                    Model().vertices.col(vertex), &depth);
+  for (double focal : {0.0, 650.0}) {
+    const facetrack::TexturedHead::Frame frame = head.Render(Model().vertices, pose, focal, background);
+    const Eigen::Vector2d expected =
+        facetrack::PoseCamera<double>(pose.data(), focal).Project(Model().vertices.col(vertex));
     const Eigen::Vector2d found = DarkCentroid(frame.bgr);
-    INFO("distance " << distance << " expected " << expected.transpose() << " found " << found.transpose());
+    INFO("focal " << focal << " expected " << expected.transpose() << " found " << found.transpose());
     CHECK((found - expected).norm() < 1.0);
   }
-  // Weak perspective is the conventions' projection.
-  double depth = 0;
-  CHECK(facetrack::SynthCamera{0.0}
-            .Project(pose, facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz()), Model().vertices.col(vertex),
-                     &depth)
-            .isApprox(facetrack::ProjectWeakPerspective(pose, Eigen::Vector3d(Model().vertices.col(vertex)))));
 }
 
 TEST_CASE("The pinhole camera keeps the origin and the scale at it", "[tools][synth]") {
   const facetrack::Pose pose(0.2, -0.3, 0.1, 150.0, 330.0, 250.0);
-  const Eigen::Matrix3d r = facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz());
-  double depth = 0;
-  CHECK(facetrack::SynthCamera{5.0}
-            .Project(pose, r, Eigen::Vector3d::Zero(), &depth)
-            .isApprox(Eigen::Vector2d(330, 250)));
+  const facetrack::PoseCamera<double> pinhole(pose.data(), 750.0);  // 5 model units away.
+  CHECK(pinhole.Project(Eigen::Vector3d::Zero()).isApprox(Eigen::Vector2d(330, 250)));
   // A point nearer the camera than the origin spreads out more than weak perspective.
-  const Eigen::Vector3d g = r.transpose() * Eigen::Vector3d(0.3, 0.0, 0.5);  // In front of the origin.
-  const double u_pin = facetrack::SynthCamera{5.0}.Project(pose, r, g, &depth).x();
-  CHECK(u_pin == Approx(330.0 + 150.0 * 0.3 * 5.0 / 4.5));
+  const Eigen::Vector3d g = pinhole.rotation.transpose() * Eigen::Vector3d(0.3, 0.0, 0.5);
+  CHECK(pinhole.Project(g).x() == Approx(330.0 + 150.0 * 0.3 * 5.0 / 4.5));
+  // focal 0 is the conventions' weak perspective.
+  CHECK(facetrack::PoseCamera<double>(pose.data(), 0.0).Project(g).isApprox(facetrack::ProjectWeakPerspective(pose, g)));
 }
 
 TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips the CSV", "[tools][synth]") {

@@ -120,7 +120,7 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
   cv::buildOpticalFlowPyramid(a, pa, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
   cv::buildOpticalFlowPyramid(b, pb, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
   const Eigen::Matrix3Xd shape = NeutralShape();
-  const facetrack::WeakPerspectiveCamera<double> camera(from.data());
+  const facetrack::PoseCamera<double> camera(from.data());
   const std::vector<bool> visible = facetrack::VisibleVertices(
       shape.cols(), Candide().triangles, facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
   std::vector<Eigen::Vector2d> points;
@@ -128,7 +128,7 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
   auto track = [&](facetrack::RegistrationResidual residual) {
     options.residual = residual;
     return facetrack::TrackOpticalFlow(pa, pb, points, visible, std::vector<bool>(shape.cols(), false), shape, from,
-                                       options);
+                                       0.0, options);
   };
   auto rotation_error = [&](const facetrack::OpticalFlowResult& r) {
     double e = 0.0;
@@ -171,13 +171,14 @@ TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[
   const Eigen::Matrix3Xd shape = NeutralShape();
   const facetrack::HeadTemplateOptions grid;
   const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
-      facetrack::test::SmoothFloat(facetrack::test::RenderAt(start)), shape, Candide().triangles, start, grid);
+      facetrack::test::SmoothFloat(facetrack::test::RenderAt(start)), shape, Candide().triangles, start, 0.0, grid);
   CHECK(head.size() > 250);
   CHECK(head.size() < 700);
   facetrack::TemplateTrackerOptions options;
   const facetrack::TemplateResult r = facetrack::RefinePose(
       facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth)), head,
-      facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), start, options);
+      facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), start, 0.0,
+      options);
   REQUIRE(r.summary.usable);
   for (int k = 0; k < 3; ++k) CHECK(std::abs(Deg(r.pose.params[k] - truth.params[k])) < 0.5);
   CHECK(std::abs(r.pose.scale() - truth.scale()) < 1.0);
@@ -187,21 +188,48 @@ TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[
   CHECK(r.summary.iterations <= 10);
 }
 
+TEST_CASE("Through a pinhole camera the template stage needs the camera's focal length", "[trackers][template]") {
+  // A head 5 model units from a 650 px camera, turned 25 degrees: weak
+  // perspective cannot explain its foreshortening, the pinhole model can.
+  constexpr double kFocal = 650.0;
+  const Pose start(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const Pose truth(-8 * kDeg, 25 * kDeg, 5 * kDeg, 131.0, 324.0, 238.0);
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  double error_deg[2];
+  for (int use_focal = 0; use_focal < 2; ++use_focal) {
+    const double focal = use_focal ? kFocal : 0.0;
+    const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
+        facetrack::test::SmoothFloat(facetrack::test::RenderAt(start, kFocal)), shape, Candide().triangles, start,
+        focal, {});
+    // Started 3 degrees and 2 px from the truth, as after the optical flow.
+    const Pose near(truth.rx() + 3 * kDeg, truth.ry() - 3 * kDeg, truth.rz(), 130.0, 322.0, 240.0);
+    const facetrack::TemplateResult r = facetrack::RefinePose(
+        facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth, kFocal)), head,
+        facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), near, focal,
+        facetrack::TemplateTrackerOptions());
+    error_deg[use_focal] = 0.0;
+    for (int k = 0; k < 3; ++k) error_deg[use_focal] = std::max(error_deg[use_focal], std::abs(Deg(r.pose.params[k] - truth.params[k])));
+  }
+  INFO("weak perspective " << error_deg[0] << " deg, pinhole " << error_deg[1] << " deg");
+  CHECK(error_deg[1] < 0.5);
+  CHECK(error_deg[1] < error_deg[0]);
+}
+
 TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][template]") {
   const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
   const Eigen::Matrix3Xd shape = NeutralShape();
   const cv::Mat frame = facetrack::test::RenderAt(pose);
   const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape,
-                                                                      Candide().triangles, pose, {});
+                                                                      Candide().triangles, pose, 0.0, {});
   cv::Mat occluded = frame.clone();
   const cv::Rect patch(330, 200, 60, 60);  // Over the subject's left eye.
   occluded(patch).setTo(cv::Scalar(10, 10, 10));
   const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, shape, Candide().triangles);
   const facetrack::TemplateResult r =
       facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points,
-                            facetrack::InitialTemplateState(head), pose, facetrack::TemplateTrackerOptions());
+                            facetrack::InitialTemplateState(head), pose, 0.0, facetrack::TemplateTrackerOptions());
   int in_patch = 0, in_patch_outliers = 0, outside_outliers = 0;
-  const facetrack::WeakPerspectiveCamera<double> camera(pose.data());
+  const facetrack::PoseCamera<double> camera(pose.data());
   for (int i = 0; i < head.size(); ++i) {
     const Eigen::Vector2d uv = camera.Project(points[i]);
     if (patch.contains(cv::Point(cvRound(uv.x()), cvRound(uv.y())))) {

@@ -41,12 +41,12 @@ inline const RenderedFace& Face() {
   return face;
 }
 
-// A frame at a pose, neutral expression, 8-bit BGR.
-inline cv::Mat RenderAt(const Pose& pose) {
+// A frame at a pose, neutral expression, 8-bit BGR; focal_px 0: weak perspective.
+inline cv::Mat RenderAt(const Pose& pose, double focal_px = 0.0) {
   const RenderedFace& f = Face();
   const Eigen::Matrix3Xd shape = Candide().Deform(f.identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
   cv::Mat bgr;
-  f.head->Render(shape, pose, SynthCamera{}, f.background).bgr.convertTo(bgr, CV_8UC3);
+  f.head->Render(shape, pose, focal_px, f.background).bgr.convertTo(bgr, CV_8UC3);
   return bgr;
 }
 

@@ -14,8 +14,8 @@ cv::Point2f ToPoint(const Eigen::Vector2d& p) {
 }  // namespace
 
 void DrawWireframe(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
-                   const cv::Scalar& color, bool front_only, cv::Mat* image) {
-  const WeakPerspectiveCamera<double> camera(pose.data());
+                   double focal_px, const cv::Scalar& color, bool front_only, cv::Mat* image) {
+  const PoseCamera<double> camera(pose.data(), focal_px);
   std::vector<bool> front(triangles.size(), true);
   if (front_only) front = FrontFacingTriangles(shape, triangles, camera.rotation);
   constexpr int kShift = 4;  // Sub-pixel line ends.
@@ -31,8 +31,8 @@ void DrawWireframe(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vecto
   }
 }
 
-void DrawPoseAxes(const Pose& pose, double length, cv::Mat* image) {
-  const WeakPerspectiveCamera<double> camera(pose.data());
+void DrawPoseAxes(const Pose& pose, double focal_px, double length, cv::Mat* image) {
+  const PoseCamera<double> camera(pose.data(), focal_px);
   const cv::Point2f origin = ToPoint(camera.Project(Eigen::Vector3d::Zero()));
   const cv::Scalar colors[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 200, 0), cv::Scalar(255, 0, 0)};
   for (int axis = 0; axis < 3; ++axis) {

@@ -92,15 +92,6 @@ cv::Vec3f SampleBgr(const cv::Mat& image, double u, double v) {
 
 }  // namespace
 
-Eigen::Vector2d SynthCamera::Project(const Pose& pose, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& g,
-                                     double* depth) const {
-  const Eigen::Vector3d x = rotation * g;
-  *depth = x.z();
-  if (distance <= 0.0) return Eigen::Vector2d(pose.tx() + pose.scale() * x.x(), pose.ty() - pose.scale() * x.y());
-  const double factor = distance / std::max(distance - x.z(), 1e-6);
-  return Eigen::Vector2d(pose.tx() + pose.scale() * factor * x.x(), pose.ty() - pose.scale() * factor * x.y());
-}
-
 TexturedHead::TexturedHead(const CandideModel& model, const cv::Mat& photo, const Eigen::Matrix3Xd& model_shape,
                            const Pose& photo_pose)
     : num_model_vertices_(model.NumVertices()) {
@@ -140,7 +131,7 @@ TexturedHead::TexturedHead(const CandideModel& model, const cv::Mat& photo, cons
 
   // Texture coordinates: the mesh at the photo's fit, projected with its pose.
   const Eigen::Matrix3Xd mesh = MeshVertices(model_shape);
-  const WeakPerspectiveCamera<double> camera(photo_pose.data());
+  const PoseCamera<double> camera(photo_pose.data());
   uv_.resize(mesh.cols());
   alpha_.assign(mesh.cols(), 1.0f);
   for (Eigen::Index i = 0; i < mesh.cols(); ++i) uv_[i] = camera.Project(mesh.col(i));
@@ -181,15 +172,18 @@ Eigen::Matrix3Xd TexturedHead::MeshVertices(const Eigen::Matrix3Xd& model_shape)
   return mesh;
 }
 
-TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose,
-                                         const SynthCamera& camera, const cv::Mat& background) const {
+TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, double focal_px,
+                                         const cv::Mat& background) const {
   CHECK(background.type() == CV_32FC3);
   const int width = background.cols, height = background.rows;
   const Eigen::Matrix3Xd mesh = MeshVertices(model_shape);
-  const Eigen::Matrix3d rotation = RotationMatrix(pose.rx(), pose.ry(), pose.rz());
+  const PoseCamera<double> camera(pose.data(), focal_px);
   std::vector<Eigen::Vector2d> px(mesh.cols());
-  std::vector<double> depth(mesh.cols());
-  for (Eigen::Index i = 0; i < mesh.cols(); ++i) px[i] = camera.Project(pose, rotation, mesh.col(i), &depth[i]);
+  std::vector<double> depth(mesh.cols());  // Toward the camera: larger is nearer.
+  for (Eigen::Index i = 0; i < mesh.cols(); ++i) {
+    px[i] = camera.Project(mesh.col(i));
+    depth[i] = camera.Rotate(mesh.col(i)).z();
+  }
 
   cv::Mat color(height, width, CV_32FC3, cv::Scalar::all(0));
   cv::Mat alpha(height, width, CV_32FC1, cv::Scalar(0));

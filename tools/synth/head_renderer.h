@@ -11,21 +11,6 @@
 
 namespace facetrack {
 
-// The camera of a synthetic sequence. distance == 0: the weak perspective of
-// docs/conventions.md. distance > 0: a pinhole camera that many model units
-// in front of the model origin, with the focal length that gives the pose's
-// scale s at the origin (f = s * distance): u = tx + f X.x / (distance - X.z),
-// v = ty - f X.y / (distance - X.z). The pose's parameters keep their meaning
-// (the origin lands on (tx, ty), s pixels per model unit there), so the
-// ground truth is the same six numbers for both cameras.
-struct SynthCamera {
-  double distance = 0.0;  // Model units; 0 = weak perspective. About 5 for a face at arm's length.
-
-  // Pixel of model point g, and its depth toward the camera (larger = nearer).
-  Eigen::Vector2d Project(const Pose& pose, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& g,
-                          double* depth) const;
-};
-
 // CANDIDE-3 textured from a photo, with a skirt of extra triangles around its
 // outline that carries the rest of the head (hair, ears, neck) and fades into
 // the background, and a dark mouth interior that shows when the lips part.
@@ -42,8 +27,11 @@ class TexturedHead {
   };
 
   // Renders the head with the model deformed to `model_shape` (3 x 113) at
-  // `pose` over `background` (CV_32FC3, the frame's size).
-  Frame Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, const SynthCamera& camera,
+  // `pose` over `background` (CV_32FC3, the frame's size), through the camera
+  // PoseCamera(pose, focal_px) of core/pose.h: weak perspective for 0, else a
+  // pinhole of that focal length, so that the ground truth is the same six
+  // numbers for both cameras.
+  Frame Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, double focal_px,
                const cv::Mat& background) const;
 
   int NumMeshVertices() const { return static_cast<int>(uv_.size()); }

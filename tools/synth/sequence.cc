@@ -30,8 +30,9 @@ bool SequenceSpec::Check(std::string* error) const {
   if (blur_samples < 1 || blur_samples > 64) return fail("blur_samples must be in 1..64");
   if (!(shutter >= 0.0 && shutter <= 1.0)) return fail("shutter must be in 0..1");
   if (!(noise_sigma >= 0.0)) return fail("noise_sigma must be >= 0");
-  if (!(pinhole_distance == 0.0 || pinhole_distance > 1.5))
-    return fail("pinhole distance must be 0 or > 1.5 model units");
+  if (!(focal_px == 0.0 || (focal_px >= 50.0 && focal_px <= 1e5))) {
+    return fail("focal_px must be 0 (weak perspective) or in 50..100000 pixels");
+  }
   if (aus.size() != TrackedAnimationUnits().size()) return fail("needs one AU track per tracked unit");
   for (const auto& track : pose) {
     for (const Wave& w : track.waves) {
@@ -66,7 +67,6 @@ SequenceRenderer::SequenceRenderer(const SequenceSpec& spec, const CandideModel&
 }
 
 cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
-  const SynthCamera camera{spec_.pinhole_distance};
   cv::Mat sum(spec_.height, spec_.width, CV_32FC3, cv::Scalar::all(0));
   cv::Mat face_mask;
   for (int k = 0; k < spec_.blur_samples; ++k) {
@@ -77,7 +77,7 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
     const std::vector<double> aus = AnimationAt(spec_, t);
     for (size_t i = 0; i < aus.size(); ++i) alpha[au_index_[i]] = aus[i];
     const TexturedHead::Frame f =
-        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), camera, background_);
+        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), spec_.focal_px, background_);
     sum += f.bgr;
     if (std::abs(dt) < 1e-12 || (k == spec_.blur_samples / 2 && face_mask.empty())) face_mask = f.face_mask;
   }
@@ -187,11 +187,12 @@ std::vector<SequenceSpec> StandardSet() {
     {
       SequenceSpec s = base("mixed_pinhole");
       s.frames = 200;
-      s.pinhole_distance = 5.0;
+      s.focal_px = 650.0;  // The head 5 model units (about 65 cm) away at s = 130.
+      // Frontal at the start, as the Boston sequences are; then every axis at once.
       s.pose[Pose::kRy].waves.push_back({40 * kDeg, 120.0, 0.0});
-      s.pose[Pose::kRx].waves.push_back({25 * kDeg, 90.0, 0.7});
-      s.pose[Pose::kRz].waves.push_back({30 * kDeg, 150.0, 1.9});
-      s.pose[Pose::kTx].waves.push_back({40.0, 170.0, 0.3});
+      s.pose[Pose::kRx].waves.push_back({25 * kDeg, 90.0, 0.0});
+      s.pose[Pose::kRz].waves.push_back({30 * kDeg, 150.0, 0.0});
+      s.pose[Pose::kTx].waves.push_back({40.0, 170.0, 0.0});
       set.push_back(s);
     }
     // Occlusion (section 5.1.4): a box and a hand-sized blob crossing the face.

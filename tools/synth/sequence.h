@@ -42,7 +42,7 @@ struct SequenceSpec {
                                         ParameterTrack{320.0, {}}, ParameterTrack{240.0, {}}};
   // One track per TrackedAnimationUnits() entry, CANDIDE units; default 0.
   std::vector<ParameterTrack> aus = std::vector<ParameterTrack>(10);
-  double pinhole_distance = 0.0;  // SynthCamera::distance; 0 = weak perspective.
+  double focal_px = 0.0;          // The camera (core/pose.h, PoseCamera): 0 weak perspective, else a pinhole. >= 50.
   int blur_samples = 1;           // Sub-frames averaged for motion blur. >= 1.
   double shutter = 0.6;           // Exposure as a fraction of the frame interval. 0..1.
   double noise_sigma = 0.0;       // Gaussian sensor noise, grey levels. >= 0.
