@@ -18,6 +18,7 @@ if [ ! -f "$synth/.complete" ]; then
 fi
 out=build/runs/$name
 mkdir -p "$out"
+echo "$*" > "$out/flags"
 ls "$synth"/*.avi | xargs -P "$(nproc)" -I{} sh -c \
   'tool=$0; out=$1; shift; n=$(basename "{}" .avi);
    "$tool" --video="{}" --out_csv="$out/$n.csv" --progress=false "$@" > "$out/$n.log" 2>&1 || true' \

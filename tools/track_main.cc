@@ -38,12 +38,17 @@ DEFINE_string(contact_sheet, "",
               "Optional JPEG/PNG: 12 overlay frames spread over the input, in a 4 x 3 grid, for a quick look.");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
+DEFINE_bool(timings, false,
+            "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
 // Stage options (trackers/pipeline.h and the stage headers say what each means).
 DEFINE_bool(optical_flow, true, "Run the optical-flow pre-estimation (false: the table 6/7 ablation).");
 DEFINE_bool(template_refinement, true, "Run the template refinement.");
 DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
 DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
+DEFINE_string(template_normalization, "start",
+              "Template residual normalisation: start (this frame at the start pose, with a contrast gain) or previous "
+              "(the thesis's eq. 30: the previous fitted frame).");
 DEFINE_string(flow_residual, "per_point", "Registration residual: summed (eq. 20), per_point, or cauchy.");
 DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
 DEFINE_int32(flow_window_px, 15, "Lucas-Kanade window, pixels (odd).");
@@ -68,6 +73,40 @@ namespace {
 
 constexpr int kExitNoFace = 3;
 
+// Milliseconds per frame of each stage, over the tracking frames and apart
+// over the frames that ran the detector.
+struct StageTimings {
+  std::vector<double> convert, flow_lk, flow_fit, templ, total, detect_total;
+  void Add(const facetrack::FrameResult& r) {
+    if (r.timings.detect_ms > 0.0) {
+      detect_total.push_back(r.timings.total_ms);
+      return;
+    }
+    convert.push_back(r.timings.convert_ms);
+    flow_lk.push_back(r.timings.flow_lk_ms);
+    flow_fit.push_back(r.timings.flow_fit_ms);
+    templ.push_back(r.timings.template_ms);
+    total.push_back(r.timings.total_ms);
+  }
+  static std::string Stats(std::vector<double> v) {
+    if (v.empty()) return "- | - | -";
+    std::sort(v.begin(), v.end());
+    char text[96];
+    std::snprintf(text, sizeof(text), "%.3f | %.3f | %.3f", v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 9 / 10)],
+                  v.back());
+    return text;
+  }
+  void Print() const {
+    std::printf("\n| stage (ms per frame) | median | p90 | max |\n|---|---|---|---|\n");
+    std::printf("| grey, smoothing, pyramid | %s |\n", Stats(convert).c_str());
+    std::printf("| optical flow: Lucas-Kanade | %s |\n", Stats(flow_lk).c_str());
+    std::printf("| optical flow: pose fit | %s |\n", Stats(flow_fit).c_str());
+    std::printf("| template refinement | %s |\n", Stats(templ).c_str());
+    std::printf("| head tracker total (%zu frames) | %s |\n", total.size(), Stats(total).c_str());
+    std::printf("| frames that ran the detector (%zu) | %s |\n", detect_total.size(), Stats(detect_total).c_str());
+  }
+};
+
 bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
   options->use_optical_flow = FLAGS_optical_flow;
   options->use_template = FLAGS_template_refinement;
@@ -81,6 +120,14 @@ bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
     options->flow.residual = facetrack::RegistrationResidual::kPerPointCauchy;
   } else {
     *error = "--flow_residual=" + FLAGS_flow_residual + ": use summed, per_point or cauchy";
+    return false;
+  }
+  if (FLAGS_template_normalization == "start") {
+    options->templ.normalization = facetrack::TemplateTrackerOptions::Normalization::kStartPose;
+  } else if (FLAGS_template_normalization == "previous") {
+    options->templ.normalization = facetrack::TemplateTrackerOptions::Normalization::kPreviousFrame;
+  } else {
+    *error = "--template_normalization=" + FLAGS_template_normalization + ": use start or previous";
     return false;
   }
   options->templ.grid.grid_step_px = FLAGS_grid_step_px;
@@ -238,6 +285,7 @@ int main(int argc, char** argv) {
   const auto start = Clock::now();
   auto last_progress = start;
   std::vector<double> track_ms;
+  StageTimings stages;
   double decode_ms = 0.0;
   int frames = 0, tracked = 0, losses = 0, detections = 0;
   cv::Size size;
@@ -254,6 +302,7 @@ int main(int argc, char** argv) {
     const facetrack::FrameResult r = pipeline.Track(frame);
     ++frames;
     track_ms.push_back(r.timings.total_ms);
+    stages.Add(r);
     tracked += r.success;
     losses += r.lost;
     detections += r.initialized;
@@ -345,6 +394,7 @@ int main(int argc, char** argv) {
       source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, sum / frames,
       sorted[sorted.size() / 2], decode_ms / frames, FLAGS_out_csv.c_str(), FLAGS_overlay.empty() ? "" : ", ",
       FLAGS_overlay.c_str());
+  if (FLAGS_timings) stages.Print();
   if (source.expected() > 0 && frames < source.expected() - 1 && FLAGS_max_frames == 0) {
     return Fail(kExitBadInput, source.name() + ": the video ended after " + std::to_string(frames) + " of its " +
                                    std::to_string(source.expected()) +
