@@ -287,7 +287,7 @@ int main(int argc, char** argv) {
   std::vector<double> track_ms;
   StageTimings stages;
   double decode_ms = 0.0;
-  int frames = 0, tracked = 0, losses = 0, detections = 0;
+  int frames = 0, tracked = 0, losses = 0, detections = 0, template_points = 0;
   cv::Size size;
   std::string read_error;
   constexpr int kSheetTiles = 12;
@@ -306,6 +306,7 @@ int main(int argc, char** argv) {
     tracked += r.success;
     losses += r.lost;
     detections += r.initialized;
+    if (r.initialized) template_points = r.template_points;
 
     facetrack::TrackingRow row;
     row.frame = frames;
@@ -389,9 +390,10 @@ int main(int argc, char** argv) {
   double sum = 0.0;
   for (double v : track_ms) sum += v;
   std::printf(
-      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections; tracking %.2f ms/frame mean, "
-      "%.2f median; decoding %.2f ms/frame; wrote %s%s%s\n",
-      source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, sum / frames,
+      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points); tracking %.2f "
+      "ms/frame mean, %.2f median; decoding %.2f ms/frame; wrote %s%s%s\n",
+      source.name().c_str(), frames, tracked, 100.0 * tracked / frames, losses, detections, template_points,
+      sum / frames,
       sorted[sorted.size() / 2], decode_ms / frames, FLAGS_out_csv.c_str(), FLAGS_overlay.empty() ? "" : ", ",
       FLAGS_overlay.c_str());
   if (FLAGS_timings) stages.Print();
