@@ -44,6 +44,9 @@ DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on s
 // Stage options (trackers/pipeline.h and the stage headers say what each means).
 DEFINE_bool(optical_flow, true, "Run the optical-flow pre-estimation (false: the table 6/7 ablation).");
 DEFINE_bool(template_refinement, true, "Run the template refinement.");
+DEFINE_bool(eyebrows, true, "Track the eyebrows (the au_raise_* columns).");
+DEFINE_bool(mouth, false,
+            "Track the mouth (the four mouth au_* columns). Experimental: docs/feature_tracking.md says how well.");
 DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
 DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
 DEFINE_string(template_normalization, "start",
@@ -76,7 +79,7 @@ constexpr int kExitNoFace = 3;
 // Milliseconds per frame of each stage, over the tracking frames and apart
 // over the frames that ran the detector.
 struct StageTimings {
-  std::vector<double> convert, flow_lk, flow_fit, templ, total, detect_total;
+  std::vector<double> convert, flow_lk, flow_fit, templ, mouth, eyebrows, total, detect_total;
   void Add(const facetrack::FrameResult& r) {
     if (r.timings.detect_ms > 0.0) {
       detect_total.push_back(r.timings.total_ms);
@@ -86,6 +89,8 @@ struct StageTimings {
     flow_lk.push_back(r.timings.flow_lk_ms);
     flow_fit.push_back(r.timings.flow_fit_ms);
     templ.push_back(r.timings.template_ms);
+    mouth.push_back(r.timings.mouth_ms);
+    eyebrows.push_back(r.timings.eyebrows_ms);
     total.push_back(r.timings.total_ms);
   }
   static std::string Stats(std::vector<double> v) {
@@ -102,7 +107,9 @@ struct StageTimings {
     std::printf("| optical flow: Lucas-Kanade | %s |\n", Stats(flow_lk).c_str());
     std::printf("| optical flow: pose fit | %s |\n", Stats(flow_fit).c_str());
     std::printf("| template refinement | %s |\n", Stats(templ).c_str());
-    std::printf("| head tracker total (%zu frames) | %s |\n", total.size(), Stats(total).c_str());
+    std::printf("| mouth | %s |\n", Stats(mouth).c_str());
+    std::printf("| eyebrows (both) | %s |\n", Stats(eyebrows).c_str());
+    std::printf("| total (%zu frames) | %s |\n", total.size(), Stats(total).c_str());
     std::printf("| frames that ran the detector (%zu) | %s |\n", detect_total.size(), Stats(detect_total).c_str());
   }
 };
@@ -110,6 +117,8 @@ struct StageTimings {
 bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
   options->use_optical_flow = FLAGS_optical_flow;
   options->use_template = FLAGS_template_refinement;
+  options->use_eyebrows = FLAGS_eyebrows;
+  options->use_mouth = FLAGS_mouth;
   options->flow.remove_outliers = FLAGS_flow_outliers;
   options->templ.remove_outliers = FLAGS_template_outliers;
   if (FLAGS_flow_residual == "summed") {
@@ -276,7 +285,15 @@ int main(int argc, char** argv) {
 
   FrameSource source;
   if (!source.Open(&error)) return Fail(kExitBadInput, error);
-  facetrack::TrackingCsvWriter csv(FLAGS_out_csv, {}, false, FLAGS_vertices ? model.NumVertices() : 0);
+  // The columns of the units tracked, in the conventions' order.
+  std::vector<std::string> au_names;
+  for (const std::string& name : facetrack::TrackedAnimationUnits()) {
+    const bool eyebrow = name.find("eyebrow") != std::string::npos;
+    if (eyebrow ? FLAGS_eyebrows : FLAGS_mouth) au_names.push_back(name);
+  }
+  std::vector<int> au_index;
+  for (const std::string& name : au_names) au_index.push_back(model.FindAnimationUnit(name));
+  facetrack::TrackingCsvWriter csv(FLAGS_out_csv, au_names, false, FLAGS_vertices ? model.NumVertices() : 0);
   if (!csv.Open(&error)) return Fail(kExitBadInput, error);
   cv::VideoWriter overlay;
   const std::string overlay_temp = FLAGS_overlay.empty() ? "" : facetrack::TempPathFor(FLAGS_overlay);
@@ -314,6 +331,7 @@ int main(int argc, char** argv) {
     row.confidence = r.confidence;
     row.success = r.success;
     row.pose = r.pose;
+    for (int index : au_index) row.aus.push_back(pipeline.animation()[index]);
     if (FLAGS_vertices && r.success) {
       const facetrack::PoseCamera<double> camera(r.pose.data(), pipeline.focal_px());
       for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline.shape().col(i)));

@@ -59,7 +59,10 @@ cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, double fo
 }  // namespace
 
 bool PipelineOptions::Check(std::string* error) const {
-  if (!init.Check(error) || !flow.Check(error) || !templ.Check(error)) return false;
+  if (!init.Check(error) || !flow.Check(error) || !templ.Check(error) || !mouth.Check(error) ||
+      !eyebrows.Check(error)) {
+    return false;
+  }
   if (!use_optical_flow && !use_template) {
     *error = "at least one of the optical flow and the template stage must run";
     return false;
@@ -148,6 +151,13 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   pose_ = found->pose;
   template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid);
   template_state_ = InitialTemplateState(template_);
+  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, options_.focal_px, options_.mouth)
+                              : MouthModel();
+  for (int side = 0; side < 2; ++side) {
+    eyebrows_[side] = options_.use_eyebrows ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_,
+                                                               options_.focal_px, options_.eyebrows)
+                                            : EyebrowModel();
+  }
   ResetFlowPoints(pose_);
   flow_outliers_.assign(model_.NumVertices(), false);
   bad_frames_ = 0;
@@ -167,6 +177,23 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
   return tracking_;
+}
+
+void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
+  auto t0 = Clock::now();
+  if (mouth_.valid) {
+    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, options_.focal_px, options_.mouth, &animation_params_);
+  }
+  result->timings.mouth_ms = MsSince(t0);
+  t0 = Clock::now();
+  for (const EyebrowModel& brow : eyebrows_) {
+    if (brow.valid) {
+      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, options_.focal_px, options_.eyebrows,
+                   &animation_params_);
+    }
+  }
+  result->timings.eyebrows_ms = MsSince(t0);
+  shape_ = model_.Deform(shape_params_, animation_params_);
 }
 
 FrameResult Pipeline::Track(const cv::Mat& frame) {
@@ -281,7 +308,8 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       result.confidence =
           acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
       last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
-      // 4. The feature trackers (section 4.3) run here, on pose_.
+      // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
+      if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {
       // 5. Lost: re-locate the head in this same frame and restart both trackers.
       if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {

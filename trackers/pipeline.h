@@ -9,8 +9,10 @@
 #include "core/candide_model.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
+#include "trackers/eyebrow_tracker.h"
 #include "trackers/face_initializer.h"
 #include "trackers/head_template.h"
+#include "trackers/mouth_tracker.h"
 #include "trackers/optical_flow_tracker.h"
 #include "trackers/template_tracker.h"
 
@@ -20,6 +22,12 @@ struct PipelineOptions {
   FaceInitializerOptions init;        // Viola-Jones initialisation (4.2.1).
   OpticalFlowOptions flow;            // Pre-estimation (4.2.2).
   TemplateTrackerOptions templ;       // Refinement (4.2.3).
+  MouthTrackerOptions mouth;          // Mouth (4.3.2).
+  EyebrowTrackerOptions eyebrows;     // Eyebrows (4.3.3).
+  bool use_eyebrows = true;           // Run the eyebrow tracker after the head.
+  // Run the mouth tracker after the head. Off by default: it follows the jaw
+  // only with an exact pose and mouth shape unit so far (docs/feature_tracking.md).
+  bool use_mouth = false;
   bool use_optical_flow = true;       // Ablation: false starts the template from the previous pose.
   bool use_template = true;           // Ablation: false keeps the optical-flow estimate.
   double reproject_motion_px = 10.0;  // 4.2.4: d, re-project the flow points when d_optflow <= d (eq. 36).
@@ -49,15 +57,16 @@ struct FrameResult {
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
-    double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, features_ms = 0,
-           total_ms = 0;
+    double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, mouth_ms = 0,
+           eyebrows_ms = 0, total_ms = 0;
   } timings;
 };
 
-// The head tracker of the thesis (section 4.2): per frame, optical flow, then
-// template, then the feature trackers (section 4.3, to come), with the
-// switching scheme, head-loss detection and re-initialisation of 4.2.4. The
-// one holder of per-frame state.
+// The tracker of the thesis: per frame, optical flow (4.2.2), then template
+// (4.2.3), with the switching scheme, head-loss detection and
+// re-initialisation of 4.2.4, then the mouth and eyebrow trackers (4.3),
+// which deform the model through its animation units. The one holder of
+// per-frame state.
 class Pipeline {
  public:
   Pipeline(const CandideModel& model, const PipelineOptions& options);
@@ -71,12 +80,16 @@ class Pipeline {
 
   // The model's current shape (identity and expression), for drawing and CSVs.
   const Eigen::Matrix3Xd& shape() const { return shape_; }
+  // The animation parameters (alpha of eq. 5), one per model unit; the
+  // trackers set the ten of TrackedAnimationUnits in tools/common/csv.h.
+  const Eigen::VectorXd& animation() const { return animation_params_; }
   const CandideModel& model() const { return model_; }
   double focal_px() const { return options_.focal_px; }  // The camera of the poses (core/pose.h, PoseCamera).
   bool tracking() const { return tracking_; }
 
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   cv::Mat MatchFlowBrightness(const cv::Mat& gray) const;
   void ResetFlowPoints(const Pose& pose);
 
@@ -98,6 +111,8 @@ class Pipeline {
   std::vector<bool> flow_active_;
   std::vector<bool> flow_outliers_;
   HeadTemplate template_;
+  MouthModel mouth_;
+  EyebrowModel eyebrows_[2];  // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
   cv::Rect last_face_;

@@ -41,10 +41,18 @@ inline const RenderedFace& Face() {
   return face;
 }
 
-// A frame at a pose, neutral expression, 8-bit BGR; focal_px 0: weak perspective.
-inline cv::Mat RenderAt(const Pose& pose, double focal_px = 0.0) {
+// The animation parameters with the named units set.
+inline Eigen::VectorXd Animation(const std::vector<std::pair<std::string, double>>& units) {
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(Candide().animation_units.size());
+  for (const auto& [name, value] : units) alpha[Candide().FindAnimationUnit(name)] = value;
+  return alpha;
+}
+
+// A frame at a pose, 8-bit BGR; focal_px 0: weak perspective; alpha empty: neutral.
+inline cv::Mat RenderAt(const Pose& pose, double focal_px = 0.0, Eigen::VectorXd alpha = Eigen::VectorXd()) {
   const RenderedFace& f = Face();
-  const Eigen::Matrix3Xd shape = Candide().Deform(f.identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
+  if (alpha.size() == 0) alpha = Eigen::VectorXd::Zero(Candide().animation_units.size());
+  const Eigen::Matrix3Xd shape = Candide().Deform(f.identity, alpha);
   cv::Mat bgr;
   f.head->Render(shape, pose, focal_px, f.background).bgr.convertTo(bgr, CV_8UC3);
   return bgr;

@@ -217,7 +217,7 @@ std::vector<SequenceSpec> StandardSet() {
       mouth.aus[3].waves.push_back({0.3, 110.0, 2.0});  // lip corner depressor
       SequenceSpec brows = base(moving ? "eyebrows_moving" : "eyebrows_still");
       brows.frames = 200;
-      for (int k = 4; k < 10; ++k) brows.aus[k].waves.push_back({0.05, 40.0 + 7.0 * k, 0.5 * k});
+      for (int k = 4; k < 10; ++k) brows.aus[k].waves.push_back({0.05, 40.0 + 7.0 * k, 0.0});
       if (moving) {
         for (SequenceSpec* s : {&mouth, &brows}) {
           s->pose[Pose::kRy].waves.push_back({20 * kDeg, 130.0, 0.0});

@@ -1,0 +1,164 @@
+#include "test/catch.h"  // First: see the header.
+
+#include <cmath>
+#include <memory>
+
+#include "solvers/eyebrow_cost.h"
+#include "test/trackers/render_helpers.h"
+#include "trackers/eyebrow_tracker.h"
+#include "trackers/mouth_tracker.h"
+#include "trackers/pipeline.h"
+#include "trackers/rectified_image.h"
+
+using facetrack::Pose;
+using facetrack::test::Animation;
+using facetrack::test::Candide;
+using facetrack::test::RenderAt;
+using facetrack::test::SmoothFloat;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+const Pose kFrontal(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+
+Eigen::Matrix3Xd Identity() {
+  return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
+}
+
+}  // namespace
+
+TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][mouth]") {
+  const facetrack::MouthTrackerOptions options;
+  const facetrack::MouthModel mouth =
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options);
+  REQUIRE(mouth.valid);
+  for (double truth : {0.15, 0.3}) {
+    const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, Animation({{"jaw_drop", truth}})));
+    Eigen::VectorXd alpha = Animation({});
+    for (int f = 0; f < 8; ++f) {
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options, &alpha);
+    }
+    CHECK(alpha[mouth.au_jaw] == Approx(truth).margin(0.03));
+  }
+}
+
+TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth]") {
+  const facetrack::MouthTrackerOptions options;
+  const facetrack::MouthModel mouth =
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options);
+  const Eigen::VectorXd truth = Animation(
+      {{"jaw_drop", 0.3}, {"lip_stretcher", 0.2}, {"lip_corner_depressor", 0.2}, {"upper_lip_raiser", 0.1}});
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  Eigen::VectorXd alpha = Animation({});
+  for (int f = 0; f < 8; ++f) {
+    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options, &alpha);
+  }
+  for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
+    INFO(Candide().animation_units[unit].column_name);
+    CHECK(alpha[unit] == Approx(truth[unit]).margin(0.03));
+  }
+}
+
+TEST_CASE("The rectified mouth of a turned face matches its frontal view", "[trackers][rectified]") {
+  const Eigen::Matrix3Xd shape = Identity();
+  const facetrack::RectifiedRegion region(shape, Candide().triangles, Eigen::Vector2d(-0.35, -0.66),
+                                          Eigen::Vector2d(0.35, -0.26), 100, 60);
+  cv::Mat frontal, frontal_mask;
+  region.Render(SmoothFloat(RenderAt(kFrontal)), shape, Candide().triangles, kFrontal, 0.0, &frontal, &frontal_mask);
+  CHECK(cv::countNonZero(frontal_mask) > 0.9 * 100 * 60);
+  for (const Pose& pose : {Pose(10 * kDeg, 0, 0, 120, 300, 250), Pose(0, 15 * kDeg, 5 * kDeg, 140, 330, 230),
+                           Pose(-8 * kDeg, -15 * kDeg, -10 * kDeg, 130, 320, 240)}) {
+    cv::Mat rectified, mask;
+    region.Render(SmoothFloat(RenderAt(pose)), shape, Candide().triangles, pose, 0.0, &rectified, &mask);
+    cv::Mat both = mask & frontal_mask;
+    cv::Mat diff;
+    cv::absdiff(rectified, frontal, diff);
+    const double mean_abs = cv::mean(diff, both)[0];
+    INFO("mean absolute difference " << mean_abs << " grey levels");
+    // Resampling at another scale and angle, not the geometry, makes the difference.
+    CHECK(mean_abs < 4.0);
+  }
+  // A model point and its rectified pixel map back and forth.
+  const Eigen::Vector2d p(0.1, -0.4);
+  CHECK((region.ToModel(region.ToPixel(p)) - p).norm() < 1e-12);
+}
+
+TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[trackers][eyebrows]") {
+  cv::Mat image(30, 30, CV_32FC1);
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 30; ++x) image.at<float>(y, x) = 100.0f + 60.0f * std::sin(0.3f * x) * std::cos(0.4f * y);
+  }
+  std::vector<cv::Mat> templates;
+  for (int i = 0; i < 3; ++i) templates.push_back(image(cv::Rect(3 + 8 * i, 10, 7, 9)).clone());
+  const std::vector<Eigen::Vector2d> centres = {{6.0, 14.0}, {14.0, 13.0}, {22.0, 14.0}};
+  std::unique_ptr<ceres::CostFunction> cost(facetrack::EyebrowCost::Create(image, centres, templates, 4.0));
+  const double displacement[3] = {0.37, -0.61, 0.23};  // Off the pixel grid, bent.
+  const double* params[] = {displacement};
+  ceres::NumericDiffOptions numeric_diff;
+  numeric_diff.ridders_relative_initial_step_size = 1e-6;
+  ceres::GradientChecker checker(cost.get(), static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
+  ceres::GradientChecker::ProbeResults results;
+  const bool agrees = checker.Probe(params, 1e-6, &results);
+  INFO(results.error_log);
+  CHECK(agrees);
+}
+
+TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers][eyebrows]") {
+  const facetrack::EyebrowTrackerOptions options;
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const facetrack::EyebrowModel left = facetrack::MakeEyebrowModel(Candide(), Identity(), true, neutral, kFrontal, 0.0,
+                                                                   options);
+  const facetrack::EyebrowModel right = facetrack::MakeEyebrowModel(Candide(), Identity(), false, neutral, kFrontal,
+                                                                    0.0, options);
+  REQUIRE(left.valid);
+  REQUIRE(right.valid);
+  const Eigen::VectorXd truth = Animation({{"raise_l_i_eyebrow", 0.06},
+                                           {"raise_l_m_eyebrow", 0.05},
+                                           {"raise_l_o_eyebrow", 0.03},
+                                           {"raise_r_i_eyebrow", -0.04},
+                                           {"raise_r_m_eyebrow", -0.03},
+                                           {"raise_r_o_eyebrow", -0.02}});
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  Eigen::VectorXd alpha = Animation({});
+  for (int f = 0; f < 5; ++f) {
+    for (const facetrack::EyebrowModel* brow : {&left, &right}) {
+      facetrack::TrackEyebrow(*brow, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options,
+                              &alpha);
+    }
+  }
+  for (const facetrack::EyebrowModel* brow : {&left, &right}) {
+    for (int unit : brow->units) {
+      INFO(Candide().animation_units[unit].column_name);
+      CHECK(alpha[unit] == Approx(truth[unit]).margin(0.01));
+    }
+  }
+}
+
+
+TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[trackers][eyebrows][pipeline]") {
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  const Eigen::VectorXd raised = Animation({{"raise_l_i_eyebrow", 0.05}, {"raise_l_m_eyebrow", 0.05},
+                                            {"raise_l_o_eyebrow", 0.05}, {"raise_r_i_eyebrow", 0.05},
+                                            {"raise_r_m_eyebrow", 0.05}, {"raise_r_o_eyebrow", 0.05}});
+  const int unit = Candide().FindAnimationUnit("raise_l_m_eyebrow");
+  for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
+  for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, raised)).success);
+  CHECK(pipeline.animation()[unit] == Approx(0.05).margin(0.015));
+  // One wrong frame: a dark band across the brows throws the estimate off.
+  cv::Mat disturbed = RenderAt(kFrontal, 0.0, raised);
+  disturbed(cv::Rect(230, 170, 180, 18)).setTo(cv::Scalar(15, 15, 15));
+  pipeline.Track(disturbed);
+  const double off = std::abs(pipeline.animation()[unit] - 0.05);
+  // Then the true face again: back within ten frames.
+  int recovered_after = -1;
+  for (int f = 1; f <= 10 && recovered_after < 0; ++f) {
+    pipeline.Track(RenderAt(kFrontal, 0.0, raised));
+    if (std::abs(pipeline.animation()[unit] - 0.05) < 0.015) recovered_after = f;
+  }
+  INFO("error after the wrong frame " << off);
+  CHECK(off > 0.015);  // The disturbance did throw it off...
+  CHECK(recovered_after >= 1);  // ...and it came back.
+  CHECK(recovered_after <= 10);
+}

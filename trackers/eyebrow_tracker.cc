@@ -1,0 +1,99 @@
+#include "trackers/eyebrow_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+
+#include "solvers/eyebrow_cost.h"
+
+namespace facetrack {
+
+bool EyebrowTrackerOptions::Check(std::string* error) const {
+  if (size_px < 16 || size_px > 500 || template_w_px < 3 || template_h_px < 3 || template_w_px > size_px / 2 ||
+      template_h_px > size_px / 2) {
+    *error = "eyebrow rectified image must be 16..500 pixels and the templates 3 pixels to half of it";
+    return false;
+  }
+  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max)) {
+    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0 and raise_min < raise_max";
+    return false;
+  }
+  return solve.Check(error);
+}
+
+EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left,
+                              const cv::Mat& image, const Pose& pose, double focal_px,
+                              const EyebrowTrackerOptions& options) {
+  EyebrowModel brow;
+  // Outer, middle (top and bottom), inner vertices and the units that raise them.
+  const int outer = left ? 15 : 48, mid_top = left ? 16 : 49, mid_bottom = left ? 18 : 51, inner = left ? 17 : 50;
+  const char* names[3] = {left ? "raise_l_o_eyebrow" : "raise_r_o_eyebrow",
+                          left ? "raise_l_m_eyebrow" : "raise_r_m_eyebrow",
+                          left ? "raise_l_i_eyebrow" : "raise_r_i_eyebrow"};
+  const int vertices[3] = {outer, mid_top, inner};
+  const Eigen::Vector2d parts[3] = {shape.col(outer).head<2>(),
+                                    0.5 * (shape.col(mid_top).head<2>() + shape.col(mid_bottom).head<2>()),
+                                    shape.col(inner).head<2>()};
+  // A square region around the brow, a little wider than it.
+  const double x_lo = std::min(parts[0].x(), parts[2].x()), x_hi = std::max(parts[0].x(), parts[2].x());
+  const double half = 0.5 * (x_hi - x_lo) * 1.3;
+  const Eigen::Vector2d centre(0.5 * (x_lo + x_hi), parts[1].y());
+  brow.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half, half),
+                                centre + Eigen::Vector2d(half, half), options.size_px, options.size_px);
+  cv::Mat rectified, mask;
+  brow.region.Render(image, shape, model.triangles, pose, focal_px, &rectified, &mask);
+  brow.valid = true;
+  for (int i = 0; i < 3; ++i) {
+    brow.centres.push_back(brow.region.ToPixel(parts[i]));
+    const cv::Rect r(cvRound(brow.centres[i].x() - (options.template_w_px - 1) / 2.0),
+                     cvRound(brow.centres[i].y() - (options.template_h_px - 1) / 2.0), options.template_w_px,
+                     options.template_h_px);
+    if ((r & cv::Rect(0, 0, rectified.cols, rectified.rows)) != r) {
+      brow.valid = false;
+      brow.templates.emplace_back();
+      continue;
+    }
+    // The patch's own centre, so the cost samples exactly the template's pixels at zero displacement.
+    brow.centres[i] = Eigen::Vector2d(r.x + (r.width - 1) / 2.0, r.y + (r.height - 1) / 2.0);
+    brow.templates.push_back(rectified(r).clone());
+    brow.units[i] = model.FindAnimationUnit(names[i]);
+    for (const auto& [v, d] : brow.units[i] >= 0 ? model.animation_units[brow.units[i]].displacements
+                                                 : std::vector<std::pair<int, Eigen::Vector3d>>()) {
+      if (v == vertices[i]) brow.rates[i] = d.y();
+    }
+    if (brow.units[i] < 0 || brow.rates[i] == 0.0) brow.valid = false;
+  }
+  return brow;
+}
+
+EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
+                           const cv::Mat& image, const Pose& pose, double focal_px,
+                           const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
+  CHECK(brow.valid);
+  EyebrowResult result;
+  cv::Mat mask;
+  brow.region.Render(image, model.Deform(identity, *animation), model.triangles, pose, focal_px, &result.rectified,
+                     &mask);
+  double displacement[3] = {0.0, 0.0, 0.0};
+  ceres::Problem problem;
+  problem.AddResidualBlock(EyebrowCost::Create(result.rectified, brow.centres, brow.templates, options.shape_weight),
+                           nullptr, displacement);
+  for (int i = 0; i < 3; ++i) {
+    problem.SetParameterLowerBound(displacement, i, -options.max_step_px);
+    problem.SetParameterUpperBound(displacement, i, options.max_step_px);
+  }
+  result.summary = Solve(options.solve, &problem);  // eq. 48
+  if (!result.summary.usable) return result;
+  const double r = brow.region.step().y();
+  for (int i = 0; i < 3; ++i) {
+    result.displacement_px[i] = displacement[i];
+    // Rows run down, model y up; as eq. 44: alpha += dy_model / rate.
+    const double dy_model = -displacement[i] * r;
+    double& alpha = (*animation)[brow.units[i]];
+    alpha = std::clamp(alpha + dy_model / brow.rates[i], options.raise_min, options.raise_max);
+  }
+  return result;
+}
+
+}  // namespace facetrack

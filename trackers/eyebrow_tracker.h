@@ -1,0 +1,59 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+#include "solvers/solve.h"
+#include "trackers/rectified_image.h"
+
+namespace facetrack {
+
+struct EyebrowTrackerOptions {
+  int size_px = 30;            // Rectified eyebrow image, thesis table 1: 30 x 30. >= 16.
+  int template_w_px = 7;       // Part templates, rectified pixels. >= 3.
+  int template_h_px = 9;       // >= 3.
+  double shape_weight = 4.0;   // eq. 46: c. >= 0.
+  double max_step_px = 6.0;    // A part moves at most this far per frame (rectified pixels). > 0.
+  double raise_min = -0.15;    // The eyebrow units are clamped to this range, model units. < raise_max.
+  double raise_max = 0.15;
+  SolveOptions solve{10};
+  bool Check(std::string* error) const;
+};
+
+// One eyebrow of a track (section 4.3.3): its rectified region, the three
+// parts' initial centres and templates, their units and rates. Made at
+// initialisation, kept by the Pipeline.
+struct EyebrowModel {
+  RectifiedRegion region;
+  std::vector<Eigen::Vector2d> centres;  // Outer, middle, inner; rectified pixels.
+  std::vector<cv::Mat> templates;        // CV_32FC1.
+  int units[3] = {-1, -1, -1};           // raise_{l,r}_{o,m,i}_eyebrow.
+  double rates[3] = {0, 0, 0};           // Their vertical motion per unit at the part's vertex, model units.
+  bool valid = false;
+};
+
+// left: the subject's left eyebrow (model x > 0, vertices 15, 16, 17), else
+// the right one (48, 49, 50). image: CV_32FC1; shape: the identity shape.
+EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left,
+                              const cv::Mat& image, const Pose& pose, double focal_px,
+                              const EyebrowTrackerOptions& options);
+
+struct EyebrowResult {
+  double displacement_px[3] = {0, 0, 0};  // The fit's part offsets, rectified pixels (down positive).
+  SolveSummary summary;
+  cv::Mat rectified;
+};
+
+// One frame: the rectified eyebrow with the current animation (eq. 41), the
+// fit of eq. 48 as a Ceres problem of one EyebrowCost, and the units updated
+// with the parts' displacements in model units (as eq. 44) and clamped.
+EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
+                           const cv::Mat& image, const Pose& pose, double focal_px,
+                           const EyebrowTrackerOptions& options, Eigen::VectorXd* animation);
+
+}  // namespace facetrack

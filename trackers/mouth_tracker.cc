@@ -1,0 +1,248 @@
+#include "trackers/mouth_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+#include <opencv2/imgproc.hpp>
+
+namespace facetrack {
+namespace {
+
+double UnitRate(const CandideModel& model, int unit, int vertex, int axis) {
+  if (unit < 0) return 0.0;
+  for (const auto& [v, d] : model.animation_units[unit].displacements) {
+    if (v == vertex) return d[axis];
+  }
+  return 0.0;
+}
+
+// The patch of `image` centred (rounded) on `centre`, clipped to the image; empty when it does not fit.
+cv::Rect PatchAt(const Eigen::Vector2d& centre, int w, int h, const cv::Mat& image) {
+  const cv::Rect r(cvRound(centre.x() - w / 2.0), cvRound(centre.y() - h / 2.0), w, h);
+  return (r & cv::Rect(0, 0, image.cols, image.rows)) == r ? r : cv::Rect();
+}
+
+double ClampUnit(double v, double lo, double hi) { return std::clamp(v, lo, hi); }
+
+// Sub-pixel offset of a minimum from three samples (a parabola), in [-0.5, 0.5].
+double Parabola(double left, double centre, double right) {
+  const double denom = left - 2.0 * centre + right;
+  if (!(denom > 1e-12)) return 0.0;
+  return std::clamp(0.5 * (left - right) / denom, -0.5, 0.5);
+}
+
+}  // namespace
+
+bool MouthTrackerOptions::Check(std::string* error) const {
+  if (width_px < 40 || height_px < 24 || width_px > 1000 || height_px > 1000) {
+    *error = "mouth rectified image must be 40..1000 x 24..1000 pixels";
+    return false;
+  }
+  if (lip_template_w_px < 6 || lip_template_h_px < 4 || corner_template_px < 5 || lip_search_px < 1 ||
+      upper_lip_search_px < 1 || !(motion_penalty >= 0.0) ||
+      corner_search_px < 1 || harris_window_px < 0 || iterations < 1 || iterations > 10) {
+    *error = "mouth template sizes, search ranges or iterations out of range";
+    return false;
+  }
+  if (!(max_yaw_rad > 0.0)) {
+    *error = "mouth max_yaw_rad must be > 0";
+    return false;
+  }
+  return true;
+}
+
+double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y, double area_sum_sq, int area_count) {
+  const int n = templ.rows * templ.cols;
+  double t_mean = 0.0, i_mean = 0.0;
+  for (int r = 0; r < templ.rows; ++r) {
+    for (int c = 0; c < templ.cols; ++c) {
+      t_mean += templ.at<float>(r, c);
+      i_mean += image.at<float>(y + r, x + c);
+    }
+  }
+  t_mean /= n;
+  i_mean /= n;
+  double ssd = 0.0, t_sq = 0.0;
+  for (int r = 0; r < templ.rows; ++r) {
+    for (int c = 0; c < templ.cols; ++c) {
+      const double t = templ.at<float>(r, c) - t_mean;
+      const double d = t - (image.at<float>(y + r, x + c) - i_mean);
+      ssd += d * d;
+      t_sq += t * t;
+    }
+  }
+  const double c = static_cast<double>(n) * n / (static_cast<double>(area_count) * area_count);  // eq. 43
+  return ssd / std::sqrt(std::max(1e-12, c * t_sq * area_sum_sq));                             // eq. 42
+}
+
+MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
+                          const Pose& pose, double focal_px, const MouthTrackerOptions& options) {
+  MouthModel mouth;
+  // The region: the mouth corners' span widened 1.45 times, centred on the lip line.
+  const Eigen::Vector2d left = shape.col(31).head<2>(), right = shape.col(64).head<2>();
+  const Eigen::Vector2d centre = 0.5 * (left + right);
+  const double half_w = 1.45 * 0.5 * (left - right).norm();
+  const double half_h = half_w * options.height_px / options.width_px;
+  mouth.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half_w, half_h),
+                                 centre + Eigen::Vector2d(half_w, half_h), options.width_px, options.height_px);
+  cv::Mat rectified, mask;
+  mouth.region.Render(image, shape, model.triangles, pose, focal_px, &rectified, &mask);  // Algorithm 1, step 1.
+
+  // Step 2: the parts' locations, projected from the model; the corners refined with Harris.
+  // The lip templates border the line where the lips meet (vertices 87 above,
+  // 40 below), its darkest and most contrasted feature: the upper one just
+  // above it, the lower one just below.
+  const double half_lip = options.lip_template_h_px / 2.0;
+  mouth.origins[MouthModel::kUpperLip] = mouth.region.ToPixel(shape.col(87).head<2>()) - Eigen::Vector2d(0, half_lip);
+  mouth.origins[MouthModel::kLowerLip] = mouth.region.ToPixel(shape.col(40).head<2>()) + Eigen::Vector2d(0, half_lip);
+  mouth.origins[MouthModel::kLeftCorner] = mouth.region.ToPixel(left);
+  mouth.origins[MouthModel::kRightCorner] = mouth.region.ToPixel(right);
+  if (options.harris_window_px > 0) {
+    cv::Mat harris;
+    cv::cornerHarris(rectified, harris, 3, 3, 0.04);
+    for (int part : {MouthModel::kLeftCorner, MouthModel::kRightCorner}) {
+      const Eigen::Vector2d o = mouth.origins[part];
+      double best = -1e300;
+      Eigen::Vector2d best_at = o;
+      for (int dy = -options.harris_window_px; dy <= options.harris_window_px; ++dy) {
+        for (int dx = -options.harris_window_px; dx <= options.harris_window_px; ++dx) {
+          const int x = cvRound(o.x()) + dx, y = cvRound(o.y()) + dy;
+          if (x < 0 || y < 0 || x >= harris.cols || y >= harris.rows) continue;
+          if (harris.at<float>(y, x) > best) {
+            best = harris.at<float>(y, x);
+            best_at = Eigen::Vector2d(x, y);
+          }
+        }
+      }
+      mouth.origins[part] = best_at;
+    }
+  }
+  // Step 3: the templates.
+  const int sizes[MouthModel::kNumParts][2] = {{options.lip_template_w_px, options.lip_template_h_px},
+                                               {options.lip_template_w_px, options.lip_template_h_px},
+                                               {options.corner_template_px, options.corner_template_px},
+                                               {options.corner_template_px, options.corner_template_px}};
+  mouth.valid = true;
+  for (int part = 0; part < MouthModel::kNumParts; ++part) {
+    const cv::Rect r = PatchAt(mouth.origins[part], sizes[part][0], sizes[part][1], rectified);
+    if (r.empty()) {
+      mouth.valid = false;
+      continue;
+    }
+    mouth.templates[part] = rectified(r).clone();
+    mouth.origins[part] = Eigen::Vector2d(r.x + r.width / 2.0, r.y + r.height / 2.0);  // The patch's own centre.
+  }
+  mouth.au_upper = model.FindAnimationUnit("upper_lip_raiser");
+  mouth.au_jaw = model.FindAnimationUnit("jaw_drop");
+  mouth.au_stretch = model.FindAnimationUnit("lip_stretcher");
+  mouth.au_depress = model.FindAnimationUnit("lip_corner_depressor");
+  mouth.rate_upper = UnitRate(model, mouth.au_upper, 87, 1);
+  mouth.rate_jaw = UnitRate(model, mouth.au_jaw, 40, 1);
+  mouth.rate_stretch_left = UnitRate(model, mouth.au_stretch, 31, 0);
+  mouth.rate_stretch_right = UnitRate(model, mouth.au_stretch, 64, 0);
+  mouth.rate_depress = UnitRate(model, mouth.au_depress, 31, 1);
+  mouth.valid = mouth.valid && mouth.au_upper >= 0 && mouth.au_jaw >= 0 && mouth.au_stretch >= 0 &&
+                mouth.au_depress >= 0 && mouth.rate_upper != 0 && mouth.rate_jaw != 0 &&
+                mouth.rate_stretch_left != 0 && mouth.rate_stretch_right != 0 && mouth.rate_depress != 0;
+  return mouth;
+}
+
+MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
+                       const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
+                       Eigen::VectorXd* animation) {
+  CHECK(mouth.valid);
+  MouthResult result;
+  Eigen::VectorXd& alpha = *animation;
+  for (int round = 0; round < options.iterations; ++round) {
+    cv::Mat mask;
+    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified,
+                        &mask);  // Step 4a.
+    for (int part = 0; part < MouthModel::kNumParts; ++part) {
+      const cv::Mat& templ = mouth.templates[part];
+      const bool lip = part == MouthModel::kUpperLip || part == MouthModel::kLowerLip;
+      const int sx = lip ? 0 : options.corner_search_px;
+      const int sy = part == MouthModel::kUpperLip ? options.upper_lip_search_px
+                     : lip                         ? options.lip_search_px
+                                                   : options.corner_search_px;
+      const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
+      const int y0 = cvRound(mouth.origins[part].y() - templ.rows / 2.0);
+      // The search area A of eq. 42 (clipped to the image) and its spread.
+      const cv::Rect area = cv::Rect(x0 - sx, y0 - sy, templ.cols + 2 * sx, templ.rows + 2 * sy) &
+                            cv::Rect(0, 0, result.rectified.cols, result.rectified.rows);
+      cv::Scalar mean, stddev;
+      cv::meanStdDev(result.rectified(area), mean, stddev);
+      const double area_sum_sq = stddev[0] * stddev[0] * area.area();
+      // Step 4b: the similarity map and its minimum.
+      const int nx = 2 * sx + 1, ny = 2 * sy + 1;
+      std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
+      double lowest = 1e300, highest = -1e300;
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+          const int x = x0 - sx + i, y = y0 - sy + j;
+          if (x < 0 || y < 0 || x + templ.cols > result.rectified.cols || y + templ.rows > result.rectified.rows) {
+            continue;
+          }
+          const double v = MouthSimilarity(templ, result.rectified, x, y, area_sum_sq, area.area());
+          map[static_cast<size_t>(j) * nx + i] = v;
+          lowest = std::min(lowest, v);
+          highest = std::max(highest, v);
+        }
+      }
+      // The best match, the nearer of similar ones preferred.
+      const double penalty = options.motion_penalty * std::max(0.0, highest - lowest);
+      double best = 1e300;
+      int bi = sx, bj = sy;
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+          const double v = map[static_cast<size_t>(j) * nx + i];
+          if (v >= 1e300) continue;
+          const double dx = sx > 0 ? (i - sx) / static_cast<double>(sx) : 0.0;
+          const double dy = sy > 0 ? (j - sy) / static_cast<double>(sy) : 0.0;
+          map[static_cast<size_t>(j) * nx + i] = v + penalty * (dx * dx + dy * dy);
+          if (map[static_cast<size_t>(j) * nx + i] < best) {
+            best = map[static_cast<size_t>(j) * nx + i];
+            bi = i;
+            bj = j;
+            result.similarity[part] = v;
+          }
+        }
+      }
+      // Sub-pixel refinement of the minimum along each searched axis.
+      double fx = 0.0, fy = 0.0;
+      if (bi > 0 && bi + 1 < nx) fx = Parabola(map[bj * nx + bi - 1], map[bj * nx + bi], map[bj * nx + bi + 1]);
+      if (bj > 0 && bj + 1 < ny) fy = Parabola(map[(bj - 1) * nx + bi], map[bj * nx + bi], map[(bj + 1) * nx + bi]);
+      result.displacement[part] = Eigen::Vector2d(bi - sx + fx, bj - sy + fy);  // do - o
+    }
+    // Step 4c: beyond the yaw threshold the hidden corner copies the visible
+    // one (ry > 0 turns the nose to the image right: the subject's right
+    // corner, image left, stays in view).
+    if (pose.ry() > options.max_yaw_rad) {
+      result.displacement[MouthModel::kLeftCorner] = result.displacement[MouthModel::kRightCorner].cwiseProduct(
+          Eigen::Vector2d(-1.0, 1.0));
+    } else if (pose.ry() < -options.max_yaw_rad) {
+      result.displacement[MouthModel::kRightCorner] = result.displacement[MouthModel::kLeftCorner].cwiseProduct(
+          Eigen::Vector2d(-1.0, 1.0));
+    }
+    // Step 4d, eq. 44: alpha_i += (do_j - o_j) r s_i, with r the model units
+    // per rectified pixel (rows run down, model y up) and s_i = 1 / rate.
+    const Eigen::Vector2d r = mouth.region.step();
+    auto model_dx = [&](int part) { return result.displacement[part].x() * r.x(); };
+    auto model_dy = [&](int part) { return -result.displacement[part].y() * r.y(); };
+    alpha[mouth.au_upper] = ClampUnit(alpha[mouth.au_upper] + model_dy(MouthModel::kUpperLip) / mouth.rate_upper,
+                                      options.upper_lip_raiser_min, options.upper_lip_raiser_max);
+    alpha[mouth.au_jaw] = ClampUnit(alpha[mouth.au_jaw] + model_dy(MouthModel::kLowerLip) / mouth.rate_jaw,
+                                    options.jaw_drop_min, options.jaw_drop_max);
+    const double stretch = 0.5 * (model_dx(MouthModel::kLeftCorner) / mouth.rate_stretch_left +
+                                  model_dx(MouthModel::kRightCorner) / mouth.rate_stretch_right);
+    alpha[mouth.au_stretch] =
+        ClampUnit(alpha[mouth.au_stretch] + stretch, options.lip_stretcher_min, options.lip_stretcher_max);
+    const double depress =
+        0.5 * (model_dy(MouthModel::kLeftCorner) + model_dy(MouthModel::kRightCorner)) / mouth.rate_depress;
+    alpha[mouth.au_depress] = ClampUnit(alpha[mouth.au_depress] + depress, options.lip_corner_depressor_min,
+                                        options.lip_corner_depressor_max);
+  }
+  return result;
+}
+
+}  // namespace facetrack

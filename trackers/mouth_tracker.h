@@ -1,0 +1,76 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "core/candide_model.h"
+#include "core/pose.h"
+#include "trackers/rectified_image.h"
+
+namespace facetrack {
+
+struct MouthTrackerOptions {
+  int width_px = 100;            // Rectified mouth image, thesis table 1: 100 x 60. >= 40.
+  int height_px = 60;            // >= 24.
+  int lip_template_w_px = 30;    // Lip templates, rectified pixels. >= 6.
+  int lip_template_h_px = 12;    // >= 4.
+  int corner_template_px = 12;   // Corner templates (square). >= 5.
+  int lip_search_px = 14;        // Vertical search of the lower lip (the jaw), +- rectified pixels. >= 1.
+  int upper_lip_search_px = 6;   // Vertical search of the upper lip, which moves less, +- rectified pixels. >= 1.
+  double motion_penalty = 0.0;   // Share of a map's range added at the edge of the search, growing with the
+                                 // square of the displacement: prefers the nearer of similar matches. >= 0.
+  int corner_search_px = 8;      // Search of the corners, +- rectified pixels on both axes. >= 1.
+  int harris_window_px = 4;      // Harris refinement of the corners at initialisation, +- rectified pixels. >= 0.
+  double max_yaw_rad = 0.349;    // 4.3.2: beyond +-20 deg the hidden corner copies the visible one. > 0.
+  int iterations = 2;            // Match-and-update rounds per frame (the thesis: 1). >= 1.
+  // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
+  double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
+  double jaw_drop_min = -0.2, jaw_drop_max = 1.2;
+  double lip_stretcher_min = -1.0, lip_stretcher_max = 1.0;
+  double lip_corner_depressor_min = -1.0, lip_corner_depressor_max = 1.0;
+  bool Check(std::string* error) const;
+};
+
+// The mouth of one track (thesis section 4.3.2, algorithm 1, steps 1 to 3):
+// its rectified region and the four part templates with their original
+// locations o. Made at initialisation, kept by the Pipeline.
+struct MouthModel {
+  enum Part { kUpperLip = 0, kLowerLip = 1, kLeftCorner = 2, kRightCorner = 3, kNumParts = 4 };
+  RectifiedRegion region;
+  cv::Mat templates[kNumParts];     // CV_32FC1 patches of the initial rectified image.
+  Eigen::Vector2d origins[kNumParts];  // o: the parts' centres in the rectified image, pixels.
+  // The four units and how fast each moves its part (model units per unit):
+  // upper lip raiser (vertex 87, y), jaw drop (vertex 40, y), lip stretcher
+  // (corners 31 and 64, x) and lip corner depressor (corners, y). eq. 44's s_i.
+  int au_upper = -1, au_jaw = -1, au_stretch = -1, au_depress = -1;
+  double rate_upper = 0, rate_jaw = 0, rate_stretch_left = 0, rate_stretch_right = 0, rate_depress = 0;
+  bool valid = false;
+};
+
+// Algorithm 1, steps 1 to 3, on the frame of initialisation (CV_32FC1) with
+// the model at its identity shape (no animation).
+MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
+                          const Pose& pose, double focal_px, const MouthTrackerOptions& options);
+
+struct MouthResult {
+  Eigen::Vector2d displacement[MouthModel::kNumParts];  // do - o of the last round, rectified pixels.
+  double similarity[MouthModel::kNumParts] = {0, 0, 0, 0};  // eq. 42 at the best match.
+  cv::Mat rectified;                                     // The last round's rectified image (for pictures).
+};
+
+// Algorithm 1, step 4, for one frame: the rectified image with the current
+// animation (eq. 41), a similarity map per part (eq. 42, 43), the best
+// matches, the y-rotation rule, and the units updated by eq. 44 and clamped.
+// `animation` (alpha of eq. 5) is read and updated; `identity` is sigma.
+MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
+                       const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
+                       Eigen::VectorXd* animation);
+
+// eq. 42, 43: the ZSSD-N of a template against the window of `image` whose
+// top-left corner is (x, y), normalised over the whole search area `area`.
+double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y, double area_sum_sq, int area_count);
+
+}  // namespace facetrack
