@@ -47,6 +47,9 @@ DEFINE_bool(template_refinement, true, "Run the template refinement.");
 DEFINE_bool(eyebrows, true, "Track the eyebrows (the au_raise_* columns).");
 DEFINE_bool(mouth, false,
             "Track the mouth (the four mouth au_* columns). Experimental: docs/feature_tracking.md says how well.");
+DEFINE_bool(rigid_template, false,
+            "Leave the parts the tracked expressions move out of the head template (default: the whole face, "
+            "deformed by the tracked units).");
 DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
 DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
 DEFINE_string(template_normalization, "start",
@@ -119,6 +122,7 @@ bool OptionsFromFlags(facetrack::PipelineOptions* options, std::string* error) {
   options->use_template = FLAGS_template_refinement;
   options->use_eyebrows = FLAGS_eyebrows;
   options->use_mouth = FLAGS_mouth;
+  options->rigid_template = FLAGS_rigid_template;
   options->flow.remove_outliers = FLAGS_flow_outliers;
   options->templ.remove_outliers = FLAGS_template_outliers;
   if (FLAGS_flow_residual == "summed") {

@@ -23,7 +23,7 @@ bool HeadTemplateOptions::Check(std::string* error) const {
 
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
-                                 const HeadTemplateOptions& options) {
+                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable) {
   CHECK_EQ(image.type(), CV_32FC1);
   const FrontalRaster raster(shape, triangles);
   // eq. 37, 38: the grid over the frontal view, its step grid_step_px at the pose's scale.
@@ -37,6 +37,10 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
   HeadTemplate head;
   for (const SurfaceGrid::Cell& cell : grid.cells) {
     if (!front[cell.point.triangle]) continue;
+    if (!deformable.empty()) {
+      const Eigen::Vector3i& t = triangles[cell.point.triangle];
+      if (deformable[t[0]] || deformable[t[1]] || deformable[t[2]]) continue;
+    }
     // Inset: the model's outline runs along the face's silhouette, where the
     // background shows through; a point must have model surface around it.
     const Eigen::Vector3d p = cell.point.On(shape, triangles);

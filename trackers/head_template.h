@@ -30,10 +30,12 @@ struct HeadTemplateOptions {
 
 // Extracts the template from a frame (CV_32FC1) at a pose, on a model shape,
 // seen through PoseCamera(pose, focal_px). Points on back-facing triangles or
-// outside the image are left out.
+// outside the image are left out, and so are points on triangles that use a
+// vertex marked in `deformable` (one flag per vertex, or empty for none): the
+// parts the expressions move, which would pull a rigid fit.
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
-                                 const HeadTemplateOptions& options);
+                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable = {});
 
 // The 3D positions of the template's points on a shape.
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,

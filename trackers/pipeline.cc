@@ -95,6 +95,24 @@ Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : 
   shape_params_ = Eigen::VectorXd::Zero(model.shape_units.size());
   animation_params_ = Eigen::VectorXd::Zero(model.animation_units.size());
   shape_ = model.vertices;
+  // The vertices the feature trackers' units move.
+  deformable_.assign(model.NumVertices(), false);
+  std::vector<std::string> units;
+  if (options.use_eyebrows) {
+    for (const char* side : {"l", "r"}) {
+      for (const char* part : {"i", "m", "o"}) units.push_back(std::string("raise_") + side + "_" + part + "_eyebrow");
+    }
+  }
+  if (options.use_mouth) {
+    for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+      units.push_back(name);
+    }
+  }
+  for (const std::string& name : units) {
+    const int u = model.FindAnimationUnit(name);
+    if (u < 0) continue;
+    for (const auto& [vertex, delta] : model.animation_units[u].displacements) deformable_[vertex] = true;
+  }
 }
 
 bool Pipeline::Init(std::string* error) {
@@ -149,7 +167,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
-  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid);
+  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid,
+                                  options_.rigid_template ? deformable_ : std::vector<bool>());
   template_state_ = InitialTemplateState(template_);
   mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, options_.focal_px, options_.mouth)
                               : MouthModel();

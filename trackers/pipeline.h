@@ -35,6 +35,11 @@ struct PipelineOptions {
   double max_template_error = 0.6;    // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
   int max_bad_frames = 3;             // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
   double smooth_sigma_px = 1.0;       // Gaussian smoothing of the frame for the template, pixels. >= 0.
+  // Leave the parts the tracked expressions move (the vertices of the mouth
+  // and eyebrow units in use) out of the head template, so the pose rests on
+  // the rigid face. Off by default: with a third fewer points the whole set
+  // is tracked less well, though expressions pull less (docs/decisions.md).
+  bool rigid_template = false;
   // The camera every stage fits with (core/pose.h, PoseCamera): 0 for the
   // thesis's weak perspective, or a pinhole focal length in pixels (about
   // the frame width for a webcam). docs/decisions.md measures both. >= 0.
@@ -97,6 +102,7 @@ class Pipeline {
   const PipelineOptions options_;
   FaceInitializer initializer_;
   int mouth_shape_unit_ = -1;
+  std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for rigid_template).
 
   // Per-frame state.
   int frame_ = 0;
