@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Writes docs/head_tracking_results.md from the runs of scripts/evaluate.sh
-# (full, no_flow, no_outliers, summed, cauchy, pinhole640): the thesis's
+# (full, head_only, no_flow, no_outliers, summed, cauchy, pinhole640, rigid,
+# mouth; those present): the thesis's
 # tables 6 to 9 on the standard synthetic set, and the real videos.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -104,8 +105,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "## Expressions and illumination (aligned)"
   echo
-  echo "The head tracker alone: the mouth and eyebrow trackers that deform the model come with issue 5, so"
-  echo "expressions still pull the rigid template."
+  echo "With the eyebrow tracker (the default), which deforms the model and the head template with it; the"
+  echo "mouth tracker is off by default (docs/feature_tracking.md), so mouth motion still pulls the template."
   echo
   table full "$other" --first_frame
   echo
@@ -113,7 +114,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in full no_flow no_outliers summed cauchy pinhole640; do
+  for run in full head_only no_flow no_outliers summed cauchy pinhole640 rigid mouth; do
+    [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")
     text=$("$bin/facetrack-eval" --tracked="$runs/$run" --truth="$synth" --first_frame)
     grep -m1 '^| mean' <<< "$text" |
