@@ -1,6 +1,7 @@
 #include "test/catch.h"  // First: see the header.
 
 #include "core/pose.h"
+#include "test/gradient_check.h"
 
 #include <ceres/ceres.h>
 
@@ -94,13 +95,9 @@ TEST_CASE("The projection's autodiff Jacobian matches finite differences", "[cor
     std::unique_ptr<ceres::CostFunction> cost(
         new ceres::AutoDiffCostFunction<ProjectionResidual, 2, 6>(new ProjectionResidual(g)));
     const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
-    const double* params[] = {pose};
-    ceres::NumericDiffOptions numeric_diff;
-    ceres::GradientChecker checker(cost.get(), static_cast<std::vector<const ceres::Manifold*>*>(nullptr),
-                                   numeric_diff);
-    ceres::GradientChecker::ProbeResults results;
-    const bool agrees = checker.Probe(params, 1e-6, &results);
-    INFO(results.error_log);
+    std::string log;
+    const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose}, &log);
+    INFO(log);
     CHECK(agrees);
   }
 }

@@ -6,6 +6,7 @@
 
 #include "core/pose.h"
 #include "solvers/solve.h"
+#include "test/gradient_check.h"
 
 namespace {
 
@@ -22,24 +23,21 @@ TEST_CASE("DeformablePointCost has the Jacobian of finite differences", "[solver
       facetrack::DeformablePointCost::Create({0.2, 0.3, 0.1}, Basis(), {330.0, 215.0}));
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
   const double coefficients[2] = {0.3, -0.4};
-  const double* params[] = {pose, coefficients};
-  ceres::NumericDiffOptions numeric_diff;
-  ceres::GradientChecker checker(cost.get(), static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
-  ceres::GradientChecker::ProbeResults results;
-  const bool agrees = checker.Probe(params, 1e-6, &results);
-  INFO(results.error_log);
+  std::string log;
+  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, coefficients}, &log);
+  INFO(log);
   CHECK(agrees);
 }
 
 TEST_CASE("CoefficientPriorCost has the Jacobian of finite differences", "[solvers]") {
   facetrack::CoefficientPriorCost cost(Eigen::Vector3d(0.5, 2.0, 0.1));
   const double c[3] = {0.2, -1.0, 0.05};
+  std::string log;
+  CHECK(facetrack::test::JacobiansAgree(&cost, {c}, &log));
+  double residuals[3];
   const double* params[] = {c};
-  ceres::NumericDiffOptions numeric_diff;
-  ceres::GradientChecker checker(&cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
-  ceres::GradientChecker::ProbeResults results;
-  CHECK(checker.Probe(params, 1e-6, &results));
-  CHECK(results.residuals[1] == Approx(-0.5));
+  REQUIRE(cost.Evaluate(params, residuals, nullptr));
+  CHECK(residuals[1] == Approx(-0.5));
 }
 
 TEST_CASE("Solve recovers a pose from projected points", "[solvers]") {

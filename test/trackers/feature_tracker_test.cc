@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "solvers/eyebrow_cost.h"
+#include "test/gradient_check.h"
 #include "test/trackers/render_helpers.h"
 #include "trackers/eyebrow_tracker.h"
 #include "trackers/mouth_tracker.h"
@@ -93,13 +94,9 @@ TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[trackers][eyeb
   const std::vector<Eigen::Vector2d> centres = {{6.0, 14.0}, {14.0, 13.0}, {22.0, 14.0}};
   std::unique_ptr<ceres::CostFunction> cost(facetrack::EyebrowCost::Create(image, centres, templates, 4.0));
   const double displacement[3] = {0.37, -0.61, 0.23};  // Off the pixel grid, bent.
-  const double* params[] = {displacement};
-  ceres::NumericDiffOptions numeric_diff;
-  numeric_diff.ridders_relative_initial_step_size = 1e-6;
-  ceres::GradientChecker checker(cost.get(), static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
-  ceres::GradientChecker::ProbeResults results;
-  const bool agrees = checker.Probe(params, 1e-6, &results);
-  INFO(results.error_log);
+  std::string log;
+  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {displacement}, &log);
+  INFO(log);
   CHECK(agrees);
 }
 

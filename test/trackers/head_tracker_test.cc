@@ -7,6 +7,7 @@
 
 #include "solvers/point_registration_cost.h"
 #include "solvers/template_cost.h"
+#include "test/gradient_check.h"
 #include "test/trackers/render_helpers.h"
 #include "trackers/face_initializer.h"
 #include "trackers/optical_flow_tracker.h"
@@ -22,17 +23,9 @@ namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 bool GradientAgrees(ceres::CostFunction* cost, const double* pose) {
-  const double* params[] = {pose};
-  // GradientChecker differentiates with Ridders' method from a step of 1 % of
-  // each parameter: 3 px of translation, across pixel edges of the bilinear
-  // image and around the kinks of a summed distance. A small first step
-  // measures the derivative these functors actually have.
-  ceres::NumericDiffOptions numeric_diff;
-  numeric_diff.ridders_relative_initial_step_size = 1e-6;
-  ceres::GradientChecker checker(cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr), numeric_diff);
-  ceres::GradientChecker::ProbeResults results;
-  const bool agrees = checker.Probe(params, 1e-6, &results);
-  if (!agrees) WARN(results.error_log);
+  std::string log;
+  const bool agrees = facetrack::test::JacobiansAgree(cost, {pose}, &log);
+  if (!agrees) WARN(log);
   return agrees;
 }
 
