@@ -87,3 +87,16 @@ facetrack_cli_test(track_no_face 3 "no face was found in any frame"
                    ${track_tool} --images=${cli_out}/no_face --out_csv=${cli_out}/no_face.csv)
 facetrack_cli_test(track_unwritable_csv 1 "cannot write"
                    ${track_tool} --images=${cli_out}/no_face --out_csv=/nonexistent/dir/x.csv)
+
+# Odd frames: 1x1, 16-bit, a size change mid-input. No crash, no face, status 3, a complete CSV.
+file(MAKE_DIRECTORY ${cli_out}/one_pixel ${cli_out}/sixteen_bit ${cli_out}/size_change)
+file(WRITE ${cli_out}/one_pixel/a.pgm "P2\n1 1\n255\n128\n")
+string(REPEAT "40000 " 3072 deep_pixels)
+file(WRITE ${cli_out}/sixteen_bit/a.pgm "P2\n64 48\n65535\n${deep_pixels}\n")
+file(WRITE ${cli_out}/size_change/a.pgm "P2\n64 64\n255\n${grey_pixels}\n")
+string(REPEAT "90 " 4800 other_pixels)
+file(WRITE ${cli_out}/size_change/b.pgm "P2\n80 60\n255\n${other_pixels}\n")
+foreach(odd one_pixel sixteen_bit size_change)
+  facetrack_cli_test(track_${odd} 3 "no face was found in any frame"
+                     ${track_tool} --images=${cli_out}/${odd} --out_csv=${cli_out}/${odd}.csv)
+endforeach()

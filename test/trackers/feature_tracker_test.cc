@@ -47,8 +47,8 @@ TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth
   const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =
       facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options);
-  const Eigen::VectorXd truth = Animation(
-      {{"jaw_drop", 0.3}, {"lip_stretcher", 0.2}, {"lip_corner_depressor", 0.2}, {"upper_lip_raiser", 0.1}});
+  const Eigen::VectorXd truth =
+      Animation({{"jaw_drop", 0.3}, {"lip_stretcher", 0.2}, {"lip_corner_depressor", 0.2}, {"upper_lip_raiser", 0.1}});
   const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 8; ++f) {
@@ -103,10 +103,10 @@ TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[trackers][eyeb
 TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers][eyebrows]") {
   const facetrack::EyebrowTrackerOptions options;
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
-  const facetrack::EyebrowModel left = facetrack::MakeEyebrowModel(Candide(), Identity(), true, neutral, kFrontal, 0.0,
-                                                                   options);
-  const facetrack::EyebrowModel right = facetrack::MakeEyebrowModel(Candide(), Identity(), false, neutral, kFrontal,
-                                                                    0.0, options);
+  const facetrack::EyebrowModel left =
+      facetrack::MakeEyebrowModel(Candide(), Identity(), true, neutral, kFrontal, 0.0, options);
+  const facetrack::EyebrowModel right =
+      facetrack::MakeEyebrowModel(Candide(), Identity(), false, neutral, kFrontal, 0.0, options);
   REQUIRE(left.valid);
   REQUIRE(right.valid);
   const Eigen::VectorXd truth = Animation({{"raise_l_i_eyebrow", 0.06},
@@ -131,14 +131,16 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
   }
 }
 
-
 TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[trackers][eyebrows][pipeline]") {
   facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
-  const Eigen::VectorXd raised = Animation({{"raise_l_i_eyebrow", 0.05}, {"raise_l_m_eyebrow", 0.05},
-                                            {"raise_l_o_eyebrow", 0.05}, {"raise_r_i_eyebrow", 0.05},
-                                            {"raise_r_m_eyebrow", 0.05}, {"raise_r_o_eyebrow", 0.05}});
+  const Eigen::VectorXd raised = Animation({{"raise_l_i_eyebrow", 0.05},
+                                            {"raise_l_m_eyebrow", 0.05},
+                                            {"raise_l_o_eyebrow", 0.05},
+                                            {"raise_r_i_eyebrow", 0.05},
+                                            {"raise_r_m_eyebrow", 0.05},
+                                            {"raise_r_o_eyebrow", 0.05}});
   const int unit = Candide().FindAnimationUnit("raise_l_m_eyebrow");
   for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
   for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, raised)).success);
@@ -155,7 +157,7 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
     if (std::abs(pipeline.animation()[unit] - 0.05) < 0.015) recovered_after = f;
   }
   INFO("error after the wrong frame " << off);
-  CHECK(off > 0.015);  // The disturbance did throw it off...
+  CHECK(off > 0.015);           // The disturbance did throw it off...
   CHECK(recovered_after >= 1);  // ...and it came back.
   CHECK(recovered_after <= 10);
 }

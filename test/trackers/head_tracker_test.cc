@@ -168,10 +168,10 @@ TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[
   CHECK(head.size() > 250);
   CHECK(head.size() < 700);
   facetrack::TemplateTrackerOptions options;
-  const facetrack::TemplateResult r = facetrack::RefinePose(
-      facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth)), head,
-      facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), start, 0.0,
-      options);
+  const facetrack::TemplateResult r =
+      facetrack::RefinePose(facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth)), head,
+                            facetrack::TemplatePoints(head, shape, Candide().triangles),
+                            facetrack::InitialTemplateState(head), start, 0.0, options);
   REQUIRE(r.summary.usable);
   for (int k = 0; k < 3; ++k) CHECK(std::abs(Deg(r.pose.params[k] - truth.params[k])) < 0.5);
   CHECK(std::abs(r.pose.scale() - truth.scale()) < 1.0);
@@ -191,17 +191,18 @@ TEST_CASE("Through a pinhole camera the template stage needs the camera's focal 
   double error_deg[2];
   for (int use_focal = 0; use_focal < 2; ++use_focal) {
     const double focal = use_focal ? kFocal : 0.0;
-    const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
-        facetrack::test::SmoothFloat(facetrack::test::RenderAt(start, kFocal)), shape, Candide().triangles, start,
-        focal, {});
+    const facetrack::HeadTemplate head =
+        facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(facetrack::test::RenderAt(start, kFocal)), shape,
+                                       Candide().triangles, start, focal, {});
     // Started 3 degrees and 2 px from the truth, as after the optical flow.
     const Pose near(truth.rx() + 3 * kDeg, truth.ry() - 3 * kDeg, truth.rz(), 130.0, 322.0, 240.0);
-    const facetrack::TemplateResult r = facetrack::RefinePose(
-        facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth, kFocal)), head,
-        facetrack::TemplatePoints(head, shape, Candide().triangles), facetrack::InitialTemplateState(head), near, focal,
-        facetrack::TemplateTrackerOptions());
+    const facetrack::TemplateResult r =
+        facetrack::RefinePose(facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth, kFocal)), head,
+                              facetrack::TemplatePoints(head, shape, Candide().triangles),
+                              facetrack::InitialTemplateState(head), near, focal, facetrack::TemplateTrackerOptions());
     error_deg[use_focal] = 0.0;
-    for (int k = 0; k < 3; ++k) error_deg[use_focal] = std::max(error_deg[use_focal], std::abs(Deg(r.pose.params[k] - truth.params[k])));
+    for (int k = 0; k < 3; ++k)
+      error_deg[use_focal] = std::max(error_deg[use_focal], std::abs(Deg(r.pose.params[k] - truth.params[k])));
   }
   INFO("weak perspective " << error_deg[0] << " deg, pinhole " << error_deg[1] << " deg");
   CHECK(error_deg[1] < 0.5);
@@ -212,15 +213,15 @@ TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][
   const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
   const Eigen::Matrix3Xd shape = NeutralShape();
   const cv::Mat frame = facetrack::test::RenderAt(pose);
-  const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape,
-                                                                      Candide().triangles, pose, 0.0, {});
+  const facetrack::HeadTemplate head =
+      facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape, Candide().triangles, pose, 0.0, {});
   cv::Mat occluded = frame.clone();
   const cv::Rect patch(330, 200, 60, 60);  // Over the subject's left eye.
   occluded(patch).setTo(cv::Scalar(10, 10, 10));
   const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, shape, Candide().triangles);
   const facetrack::TemplateResult r =
-      facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points,
-                            facetrack::InitialTemplateState(head), pose, 0.0, facetrack::TemplateTrackerOptions());
+      facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points, facetrack::InitialTemplateState(head),
+                            pose, 0.0, facetrack::TemplateTrackerOptions());
   int in_patch = 0, in_patch_outliers = 0, outside_outliers = 0;
   const facetrack::PoseCamera<double> camera(pose.data());
   for (int i = 0; i < head.size(); ++i) {
@@ -253,7 +254,8 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
     REQUIRE(r.success);
     CHECK(r.initialized == (f == 0));
-    for (int k = 0; k < 3; ++k) max_rotation_error_deg = std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
+    for (int k = 0; k < 3; ++k)
+      max_rotation_error_deg = std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
     const Eigen::Vector2d offset(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty());
     if (f == 0) first_offset = offset;
     max_translation_drift_px = std::max(max_translation_drift_px, (offset - first_offset).norm());
@@ -289,6 +291,24 @@ TEST_CASE("A face that leaves the picture is re-acquired within a few frames of 
   }
   CHECK(frames_to_reacquire >= 0);
   CHECK(frames_to_reacquire <= 2);
+}
+
+TEST_CASE("The pipeline takes grey, colour, BGRA and 16-bit frames", "[trackers][pipeline]") {
+  const cv::Mat bgr = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0));
+  const cv::Mat grey = facetrack::test::Gray(bgr);
+  cv::Mat bgra, deep;
+  cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
+  bgr.convertTo(deep, CV_16UC3, 257.0);
+  for (const cv::Mat* frame : {&grey, &bgr, static_cast<const cv::Mat*>(&bgra), static_cast<const cv::Mat*>(&deep)}) {
+    facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    INFO("channels " << frame->channels() << ", depth " << frame->depth());
+    CHECK(pipeline.Track(*frame).success);
+    const facetrack::FrameResult r = pipeline.Track(*frame);
+    CHECK(r.success);
+    CHECK(r.pose.scale() == Approx(130.0).epsilon(0.1));
+  }
 }
 
 TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {
