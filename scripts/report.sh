@@ -56,8 +56,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "Two readings of every table. **Absolute**: against the truth as rendered. **Aligned** (\`--first_frame\`):"
   echo "the tracker's error in its first frame subtracted throughout, the thesis's protocol (section 5.1.1), which"
-  echo "leaves what tracking adds to the Viola-Jones placement. The placement itself, over the 40 first frames of the"
-  echo "set: scale -0.3 % +- 3.9 %, roll -0.6 +- 0.8 deg, tx -1.8 +- 0.9 px, ty -4.2 +- 1.3 px (docs/decisions.md)."
+  echo "leaves what tracking adds to the Viola-Jones placement. The placement itself, over the 42 first frames of the"
+  echo "set: scale -0.1 % +- 4.1 %, roll -0.7 +- 0.7 deg, tx +0.2 +- 0.9 px, ty -0.6 +- 1.5 px (docs/decisions.md)."
   echo
   echo "## Normal speed, each movement type (tables 4, 5)"
   echo

@@ -151,6 +151,11 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       if (best < 0.0) continue;
       FaceInitialization init;
       init.face = face;
+      // The cascade's bias taken away (options: eye_box_offset).
+      const double distance = std::hypot(best_l.x - best_r.x, best_l.y - best_r.y);
+      const cv::Point2d bias(options_.eye_box_offset_x * distance, options_.eye_box_offset_y * distance);
+      best_r -= bias;
+      best_l -= bias;
       init.right_eye = best_r;
       init.left_eye = best_l;
       init.pose = PoseFromEyes(model, best_r, best_l);
