@@ -145,12 +145,14 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
   for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
   for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, raised)).success);
   CHECK(pipeline.animation()[unit] == Approx(0.05).margin(0.015));
-  // One wrong frame: a dark band across the brows throws the estimate off.
-  cv::Mat disturbed = RenderAt(kFrontal, 0.0, raised);
-  disturbed(cv::Rect(230, 170, 180, 18)).setTo(cv::Scalar(15, 15, 15));
-  pipeline.Track(disturbed);
+  // One wrong frame: the brows flash far down for a single frame (a glitch of
+  // the video) and drag the estimate with them.
+  const Eigen::VectorXd lowered = Animation({{"raise_l_i_eyebrow", -0.1}, {"raise_l_m_eyebrow", -0.1},
+                                             {"raise_l_o_eyebrow", -0.1}, {"raise_r_i_eyebrow", -0.1},
+                                             {"raise_r_m_eyebrow", -0.1}, {"raise_r_o_eyebrow", -0.1}});
+  pipeline.Track(RenderAt(kFrontal, 0.0, lowered));
   const double off = std::abs(pipeline.animation()[unit] - 0.05);
-  // Then the true face again: back within ten frames.
+  // Then the raised brows again: back within ten frames.
   int recovered_after = -1;
   for (int f = 1; f <= 10 && recovered_after < 0; ++f) {
     pipeline.Track(RenderAt(kFrontal, 0.0, raised));
