@@ -40,8 +40,7 @@ bool MouthTrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (lip_template_w_px < 6 || lip_template_h_px < 4 || corner_template_px < 5 || lip_search_px < 1 ||
-      upper_lip_search_px < 1 || !(motion_penalty >= 0.0) ||
-      corner_search_px < 1 || harris_window_px < 0 || iterations < 1 || iterations > 10) {
+      upper_lip_search_px < 1 || corner_search_px < 1 || harris_window_px < 0 || iterations < 1 || iterations > 10) {
     *error = "mouth template sizes, search ranges or iterations out of range";
     return false;
   }
@@ -73,7 +72,7 @@ double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y,
     }
   }
   const double c = static_cast<double>(n) * n / (static_cast<double>(area_count) * area_count);  // eq. 43
-  return ssd / std::sqrt(std::max(1e-12, c * t_sq * area_sum_sq));                             // eq. 42
+  return ssd / std::sqrt(std::max(1e-12, c * t_sq * area_sum_sq));                               // eq. 42
 }
 
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
@@ -143,8 +142,8 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   mouth.rate_stretch_right = UnitRate(model, mouth.au_stretch, 64, 0);
   mouth.rate_depress = UnitRate(model, mouth.au_depress, 31, 1);
   mouth.valid = mouth.valid && mouth.au_upper >= 0 && mouth.au_jaw >= 0 && mouth.au_stretch >= 0 &&
-                mouth.au_depress >= 0 && mouth.rate_upper != 0 && mouth.rate_jaw != 0 &&
-                mouth.rate_stretch_left != 0 && mouth.rate_stretch_right != 0 && mouth.rate_depress != 0;
+                mouth.au_depress >= 0 && mouth.rate_upper != 0 && mouth.rate_jaw != 0 && mouth.rate_stretch_left != 0 &&
+                mouth.rate_stretch_right != 0 && mouth.rate_depress != 0;
   return mouth;
 }
 
@@ -176,7 +175,8 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
       // Step 4b: the similarity map and its minimum.
       const int nx = 2 * sx + 1, ny = 2 * sy + 1;
       std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
-      double lowest = 1e300, highest = -1e300;
+      double best = 1e300;
+      int bi = sx, bj = sy;
       for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
           const int x = x0 - sx + i, y = y0 - sy + j;
@@ -185,29 +185,14 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
           }
           const double v = MouthSimilarity(templ, result.rectified, x, y, area_sum_sq, area.area());
           map[static_cast<size_t>(j) * nx + i] = v;
-          lowest = std::min(lowest, v);
-          highest = std::max(highest, v);
-        }
-      }
-      // The best match, the nearer of similar ones preferred.
-      const double penalty = options.motion_penalty * std::max(0.0, highest - lowest);
-      double best = 1e300;
-      int bi = sx, bj = sy;
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          const double v = map[static_cast<size_t>(j) * nx + i];
-          if (v >= 1e300) continue;
-          const double dx = sx > 0 ? (i - sx) / static_cast<double>(sx) : 0.0;
-          const double dy = sy > 0 ? (j - sy) / static_cast<double>(sy) : 0.0;
-          map[static_cast<size_t>(j) * nx + i] = v + penalty * (dx * dx + dy * dy);
-          if (map[static_cast<size_t>(j) * nx + i] < best) {
-            best = map[static_cast<size_t>(j) * nx + i];
+          if (v < best) {
+            best = v;
             bi = i;
             bj = j;
-            result.similarity[part] = v;
           }
         }
       }
+      result.similarity[part] = best;
       // Sub-pixel refinement of the minimum along each searched axis.
       double fx = 0.0, fy = 0.0;
       if (bi > 0 && bi + 1 < nx) fx = Parabola(map[bj * nx + bi - 1], map[bj * nx + bi], map[bj * nx + bi + 1]);
@@ -218,11 +203,11 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
     // one (ry > 0 turns the nose to the image right: the subject's right
     // corner, image left, stays in view).
     if (pose.ry() > options.max_yaw_rad) {
-      result.displacement[MouthModel::kLeftCorner] = result.displacement[MouthModel::kRightCorner].cwiseProduct(
-          Eigen::Vector2d(-1.0, 1.0));
+      result.displacement[MouthModel::kLeftCorner] =
+          result.displacement[MouthModel::kRightCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
     } else if (pose.ry() < -options.max_yaw_rad) {
-      result.displacement[MouthModel::kRightCorner] = result.displacement[MouthModel::kLeftCorner].cwiseProduct(
-          Eigen::Vector2d(-1.0, 1.0));
+      result.displacement[MouthModel::kRightCorner] =
+          result.displacement[MouthModel::kLeftCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
     }
     // Step 4d, eq. 44: alpha_i += (do_j - o_j) r s_i, with r the model units
     // per rectified pixel (rows run down, model y up) and s_i = 1 / rate.

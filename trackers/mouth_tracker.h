@@ -13,19 +13,17 @@
 namespace facetrack {
 
 struct MouthTrackerOptions {
-  int width_px = 100;            // Rectified mouth image, thesis table 1: 100 x 60. >= 40.
-  int height_px = 60;            // >= 24.
-  int lip_template_w_px = 30;    // Lip templates, rectified pixels. >= 6.
-  int lip_template_h_px = 12;    // >= 4.
-  int corner_template_px = 12;   // Corner templates (square). >= 5.
-  int lip_search_px = 14;        // Vertical search of the lower lip (the jaw), +- rectified pixels. >= 1.
-  int upper_lip_search_px = 6;   // Vertical search of the upper lip, which moves less, +- rectified pixels. >= 1.
-  double motion_penalty = 0.0;   // Share of a map's range added at the edge of the search, growing with the
-                                 // square of the displacement: prefers the nearer of similar matches. >= 0.
-  int corner_search_px = 8;      // Search of the corners, +- rectified pixels on both axes. >= 1.
-  int harris_window_px = 4;      // Harris refinement of the corners at initialisation, +- rectified pixels. >= 0.
-  double max_yaw_rad = 0.349;    // 4.3.2: beyond +-20 deg the hidden corner copies the visible one. > 0.
-  int iterations = 2;            // Match-and-update rounds per frame (the thesis: 1). >= 1.
+  int width_px = 100;           // Rectified mouth image, thesis table 1: 100 x 60. >= 40.
+  int height_px = 60;           // >= 24.
+  int lip_template_w_px = 30;   // Lip templates, rectified pixels. >= 6.
+  int lip_template_h_px = 12;   // >= 4.
+  int corner_template_px = 12;  // Corner templates (square). >= 5.
+  int lip_search_px = 14;       // Vertical search of the lower lip (the jaw), +- rectified pixels. >= 1.
+  int upper_lip_search_px = 6;  // Vertical search of the upper lip, which moves less, +- rectified pixels. >= 1.
+  int corner_search_px = 8;     // Search of the corners, +- rectified pixels on both axes. >= 1.
+  int harris_window_px = 4;     // Harris refinement of the corners at initialisation, +- rectified pixels. >= 0.
+  double max_yaw_rad = 0.349;   // 4.3.2: beyond +-20 deg the hidden corner copies the visible one. > 0.
+  int iterations = 2;           // Match-and-update rounds per frame (the thesis: 1). >= 1.
   // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
   double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
   double jaw_drop_min = -0.2, jaw_drop_max = 1.2;
@@ -40,7 +38,7 @@ struct MouthTrackerOptions {
 struct MouthModel {
   enum Part { kUpperLip = 0, kLowerLip = 1, kLeftCorner = 2, kRightCorner = 3, kNumParts = 4 };
   RectifiedRegion region;
-  cv::Mat templates[kNumParts];     // CV_32FC1 patches of the initial rectified image.
+  cv::Mat templates[kNumParts];        // CV_32FC1 patches of the initial rectified image.
   Eigen::Vector2d origins[kNumParts];  // o: the parts' centres in the rectified image, pixels.
   // The four units and how fast each moves its part (model units per unit):
   // upper lip raiser (vertex 87, y), jaw drop (vertex 40, y), lip stretcher
@@ -56,9 +54,9 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
                           const Pose& pose, double focal_px, const MouthTrackerOptions& options);
 
 struct MouthResult {
-  Eigen::Vector2d displacement[MouthModel::kNumParts];  // do - o of the last round, rectified pixels.
+  Eigen::Vector2d displacement[MouthModel::kNumParts];      // do - o of the last round, rectified pixels.
   double similarity[MouthModel::kNumParts] = {0, 0, 0, 0};  // eq. 42 at the best match.
-  cv::Mat rectified;                                     // The last round's rectified image (for pictures).
+  cv::Mat rectified;                                        // The last round's rectified image (for pictures).
 };
 
 // Algorithm 1, step 4, for one frame: the rectified image with the current
