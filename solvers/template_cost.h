@@ -24,8 +24,11 @@ struct ZssdNormalization {
 // Template residuals of the head tracker (thesis eq. 24, 30): for each
 // template point x_i (a 3D point on the model), the zero-mean template
 // intensity minus the zero-mean image intensity at the projected point,
-// divided by sqrt(v) (eq. 28, 30). Parameter block pose (6): [rx, ry, rz, s,
-// tx, ty]. Residuals (N, one per point): unitless.
+// divided by sqrt(v) (eq. 28, 30). Parameter blocks: pose (6): [rx, ry, rz,
+// s, tx, ty]; depth gain (1): multiplies the points' z before projection,
+// unitless, 1 for the model as it is (lets a wrong initial scale, which
+// mis-states the model's depth relative to its width, be corrected; see
+// docs/decisions.md). Residuals (N, one per point): unitless.
 //
 // The image is one float channel (CV_32FC1), sampled bilinearly with the
 // position's derivative (core/image_sampling.h); points projected outside
@@ -44,10 +47,11 @@ class TemplateCost {
         focal_px_(focal_px) {}
 
   template <typename T>
-  bool operator()(const T* const pose, T* residual) const {
+  bool operator()(const T* const pose, const T* const depth_gain, T* residual) const {
     const PoseCamera<T> camera(pose, focal_px_);
     for (size_t i = 0; i < points_.size(); ++i) {
-      const Eigen::Matrix<T, 2, 1> uv = camera.Project(Eigen::Matrix<T, 3, 1>(points_[i].cast<T>()));
+      const Eigen::Matrix<T, 3, 1> g(T(points_[i].x()), T(points_[i].y()), T(points_[i].z()) * depth_gain[0]);
+      const Eigen::Matrix<T, 2, 1> uv = camera.Project(g);
       const T intensity = SampleBilinear(image_, uv.x(), uv.y());
       // eq. 30: [(I_T(x) - mean I_T) - g (I(W(x, a)) - mean I_{t-1})] / sqrt(v_{t-1}), g = image_gain.
       residual[i] =
@@ -64,7 +68,7 @@ class TemplateCost {
                                      std::vector<double> template_intensities, const ZssdNormalization& normalization,
                                      double focal_px = 0.0) {
     const int n = static_cast<int>(points.size());
-    return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6>(
+    return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6, 1>(
         new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, focal_px), n);
   }
 

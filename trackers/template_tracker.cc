@@ -7,11 +7,30 @@
 #include <glog/logging.h>
 
 namespace facetrack {
+namespace {
+
+// (gain - previous) / stddev: the depth gain's prior.
+struct DepthGainPrior {
+  DepthGainPrior(double previous, double stddev) : previous_(previous), inverse_stddev_(1.0 / stddev) {}
+  template <typename T>
+  bool operator()(const T* const gain, T* residual) const {
+    residual[0] = (gain[0] - T(previous_)) * T(inverse_stddev_);
+    return true;
+  }
+  const double previous_;
+  const double inverse_stddev_;
+};
+
+}  // namespace
 
 bool TemplateTrackerOptions::Check(std::string* error) const {
   if (!grid.Check(error)) return false;
   if (!(outlier_sigma > 0.0)) {
     *error = "template outlier_sigma must be > 0";
+    return false;
+  }
+  if (!(depth_gain_stddev >= 0.0)) {
+    *error = "template depth_gain_stddev must be >= 0";
     return false;
   }
   if (!(max_outlier_share >= 0.0 && max_outlier_share <= 0.9)) {
@@ -52,7 +71,9 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   ZssdNormalization norm = state.normalization;
   if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
     // eq. 27 over this frame at the starting pose and the points used.
-    const std::vector<double> at_start = SampleAtPoints(image, used_points, start, focal_px);
+    std::vector<Eigen::Vector3d> at_start_points = used_points;
+    for (Eigen::Vector3d& p : at_start_points) p.z() *= state.depth_gain;
+    const std::vector<double> at_start = SampleAtPoints(image, at_start_points, start, focal_px);
     double mean = 0.0, t_mean = 0.0;
     for (size_t i = 0; i < at_start.size(); ++i) {
       mean += at_start[i];
@@ -77,16 +98,30 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   }
 
   result.pose = start;
+  double depth_gain = state.depth_gain;
   ceres::Problem problem;
   problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, focal_px), nullptr,
-                           result.pose.data());
+                           result.pose.data(), &depth_gain);
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
+  if (options.depth_gain_stddev > 0.0) {
+    // A prior that holds the gain near its last value: it moves only where the images demand it.
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DepthGainPrior, 1, 1>(
+            new DepthGainPrior(state.depth_gain, options.depth_gain_stddev * std::sqrt(n_p / 400.0))),
+        nullptr, &depth_gain);
+    problem.SetParameterLowerBound(&depth_gain, 0, 0.6);
+    problem.SetParameterUpperBound(&depth_gain, 0, 1.6);
+  } else {
+    problem.SetParameterBlockConstant(&depth_gain);
+  }
   result.summary = Solve(options.solve, &problem);
 
   // The result measured over every template point: ZSSD-N (eq. 26) over the
   // points used, the next frame's normalisation (eq. 27 at the result) and
   // outliers (eq. 33-35).
-  const std::vector<double> sampled = SampleAtPoints(image, points, result.pose, focal_px);
+  std::vector<Eigen::Vector3d> gained = points;
+  for (Eigen::Vector3d& p : gained) p.z() *= depth_gain;
+  const std::vector<double> sampled = SampleAtPoints(image, gained, result.pose, focal_px);
   double image_mean = 0.0;
   for (double v : sampled) image_mean += v;
   image_mean /= std::max<size_t>(1, sampled.size());
@@ -112,6 +147,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   result.next.normalization.image_mean = image_mean;
   result.next.normalization.v = std::max(1e-9, std::sqrt(head.sum_sq * sum_sq_image));  // eq. 27
   result.next.points_used_before = head.size();
+  result.next.depth_gain = depth_gain;
 
   // eq. 34: x_i = e_norm^2 (eq. 30 at the result, with the new normalisation
   // and the contrast correction the solve used).

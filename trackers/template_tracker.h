@@ -23,6 +23,10 @@ struct TemplateTrackerOptions {
   // a sudden change). docs/decisions.md measures both.
   enum class Normalization { kPreviousFrame, kStartPose };
   Normalization normalization = Normalization::kStartPose;
+  // The model's depth gain (TemplateCost) fitted beside the pose, held to its
+  // previous value by a prior of this standard deviation per frame, so that
+  // it settles over the frames in which the head turns. 0: not fitted. >= 0.
+  double depth_gain_stddev = 0.5;
   SolveOptions solve;            // Thesis table 1: at most 10 iterations.
   bool Check(std::string* error) const;
 };
@@ -30,6 +34,7 @@ struct TemplateTrackerOptions {
 // The template tracker's state carried from one frame to the next (held by
 // the Pipeline): the previous fitted frame's normalisation and outliers.
 struct TemplateTrackState {
+  double depth_gain = 1.0;          // The model's fitted depth gain (TemplateCost); 1 at initialisation.
   ZssdNormalization normalization;  // eq. 30-32, from the previous fitted frame.
   std::vector<bool> outliers;       // eq. 33: excluded in this frame. One per template point.
   int points_used_before = 0;       // N_{p,t-1} of eq. 32.

@@ -70,7 +70,11 @@ TEST_CASE("TemplateCost has the Jacobian of finite differences", "[trackers][cos
   std::unique_ptr<ceres::CostFunction> cost(
       facetrack::TemplateCost::Create(image, points, {120.0, 80.0, 95.0, 110.0}, norm));
   const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};  // Off the pixel grid.
-  CHECK(GradientAgrees(cost.get(), pose));
+  const double depth_gain[1] = {1.07};
+  std::string log;
+  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, depth_gain}, &log);
+  INFO(log);
+  CHECK(agrees);
 }
 
 TEST_CASE("The initialiser places the model on a rendered frontal face", "[trackers][init]") {
