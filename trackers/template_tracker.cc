@@ -21,6 +21,12 @@ struct DepthGainPrior {
   const double inverse_stddev_;
 };
 
+// The points with their z multiplied by the model's depth gain (TemplateCost).
+std::vector<Eigen::Vector3d> WithDepthGain(std::vector<Eigen::Vector3d> points, double gain) {
+  for (Eigen::Vector3d& p : points) p.z() *= gain;
+  return points;
+}
+
 }  // namespace
 
 bool TemplateTrackerOptions::Check(std::string* error) const {
@@ -71,9 +77,8 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   ZssdNormalization norm = state.normalization;
   if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
     // eq. 27 over this frame at the starting pose and the points used.
-    std::vector<Eigen::Vector3d> at_start_points = used_points;
-    for (Eigen::Vector3d& p : at_start_points) p.z() *= state.depth_gain;
-    const std::vector<double> at_start = SampleAtPoints(image, at_start_points, start, focal_px);
+    const std::vector<double> at_start =
+        SampleAtPoints(image, WithDepthGain(used_points, state.depth_gain), start, focal_px);
     double mean = 0.0, t_mean = 0.0;
     for (size_t i = 0; i < at_start.size(); ++i) {
       mean += at_start[i];
@@ -104,7 +109,10 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
                            result.pose.data(), &depth_gain);
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
   if (options.depth_gain_stddev > 0.0) {
-    // A prior that holds the gain near its last value: it moves only where the images demand it.
+    // A prior that holds the gain near its last value: it moves only where the
+    // images demand it. Its spread is stated for 400 points (the thesis's
+    // template) and grows with the points used, so that dropping outliers
+    // does not shift the balance between data and prior.
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<DepthGainPrior, 1, 1>(
             new DepthGainPrior(state.depth_gain, options.depth_gain_stddev * std::sqrt(n_p / 400.0))),
@@ -119,9 +127,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   // The result measured over every template point: ZSSD-N (eq. 26) over the
   // points used, the next frame's normalisation (eq. 27 at the result) and
   // outliers (eq. 33-35).
-  std::vector<Eigen::Vector3d> gained = points;
-  for (Eigen::Vector3d& p : gained) p.z() *= depth_gain;
-  const std::vector<double> sampled = SampleAtPoints(image, gained, result.pose, focal_px);
+  const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(points, depth_gain), result.pose, focal_px);
   double image_mean = 0.0;
   for (double v : sampled) image_mean += v;
   image_mean /= std::max<size_t>(1, sampled.size());

@@ -25,7 +25,9 @@ struct TemplateTrackerOptions {
   Normalization normalization = Normalization::kStartPose;
   // The model's depth gain (TemplateCost) fitted beside the pose, held to its
   // previous value by a prior of this standard deviation per frame, so that
-  // it settles over the frames in which the head turns. 0: not fitted. >= 0.
+  // it settles over the frames in which the head turns (the spread is for a
+  // 400-point template, scaled with the square root of the points used).
+  // 0: not fitted. >= 0.
   double depth_gain_stddev = 0.5;
   SolveOptions solve;            // Thesis table 1: at most 10 iterations.
   bool Check(std::string* error) const;
