@@ -8,8 +8,10 @@ add_library(facetrack_tools_common STATIC
   common/draw.h common/draw.cc
   common/cli.h common/cli.cc
   common/csv.h common/csv.cc
-  common/landmarks_io.h common/landmarks_io.cc)
-target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs gflags)
+  common/landmarks_io.h common/landmarks_io.cc
+  common/frame_source.h common/frame_source.cc)
+target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs opencv_videoio
+                                             gflags)
 target_compile_definitions(facetrack_tools_common PRIVATE
   FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}")
 facetrack_warnings(facetrack_tools_common)
@@ -28,6 +30,16 @@ add_library(facetrack_eval STATIC eval/evaluate.h eval/evaluate.cc eval/plot.h e
 target_link_libraries(facetrack_eval PUBLIC facetrack_tools_common opencv_imgproc)
 facetrack_warnings(facetrack_eval)
 
+# Tracking inputs to files, for facetrack-track and facetrack-bench: one
+# input (track_one), batches of them (batch), the stage flags, timing tables.
+add_library(facetrack_track STATIC
+  track/track_one.h track/track_one.cc
+  track/batch.h track/batch.cc
+  track/pipeline_flags.h track/pipeline_flags.cc
+  track/timings.h track/timings.cc)
+target_link_libraries(facetrack_track PUBLIC facetrack_tools_common facetrack::trackers opencv_videoio gflags)
+facetrack_warnings(facetrack_track)
+
 # facetrack_tool(<name> <source>): an executable build/bin/<name>.
 function(facetrack_tool name source)
   add_executable(${name} ${source})
@@ -40,6 +52,6 @@ facetrack_tool(facetrack-model model_main.cc)
 facetrack_tool(facetrack-synth synth_main.cc)
 target_link_libraries(facetrack-synth PRIVATE facetrack_synth opencv_videoio)
 facetrack_tool(facetrack-track track_main.cc)
-target_link_libraries(facetrack-track PRIVATE opencv_videoio)
+target_link_libraries(facetrack-track PRIVATE facetrack_track)
 facetrack_tool(facetrack-eval eval_main.cc)
 target_link_libraries(facetrack-eval PRIVATE facetrack_eval)

@@ -100,3 +100,14 @@ foreach(odd one_pixel sixteen_bit size_change)
   facetrack_cli_test(track_${odd} 3 "no face was found in any frame"
                      ${track_tool} --images=${cli_out}/${odd} --out_csv=${cli_out}/${odd}.csv)
 endforeach()
+
+# Batches: every bad input beside good ones, then a kill part-way and a resume.
+add_executable(make_batch_inputs make_batch_inputs.cc)
+target_link_libraries(make_batch_inputs PRIVATE opencv_imgcodecs opencv_imgproc opencv_videoio)
+add_test(NAME cli:batch_bad_inputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh bad_inputs $<TARGET_FILE:facetrack-track>
+                 $<TARGET_FILE:facetrack-synth> $<TARGET_FILE:make_batch_inputs> ${cli_out}/batch_bad)
+add_test(NAME cli:batch_kill_and_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh kill_and_resume $<TARGET_FILE:facetrack-track>
+                 $<TARGET_FILE:facetrack-synth> $<TARGET_FILE:make_batch_inputs> ${cli_out}/batch_resume)
+set_tests_properties(cli:batch_bad_inputs cli:batch_kill_and_resume PROPERTIES TIMEOUT 600)

@@ -1,0 +1,495 @@
+#include "tools/track/batch.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "tools/common/cli.h"
+
+namespace facetrack {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string StatusText(int status) {
+  switch (status) {
+    case kInputOk: return "ok";
+    case kInputBad: return "bad input";
+    case kInputNoFace: return "no face";
+    case kInputCrashed: return "crashed";
+    default: return "failed";
+  }
+}
+
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+constexpr char kSummaryHeader[] =
+    "name,status,status_text,frames,tracked_share,head_losses,detections,ms_per_frame,decode_ms_per_frame,seconds,"
+    "input,message";
+
+// The summary row of one finished input.
+struct Row {
+  int status = kInputOk;
+  std::string text;  // The CSV line, without the newline.
+};
+
+Row MakeRow(const BatchInput& in, const TrackReport& r, double seconds) {
+  char numbers[256];
+  std::snprintf(numbers, sizeof(numbers), "%d,%s,%d,%.4f,%d,%d,%.3f,%.3f,%.2f", r.status, StatusText(r.status).c_str(),
+                r.frames, r.frames > 0 ? static_cast<double>(r.tracked) / r.frames : 0.0, r.head_losses, r.detections,
+                r.frames > 0 ? r.tracking_ms / r.frames : 0.0, r.frames > 0 ? r.decode_ms / r.frames : 0.0, seconds);
+  return {r.status, in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message)};
+}
+
+// Writes text to path through a temporary file and a rename.
+bool WriteAtomically(const std::string& path, const std::string& text, std::string* error) {
+  const std::string temp = TempPathFor(path);
+  {
+    std::ofstream out(temp, std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::remove(temp.c_str());
+      *error = path + ": cannot write";
+      return false;
+    }
+  }
+  return RenameIntoPlace(temp, path, error);
+}
+
+// The previous run's row from <name>.result.csv, when there is one.
+bool ReadResult(const std::string& path, Row* row) {
+  std::ifstream in(path);
+  std::string header, line;
+  if (!std::getline(in, header) || header != kSummaryHeader || !std::getline(in, line)) return false;
+  const size_t comma = line.find(',');
+  if (comma == std::string::npos) return false;
+  row->status = std::atoi(line.c_str() + comma + 1);
+  row->text = line;
+  return true;
+}
+
+// What a child sends its parent through a pipe: the report's numbers and message.
+std::string EncodeReport(const TrackReport& r) {
+  std::ostringstream out;
+  out.precision(17);
+  out << r.status << ' ' << r.frames << ' ' << r.tracked << ' ' << r.head_losses << ' ' << r.detections << ' '
+      << r.csv_written << ' ' << r.tracking_ms << ' ' << r.decode_ms << '\n'
+      << r.message;
+  return out.str();
+}
+
+bool DecodeReport(const std::string& text, TrackReport* r) {
+  std::istringstream in(text);
+  if (!(in >> r->status >> r->frames >> r->tracked >> r->head_losses >> r->detections >> r->csv_written >>
+        r->tracking_ms >> r->decode_ms)) {
+    return false;
+  }
+  in.get();
+  std::getline(in, r->message, '\0');
+  return true;
+}
+
+struct Running {
+  size_t index = 0;
+  int report_fd = -1;
+  std::string log_temp;
+  Clock::time_point start;
+};
+
+std::string ReadAll(int fd) {
+  std::string out;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = read(fd, buffer, sizeof(buffer));
+    if (n > 0) {
+      out.append(buffer, static_cast<size_t>(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;
+    }
+  }
+  return out;
+}
+
+// The output paths of one input.
+struct Outputs {
+  std::string csv, log, result, overlay, sheet;
+};
+
+Outputs OutputsOf(const BatchOptions& options, const BatchInput& in) {
+  const fs::path dir(options.out_dir);
+  Outputs o;
+  o.csv = (dir / (in.name + ".csv")).string();
+  o.log = (dir / (in.name + ".log")).string();
+  o.result = (dir / (in.name + ".result.csv")).string();
+  if (options.overlays) o.overlay = (dir / (in.name + ".overlay.avi")).string();
+  if (options.contact_sheets) o.sheet = (dir / (in.name + ".sheet.jpg")).string();
+  return o;
+}
+
+// Removes the temporary files an interrupted earlier run left for these
+// outputs (TempPathFor's pattern: .<stem>.tmp<pid><ext>), and no other.
+void RemoveStaleTemporaries(const std::string& out_dir, const std::set<std::string>& output_names) {
+  static const std::regex kTemp(R"(^\.(.*)\.tmp[0-9]+(\.[^.]*)?$)");
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    std::smatch m;
+    if (file.size() < 2 || file[0] != '.' || !std::regex_match(file, m, kTemp)) continue;
+    if (output_names.count(m[1].str() + m[2].str())) fs::remove(entry.path(), ec);
+  }
+}
+
+}  // namespace
+
+bool CollectInputs(const std::vector<std::string>& videos, const std::string& input_dir,
+                   const std::string& input_list, std::vector<BatchInput>* inputs, std::string* error) {
+  std::vector<std::string> paths = videos;
+  std::error_code ec;
+  if (!input_dir.empty()) {
+    if (!fs::is_directory(input_dir, ec)) {
+      *error = input_dir + ": not a folder";
+      return false;
+    }
+    std::vector<std::string> found;
+    for (const auto& entry : fs::directory_iterator(input_dir, ec)) {
+      if (entry.is_regular_file(ec) && IsVideoFile(entry.path().string())) found.push_back(entry.path().string());
+    }
+    if (ec) {
+      *error = input_dir + ": cannot list the folder: " + ec.message();
+      return false;
+    }
+    if (found.empty()) {
+      *error = input_dir + ": no videos in the folder (looked for .avi, .mp4, .mov, .mkv, ...)";
+      return false;
+    }
+    std::sort(found.begin(), found.end());
+    paths.insert(paths.end(), found.begin(), found.end());
+  }
+  if (!input_list.empty()) {
+    std::ifstream in(input_list);
+    if (!in) {
+      *error = input_list + ": cannot read the list of inputs";
+      return false;
+    }
+    const fs::path base = fs::path(input_list).parent_path();
+    std::string line;
+    int count = 0;
+    while (std::getline(in, line)) {
+      while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+      size_t start = 0;
+      while (start < line.size() && std::isspace(static_cast<unsigned char>(line[start]))) ++start;
+      line = line.substr(start);
+      if (line.empty() || line[0] == '#') continue;
+      const fs::path p(line);
+      paths.push_back(p.is_absolute() ? line : (base / p).string());
+      ++count;
+    }
+    if (count == 0) {
+      *error = input_list + ": the list names no input";
+      return false;
+    }
+  }
+  std::set<std::string> seen;
+  for (const std::string& path : paths) {
+    const std::string key = fs::absolute(path, ec).lexically_normal().string();
+    if (!seen.insert(key).second) continue;
+    BatchInput in;
+    in.input.path = path;
+    in.input.kind = fs::is_directory(path, ec) ? InputSpec::Kind::kImages : InputSpec::Kind::kVideo;
+    inputs->push_back(in);
+  }
+  return true;
+}
+
+void NameOutputs(std::vector<BatchInput>* inputs) {
+  std::error_code ec;
+  // The common folder of all inputs.
+  std::vector<fs::path> absolute;
+  for (const BatchInput& in : *inputs) {
+    fs::path p = fs::absolute(in.input.path, ec).lexically_normal();
+    if (!p.has_filename()) p = p.parent_path();  // A folder given with a trailing '/'.
+    absolute.push_back(p);
+  }
+  fs::path common = absolute.empty() ? fs::path() : absolute[0].parent_path();
+  for (const fs::path& p : absolute) {
+    while (!common.empty() && p.parent_path().lexically_relative(common).string().rfind("..", 0) == 0) {
+      if (common == common.root_path()) break;
+      common = common.parent_path();
+    }
+  }
+  std::set<std::string> taken;
+  for (size_t i = 0; i < inputs->size(); ++i) {
+    BatchInput& in = (*inputs)[i];
+    fs::path rel = absolute[i].lexically_relative(common);
+    std::string ext;
+    if (in.input.kind == InputSpec::Kind::kVideo) {
+      ext = rel.extension().string();
+      rel.replace_extension();
+    }
+    std::string name;
+    for (const auto& part : rel) {
+      if (!name.empty()) name += "__";
+      name += part.string();
+    }
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') c = '_';
+    }
+    if (name.empty() || name[0] == '.') name = "_" + name;
+    std::string candidate = name;
+    if (taken.count(candidate) && ext.size() > 1) candidate = name + "_" + ext.substr(1);
+    for (int n = 2; taken.count(candidate); ++n) candidate = name + "_" + std::to_string(n);
+    taken.insert(candidate);
+    in.name = candidate;
+  }
+}
+
+bool ParseShard(const std::string& text, int* k, int* n, std::string* error) {
+  static const std::regex kShard(R"(^([0-9]{1,6})/([0-9]{1,6})$)");
+  std::smatch m;
+  if (std::regex_match(text, m, kShard)) {
+    *k = std::stoi(m[1].str());
+    *n = std::stoi(m[2].str());
+    if (*n >= 1 && *k < *n) return true;
+  }
+  *error = "--shard=" + text + ": use K/N with 0 <= K < N (K is 0-based, as Slurm's array index)";
+  return false;
+}
+
+int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, const BatchOptions& options) {
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (!fs::is_directory(options.out_dir, ec)) {
+    return Fail(kExitBadInput, options.out_dir + ": cannot create the output folder");
+  }
+  {
+    const std::string probe = (fs::path(options.out_dir) / TempPathFor(".write_probe")).string();
+    std::ofstream out(probe);
+    const bool writable = static_cast<bool>(out << "x");
+    out.close();
+    std::remove(probe.c_str());
+    if (!writable) return Fail(kExitBadInput, options.out_dir + ": cannot write in the output folder");
+  }
+  std::vector<BatchInput> inputs;
+  for (size_t i = options.shard_k; i < all_inputs.size(); i += options.shard_n) inputs.push_back(all_inputs[i]);
+  const std::string summary_path =
+      (fs::path(options.out_dir) / (options.shard_n == 1 ? std::string("summary.csv")
+                                                          : "summary_" + std::to_string(options.shard_k) + "_of_" +
+                                                                std::to_string(options.shard_n) + ".csv"))
+          .string();
+  if (inputs.empty()) {
+    std::string error;
+    if (!WriteAtomically(summary_path, std::string(kSummaryHeader) + "\n", &error)) return Fail(kExitBadInput, error);
+    std::fprintf(stderr, "batch: shard %d/%d has no input of the %zu\n", options.shard_k, options.shard_n,
+                 all_inputs.size());
+    return kExitOk;
+  }
+  std::set<std::string> output_names;
+  for (const BatchInput& in : inputs) {
+    const Outputs o = OutputsOf(options, in);
+    for (const std::string& p : {o.csv, o.log, o.result, o.overlay, o.sheet}) {
+      if (!p.empty()) output_names.insert(fs::path(p).filename().string());
+    }
+  }
+  RemoveStaleTemporaries(options.out_dir, output_names);
+
+  std::vector<Row> rows(inputs.size());
+  std::vector<bool> done(inputs.size(), false);
+  std::map<pid_t, Running> running;
+  size_t next = 0, finished = 0, skipped = 0;
+  double child_seconds = 0.0, decode_seconds = 0.0, track_seconds = 0.0;
+  int frames = 0;
+  const auto batch_start = Clock::now();
+  const pid_t parent = getpid();
+  std::fflush(stdout);
+  std::fflush(stderr);
+
+  auto write_summary = [&]() {
+    std::string text = std::string(kSummaryHeader) + "\n";
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      if (done[i]) text += rows[i].text + "\n";
+    }
+    std::string error;
+    if (!WriteAtomically(summary_path, text, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
+  };
+
+  auto start = [&](size_t index) -> bool {
+    const BatchInput& in = inputs[index];
+    const Outputs o = OutputsOf(options, in);
+    if (options.resume) {
+      Row previous;
+      if (ReadResult(o.result, &previous) && previous.status != kInputCrashed) {
+        rows[index] = previous;
+        done[index] = true;
+        ++skipped;
+        return false;
+      }
+    }
+    int pipe_fds[2];
+    if (pipe(pipe_fds) != 0) {
+      std::perror("batch: pipe");
+      std::exit(kExitBadInput);
+    }
+    Running r;
+    r.index = index;
+    r.log_temp = TempPathFor(o.log);
+    r.start = Clock::now();
+    const pid_t pid = fork();
+    if (pid < 0) {
+      std::perror("batch: fork");
+      std::exit(kExitBadInput);
+    }
+    if (pid == 0) {
+      // The child: dies with the batch, writes its messages to the log and
+      // its report to the pipe.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(kInputCrashed);
+      close(pipe_fds[0]);
+      const int log_fd = open(r.log_temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (log_fd >= 0) {
+        dup2(log_fd, 1);
+        dup2(log_fd, 2);
+        close(log_fd);
+      }
+      TrackRequest request = options.base;
+      request.input = in.input;
+      request.out_csv = o.csv;
+      request.overlay = o.overlay;
+      request.contact_sheet = o.sheet;
+      request.progress = false;
+      TrackReport report;
+      try {
+        report = TrackOne(pipeline, request);
+      } catch (const std::exception& e) {
+        report.status = kInputBad;
+        report.message = in.input.Name() + ": " + e.what();
+      }
+      std::fflush(stdout);
+      std::fflush(stderr);
+      const std::string encoded = EncodeReport(report);
+      ssize_t written = write(pipe_fds[1], encoded.data(), encoded.size());
+      (void)written;
+      close(pipe_fds[1]);
+      _exit(report.status);
+    }
+    close(pipe_fds[1]);
+    r.report_fd = pipe_fds[0];
+    running[pid] = r;
+    return true;
+  };
+
+  auto finish = [&](pid_t pid, int wait_status) {
+    Running r = running[pid];
+    running.erase(pid);
+    const BatchInput& in = inputs[r.index];
+    const Outputs o = OutputsOf(options, in);
+    const std::string encoded = ReadAll(r.report_fd);
+    close(r.report_fd);
+    TrackReport report;
+    if (!DecodeReport(encoded, &report)) {
+      report = TrackReport();
+      report.status = kInputCrashed;
+      report.message = in.input.Name() + ": the tracking process died";
+      if (WIFSIGNALED(wait_status)) {
+        report.message += " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" +
+                          strsignal(WTERMSIG(wait_status)) + ")";
+      } else if (WIFEXITED(wait_status)) {
+        report.message += " with status " + std::to_string(WEXITSTATUS(wait_status)) + " and no report";
+      }
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+    child_seconds += seconds;
+    decode_seconds += report.decode_ms / 1000.0;
+    track_seconds += report.tracking_ms / 1000.0;
+    frames += report.frames;
+    // The log ends with the input's outcome.
+    if (std::FILE* log = std::fopen(r.log_temp.c_str(), "a")) {
+      std::fprintf(log, "%s: %s (status %d), %d frames, tracked %d, %d head losses, %.1f s%s%s\n",
+                   in.input.Name().c_str(), StatusText(report.status).c_str(), report.status, report.frames,
+                   report.tracked, report.head_losses, seconds, report.message.empty() ? "" : ": ",
+                   report.message.c_str());
+      std::fclose(log);
+    }
+    std::string error;
+    if (!RenameIntoPlace(r.log_temp, o.log, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
+    rows[r.index] = MakeRow(in, report, seconds);
+    if (!WriteAtomically(o.result, std::string(kSummaryHeader) + "\n" + rows[r.index].text + "\n", &error)) {
+      std::fprintf(stderr, "batch: %s\n", error.c_str());
+    }
+    done[r.index] = true;
+    ++finished;
+    write_summary();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
+    const size_t left = inputs.size() - finished - skipped;
+    const double eta = finished > 0 ? elapsed / finished * left : 0.0;
+    if (report.status == kInputOk) {
+      std::fprintf(stderr, "[%zu/%zu] %s: ok, %d frames, tracked %.1f%%, %d head losses, %.1f s; %zu left, ~%d:%02d\n",
+                   finished + skipped, inputs.size(), in.name.c_str(), report.frames,
+                   100.0 * report.tracked / std::max(1, report.frames), report.head_losses, seconds, left,
+                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+    } else {
+      std::fprintf(stderr, "[%zu/%zu] %s: %s (status %d): %s\n", finished + skipped, inputs.size(), in.name.c_str(),
+                   StatusText(report.status).c_str(), report.status, report.message.c_str());
+    }
+  };
+
+  while (next < inputs.size() || !running.empty()) {
+    while (static_cast<int>(running.size()) < options.jobs && next < inputs.size()) start(next++);
+    if (running.empty()) continue;
+    int wait_status = 0;
+    const pid_t pid = waitpid(-1, &wait_status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      std::perror("batch: waitpid");
+      return kExitBadInput;
+    }
+    if (running.count(pid)) finish(pid, wait_status);
+  }
+  write_summary();
+
+  std::map<int, int> by_status;
+  for (const Row& row : rows) ++by_status[row.status];
+  const double wall = std::chrono::duration<double>(Clock::now() - batch_start).count();
+  std::printf(
+      "batch: %zu inputs (%zu skipped as complete): %d ok, %d bad input, %d no face, %d crashed; %d frames in %.1f s "
+      "with %d jobs\n",
+      inputs.size(), skipped, by_status[kInputOk], by_status[kInputBad], by_status[kInputNoFace],
+      by_status[kInputCrashed], frames, wall, options.jobs);
+  if (finished > 0) {
+    std::printf(
+        "batch: time of the inputs run, summed: %.1f s in their processes (decoding %.1f s, tracking %.1f s, "
+        "the rest %.1f s: start, drawing, writing); %.2f input-seconds per wall second\n",
+        child_seconds, decode_seconds, track_seconds, std::max(0.0, child_seconds - decode_seconds - track_seconds),
+        child_seconds / std::max(wall, 1e-9));
+  }
+  std::printf("batch: summary in %s\n", summary_path.c_str());
+  return by_status[kInputOk] == static_cast<int>(inputs.size()) ? kExitOk : kExitBadInput;
+}
+
+}  // namespace facetrack

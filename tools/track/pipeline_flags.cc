@@ -1,0 +1,92 @@
+// The pipeline's stage options as flags, for every tool that runs the
+// pipeline (facetrack-track, facetrack-bench): defined once, here.
+#include "tools/track/pipeline_flags.h"
+
+#include <gflags/gflags.h>
+
+#include "tools/common/csv.h"
+
+// Stage options (trackers/pipeline.h and the stage headers say what each means).
+DEFINE_bool(optical_flow, true, "Run the optical-flow pre-estimation (false: the table 6/7 ablation).");
+DEFINE_bool(template_refinement, true, "Run the template refinement.");
+DEFINE_bool(eyebrows, true, "Track the eyebrows (the au_raise_* columns).");
+DEFINE_bool(mouth, false,
+            "Track the mouth (the four mouth au_* columns). Experimental: docs/feature_tracking.md says how well.");
+DEFINE_bool(rigid_template, false,
+            "Leave the parts the tracked expressions move out of the head template (default: the whole face, "
+            "deformed by the tracked units).");
+DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
+DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
+DEFINE_string(template_normalization, "start",
+              "Template residual normalisation: start (this frame at the start pose, with a contrast gain) or previous "
+              "(the thesis's eq. 30: the previous fitted frame).");
+DEFINE_string(flow_residual, "per_point", "Registration residual: summed (eq. 20), per_point, or cauchy.");
+DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
+DEFINE_int32(flow_window_px, 15, "Lucas-Kanade window, pixels (odd).");
+DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
+DEFINE_int32(flow_iterations, 10, "Pre-estimation iterations (table 1: 10).");
+DEFINE_int32(template_iterations, 10, "Template iterations (table 1: 10).");
+DEFINE_double(max_template_error, 0.6, "ZSSD-N above which a frame is not acceptable (4.2.4).");
+DEFINE_double(reproject_motion_px, 10.0, "4.2.4 d: re-project the flow points below this motion.");
+DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of the flow distances.");
+DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
+DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
+DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
+DEFINE_double(focal_px, 0.0,
+              "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
+              "width for a webcam).");
+
+namespace facetrack {
+
+bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
+  options->use_optical_flow = FLAGS_optical_flow;
+  options->use_template = FLAGS_template_refinement;
+  options->use_eyebrows = FLAGS_eyebrows;
+  options->use_mouth = FLAGS_mouth;
+  options->rigid_template = FLAGS_rigid_template;
+  options->flow.remove_outliers = FLAGS_flow_outliers;
+  options->templ.remove_outliers = FLAGS_template_outliers;
+  if (FLAGS_flow_residual == "summed") {
+    options->flow.residual = RegistrationResidual::kSummedDistance;
+  } else if (FLAGS_flow_residual == "per_point") {
+    options->flow.residual = RegistrationResidual::kPerPoint;
+  } else if (FLAGS_flow_residual == "cauchy") {
+    options->flow.residual = RegistrationResidual::kPerPointCauchy;
+  } else {
+    *error = "--flow_residual=" + FLAGS_flow_residual + ": use summed, per_point or cauchy";
+    return false;
+  }
+  if (FLAGS_template_normalization == "start") {
+    options->templ.normalization = TemplateTrackerOptions::Normalization::kStartPose;
+  } else if (FLAGS_template_normalization == "previous") {
+    options->templ.normalization = TemplateTrackerOptions::Normalization::kPreviousFrame;
+  } else {
+    *error = "--template_normalization=" + FLAGS_template_normalization + ": use start or previous";
+    return false;
+  }
+  options->templ.grid.grid_step_px = FLAGS_grid_step_px;
+  options->flow.window_px = FLAGS_flow_window_px;
+  options->flow.pyramid_levels = FLAGS_flow_levels;
+  options->flow.solve.max_iterations = FLAGS_flow_iterations;
+  options->templ.solve.max_iterations = FLAGS_template_iterations;
+  options->max_template_error = FLAGS_max_template_error;
+  options->reproject_motion_px = FLAGS_reproject_motion_px;
+  options->reproject_sigma_px2 = FLAGS_reproject_sigma_px2;
+  options->templ.outlier_sigma = FLAGS_outlier_sigma;
+  options->flow.outlier_c = FLAGS_flow_outlier_c;
+  options->init.min_face_px = FLAGS_min_face_px;
+  options->focal_px = FLAGS_focal_px;
+  return options->Check(error);
+}
+
+
+std::vector<std::string> TrackedUnitsFromFlags() {
+  std::vector<std::string> names;
+  for (const std::string& name : TrackedAnimationUnits()) {
+    const bool eyebrow = name.find("eyebrow") != std::string::npos;
+    if (eyebrow ? FLAGS_eyebrows : FLAGS_mouth) names.push_back(name);
+  }
+  return names;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,18 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "trackers/pipeline.h"
+
+namespace facetrack {
+
+// The stage flags (--optical_flow, --grid_step_px, --focal_px, ...) as
+// PipelineOptions, checked; false with a message naming the flag.
+bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error);
+
+// The animation units the flags track (--eyebrows, --mouth), in the CSV's
+// column order (tools/common/csv.h).
+std::vector<std::string> TrackedUnitsFromFlags();
+
+}  // namespace facetrack

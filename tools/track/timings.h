@@ -1,0 +1,39 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "trackers/pipeline.h"
+
+namespace facetrack {
+
+// Median, 90th percentile and maximum of a series of milliseconds.
+struct TimingStats {
+  size_t count = 0;
+  double median = 0.0, p90 = 0.0, max = 0.0, mean = 0.0;
+};
+TimingStats ComputeStats(std::vector<double> ms);
+
+// Milliseconds per frame of each pipeline stage, as the rows of the thesis's
+// table 10: the tracking frames apart from the frames that ran the detector.
+class StageTimings {
+ public:
+  // The rows in print order, as (label, CSV key).
+  static const std::vector<std::pair<std::string, std::string>>& Rows();
+
+  void Add(const FrameResult& r);
+  void AddDecode(double ms) { decode_.push_back(ms); }
+  TimingStats Stats(const std::string& key) const;
+
+  // The table in Markdown (with the decoding row when frames were timed).
+  std::string Markdown() const;
+  // One CSV line per row: "<prefix>key,count,median_ms,p90_ms,max_ms,mean_ms".
+  std::string Csv(const std::string& prefix) const;
+  static std::string CsvHeader(const std::string& prefix_columns);
+
+ private:
+  const std::vector<double>& Series(const std::string& key) const;
+  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, total_, detect_, decode_;
+};
+
+}  // namespace facetrack

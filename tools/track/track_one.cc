@@ -1,0 +1,236 @@
+#include "tools/track/track_one.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tools/common/cli.h"
+#include "tools/common/csv.h"
+#include "tools/common/draw.h"
+
+namespace facetrack {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// The wireframe and axes, or a red frame and LOST; the frame number and
+// confidence below. No timings: the overlay of a run is reproducible.
+void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, cv::Mat* canvas) {
+  if (r.success) {
+    DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.focal_px(),
+                  r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
+    DrawPoseAxes(r.pose, pipeline.focal_px(), 0.4, canvas);
+  } else {
+    cv::rectangle(*canvas, cv::Rect(0, 0, canvas->cols, canvas->rows), cv::Scalar(0, 0, 255), 6);
+    cv::putText(*canvas, "LOST", cv::Point(12, 40), cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(0, 0, 255), 2,
+                cv::LINE_AA);
+  }
+  char text[128];
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence, r.initialized ? "  (detected)" : "");
+  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
+              cv::LINE_AA);
+  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
+              1, cv::LINE_AA);
+}
+
+bool WriteContactSheet(const std::vector<cv::Mat>& sheet, const std::string& path, std::string* error) {
+  cv::Mat grid(sheet[0].rows * static_cast<int>((sheet.size() + 3) / 4), sheet[0].cols * 4, CV_8UC3,
+               cv::Scalar(32, 32, 32));
+  for (size_t i = 0; i < sheet.size(); ++i) {
+    sheet[i].copyTo(grid(cv::Rect(static_cast<int>(i % 4) * sheet[0].cols, static_cast<int>(i / 4) * sheet[0].rows,
+                                  sheet[0].cols, sheet[0].rows)));
+  }
+  const std::string temp = TempPathFor(path);
+  bool written = false;
+  try {
+    written = cv::imwrite(temp, grid);
+  } catch (const cv::Exception&) {
+    written = false;
+  }
+  if (!written) {
+    std::remove(temp.c_str());
+    *error = path + ": cannot write the contact sheet";
+    return false;
+  }
+  return RenameIntoPlace(temp, path, error);
+}
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled), tty_(isatty(2)), start_(Clock::now()), last_(start_) {}
+  ~ProgressLine() {
+    if (enabled_ && tty_ && printed_) std::fprintf(stderr, "\n");
+  }
+  void Update(int frames, int expected, int tracked) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.5 : 10.0)) return;
+    last_ = now;
+    printed_ = true;
+    const double fps = frames / std::max(1e-6, std::chrono::duration<double>(now - start_).count());
+    char line[160];
+    if (expected > 0) {
+      const double left = std::max(0, expected - frames) / std::max(fps, 1e-6);
+      std::snprintf(line, sizeof(line), "frame %d/%d  %.0f fps  %d:%02d left  tracked %.0f%%", frames, expected, fps,
+                    static_cast<int>(left) / 60, static_cast<int>(left) % 60, 100.0 * tracked / frames);
+    } else {
+      std::snprintf(line, sizeof(line), "frame %d  %.0f fps  tracked %.0f%%", frames, fps, 100.0 * tracked / frames);
+    }
+    std::fprintf(stderr, tty_ ? "\r%s   " : "%s\n", line);
+  }
+
+ private:
+  bool enabled_, tty_, printed_ = false;
+  Clock::time_point start_, last_;
+};
+
+TrackReport Failed(TrackReport report, int status, std::string message) {
+  report.status = status;
+  report.message = std::move(message);
+  return report;
+}
+
+}  // namespace
+
+TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
+  TrackReport report;
+  const CandideModel& model = pipeline->model();
+  FrameSource source;
+  std::string error;
+  if (!source.Open(request.input, &error)) return Failed(report, kInputBad, error);
+  std::vector<int> au_index;
+  for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
+  TrackingCsvWriter csv(request.out_csv, request.au_names, false, request.vertices ? model.NumVertices() : 0);
+  if (!csv.Open(&error)) return Failed(report, kInputBad, error);
+  cv::VideoWriter overlay;
+  const std::string overlay_temp = request.overlay.empty() ? "" : TempPathFor(request.overlay);
+  // Removes a half-written overlay on every early return.
+  struct TempGuard {
+    cv::VideoWriter* writer;
+    std::string path;
+    ~TempGuard() {
+      if (writer->isOpened()) writer->release();
+      if (!path.empty()) std::remove(path.c_str());
+    }
+  } overlay_guard{&overlay, overlay_temp};
+
+  std::vector<double> track_ms;
+  cv::Size size;
+  std::string read_error;
+  constexpr int kSheetTiles = 12;
+  std::vector<cv::Mat> sheet;
+  ProgressLine progress(request.progress);
+  const int planned = request.max_frames > 0 ? request.max_frames : source.expected();
+  const int sheet_every = std::max(1, planned / kSheetTiles);
+  while (request.max_frames == 0 || report.frames < request.max_frames) {
+    const auto t_read = Clock::now();
+    cv::Mat frame;
+    bool read = false;
+    try {
+      read = source.Read(&frame, &read_error);
+    } catch (const cv::Exception& e) {
+      read_error = source.name() + ": cannot decode frame " + std::to_string(report.frames + 1) + ": " + e.what();
+    }
+    if (!read) break;
+    const double decode = MsSince(t_read);
+    report.decode_ms += decode;
+    report.stages.AddDecode(decode);
+    if (report.frames == 0) size = frame.size();
+    const FrameResult r = pipeline->Track(frame);
+    ++report.frames;
+    track_ms.push_back(r.timings.total_ms);
+    report.tracking_ms += r.timings.total_ms;
+    report.stages.Add(r);
+    report.tracked += r.success;
+    report.head_losses += r.lost;
+    report.detections += r.initialized;
+    if (r.initialized) report.template_points = r.template_points;
+
+    TrackingRow row;
+    row.frame = report.frames;
+    row.timestamp_s = (report.frames - 1) / source.fps();
+    row.confidence = r.confidence;
+    row.success = r.success;
+    row.pose = r.pose;
+    for (int index : au_index) row.aus.push_back(pipeline->animation()[index]);
+    if (request.vertices && r.success) {
+      const PoseCamera<double> camera(r.pose.data(), pipeline->focal_px());
+      for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline->shape().col(i)));
+    }
+    csv.Write(row);
+
+    const bool sheet_frame = !request.contact_sheet.empty() && (report.frames - 1) % sheet_every == sheet_every / 2 &&
+                             static_cast<int>(sheet.size()) < kSheetTiles;
+    if (!request.overlay.empty() || sheet_frame) {
+      // One drawing serves the overlay video and the contact sheet; frames
+      // of another size than the first are skipped (the tracker restarts).
+      cv::Mat canvas = ToBgr8(frame);
+      if (canvas.size() == size) {
+        DrawOverlay(*pipeline, r, &canvas);
+        if (sheet_frame) {
+          cv::Mat tile;
+          cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size.height / size.width)), 0, 0, cv::INTER_AREA);
+          sheet.push_back(tile);
+        }
+        if (!request.overlay.empty()) {
+          if (!overlay.isOpened()) {
+            const bool avi = std::filesystem::path(request.overlay).extension() == ".avi";
+            const int fourcc =
+                avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+            if (!overlay.open(overlay_temp, fourcc, source.fps(), size)) {
+              return Failed(report, kInputBad, request.overlay + ": cannot open the overlay video for writing");
+            }
+          }
+          overlay.write(canvas);
+        }
+      }
+    }
+    progress.Update(report.frames, source.expected(), report.tracked);
+  }
+  if (overlay.isOpened()) {
+    overlay.release();
+    if (!RenameIntoPlace(overlay_temp, request.overlay, &error)) return Failed(report, kInputBad, error);
+    overlay_guard.path.clear();
+  }
+  if (!sheet.empty() && !WriteContactSheet(sheet, request.contact_sheet, &error)) {
+    return Failed(report, kInputBad, error);
+  }
+  if (!read_error.empty()) return Failed(report, kInputBad, read_error);
+  if (report.frames == 0) {
+    return Failed(report, kInputBad, source.name() + ": no frame could be read (empty or corrupt input)");
+  }
+  if (!csv.Close(&error)) return Failed(report, kInputBad, error);
+  report.csv_written = true;
+  report.median_ms = ComputeStats(track_ms).median;
+  if (source.expected() > 0 && report.frames < source.expected() - 1 && request.max_frames == 0) {
+    return Failed(report, kInputBad,
+                  source.name() + ": the video ended after " + std::to_string(report.frames) + " of its " +
+                      std::to_string(source.expected()) + " frames (truncated or corrupt); the CSV holds the frames read");
+  }
+  if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
+  return report;
+}
+
+std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {
+  char text[512];
+  std::snprintf(text, sizeof(text),
+                "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points); tracking "
+                "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; wrote %s%s%s",
+                request.input.Name().c_str(), report.frames, report.tracked,
+                100.0 * report.tracked / std::max(1, report.frames), report.head_losses, report.detections,
+                report.template_points, report.tracking_ms / std::max(1, report.frames), report.median_ms,
+                report.decode_ms / std::max(1, report.frames), request.out_csv.c_str(),
+                request.overlay.empty() ? "" : ", ", request.overlay.c_str());
+  return text;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "tools/common/frame_source.h"
+#include "tools/track/timings.h"
+#include "trackers/pipeline.h"
+
+namespace facetrack {
+
+// The statuses of one input (the exit status of a single-input run).
+inline constexpr int kInputOk = 0;
+inline constexpr int kInputBad = 1;      // Missing, unreadable, truncated or corrupt input, or an unwritable output.
+inline constexpr int kInputNoFace = 3;   // Read, but no frame tracked.
+inline constexpr int kInputCrashed = 4;  // Batch runs only: the input's process died (a signal).
+
+// What to track and where to write it.
+struct TrackRequest {
+  InputSpec input;
+  std::string out_csv;        // Required.
+  std::string overlay;        // Optional .avi (MJPG) or .mp4 (MPEG-4).
+  std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
+  int max_frames = 0;         // 0: all.
+  bool vertices = false;      // The x_i, y_i columns.
+  bool progress = false;      // A progress line on stderr.
+  std::vector<std::string> au_names;  // The au_* columns, without the prefix (tools/common/csv.h).
+};
+
+// What tracking one input gave.
+struct TrackReport {
+  int status = kInputOk;
+  std::string message;  // Why, when status != kInputOk.
+  int frames = 0, tracked = 0, head_losses = 0, detections = 0, template_points = 0;
+  bool csv_written = false;  // out_csv holds the frames read (also for a truncated video or no face).
+  double tracking_ms = 0.0, decode_ms = 0.0;  // Summed over the frames.
+  double median_ms = 0.0;                     // Tracking, per frame.
+  StageTimings stages;
+};
+
+// Tracks request.input with a freshly initialised pipeline and writes the
+// outputs, each to a temporary name renamed when complete: a failure leaves
+// none of the new outputs but the CSV of the frames read.
+TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request);
+
+// The one-line summary printed at the end of a single-input run.
+std::string SummaryLine(const TrackRequest& request, const TrackReport& report);
+
+}  // namespace facetrack
