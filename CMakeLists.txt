@@ -16,6 +16,29 @@ include(FacetrackHelpers)
 
 option(FACETRACK_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FACETRACK_BUILD_TOOLS "Build the command-line tools" ON)
+option(FACETRACK_FUZZ "Build the libFuzzer targets of test/fuzz (clang only; scripts/fuzz.sh)" OFF)
+set(FACETRACK_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, as -fsanitize= takes them, e.g. address,undefined (scripts/sanitize.sh)")
+
+# Sanitizers apply to the whole build, so that no object goes uninstrumented.
+if(FACETRACK_SANITIZE)
+  set(FACETRACK_SANITIZE_FLAGS -fsanitize=${FACETRACK_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${FACETRACK_SANITIZE_FLAGS})
+  # Eigen's headers stop trusting malloc's alignment under ASan, but Debian's
+  # libceres (not sanitized) trusts it: without this, memory Ceres allocates
+  # is freed by our code as if Eigen had aligned it by hand.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # What a consumer of this build (test/consumer) must compile and link with.
+  set(FACETRACK_CONSUMER_FLAGS ${FACETRACK_SANITIZE_FLAGS} -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(${FACETRACK_SANITIZE_FLAGS})
+endif()
+if(FACETRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FACETRACK_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Where the tools look for ../shared/data when --data_dir is not given: next to
 # the source tree, so a clone beside shared/ works without flags.
@@ -34,6 +57,9 @@ endif()
 if(FACETRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+if(FACETRACK_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 # Installation: libraries, headers and an exported package for find_package(facetrack).

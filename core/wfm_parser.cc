@@ -155,7 +155,8 @@ class WfmReader {
   }
 
   bool Integer(double v, const std::string& what, long lo, long hi, long* out) {
-    if (v != static_cast<double>(static_cast<long>(v)) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+    // The range first: casting a double beyond long's range is undefined.
+    if (!(v >= static_cast<double>(lo) && v <= static_cast<double>(hi)) || v != std::floor(v)) {
       std::ostringstream msg;
       msg << what << " " << v << " is out of range [" << lo << ", " << hi << "]";
       return Fail(line_number(), msg.str());

@@ -25,5 +25,6 @@ add_test(NAME consumer_find_package
                  -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
                  -DMODEL=${FACETRACK_DEFAULT_DATA_DIR}/models/candide3.wfm
+                 "-DCONSUMER_FLAGS=${FACETRACK_CONSUMER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)

@@ -104,6 +104,10 @@ TEST_CASE("An index out of range is an error naming the line", "[core][parser]")
                                 "# FAP31 raise_l_i_eyebrow\n# ENS\n1\n170 0 1 0")),
              Contains("vertex index of 'FAP31 raise_l_i_eyebrow' 170"));
   CHECK_THAT(ParseError(Replace(text, "# VERTEX LIST:\n113", "# VERTEX LIST:\n1.5")), Contains("out of range"));
+  // Beyond what a long holds (found by test/fuzz: the cast was undefined).
+  CHECK_THAT(ParseError(Replace(text, "# VERTEX LIST:\n113", "# VERTEX LIST:\n2.2e120")), Contains("out of range"));
+  CHECK_THAT(ParseError(Replace(text, "# FACE LIST:\n184\n0   11  1", "# FACE LIST:\n184\n0   -9e99  1")),
+             Contains("out of range"));
 }
 
 TEST_CASE("A non-number is an error naming the token and the line", "[core][parser]") {

@@ -135,6 +135,10 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
     *error = path + ": cannot open the CSV file";
     return false;
   }
+  return ParseCsv(in, path, table, error);
+}
+
+bool ParseCsv(std::istream& in, const std::string& path, CsvTable* table, std::string* error) {
   table->header.clear();
   table->rows.clear();
   std::string line;
@@ -157,6 +161,7 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
       return false;
     }
     table->rows.push_back(std::move(fields));
+    table->line_numbers.push_back(line_number);
   }
   if (table->header.empty()) {
     *error = path + ": the CSV file is empty";
@@ -168,7 +173,11 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
 bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names, std::vector<TrackingRow>* rows,
                      std::string* error) {
   CsvTable table;
-  if (!ReadCsv(path, &table, error)) return false;
+  return ReadCsv(path, &table, error) && TrackingRowsFromTable(table, path, au_names, rows, error);
+}
+
+bool TrackingRowsFromTable(const CsvTable& table, const std::string& path, const std::vector<std::string>& au_names,
+                           std::vector<TrackingRow>* rows, std::string* error) {
   const char* required[] = {"frame", "success", "p_scale", "p_rx", "p_ry", "p_rz", "p_tx", "p_ty"};
   for (const char* name : required) {
     if (table.Column(name) < 0) {
@@ -185,7 +194,7 @@ bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au
   rows->clear();
   for (size_t r = 0; r < table.rows.size(); ++r) {
     const std::vector<std::string>& f = table.rows[r];
-    const int line = static_cast<int>(r) + 2;
+    const int line = table.line_numbers[r];
     std::string bad_column;
     auto parse = [&](int column, double fallback) {
       if (column < 0 || f[column].empty()) return fallback;
@@ -195,7 +204,9 @@ bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au
       return v;
     };
     TrackingRow row;
-    row.frame = static_cast<int>(parse(c_frame, 0));
+    const double frame = parse(c_frame, 0);
+    if (!(frame >= 0.0 && frame <= 1e9 && frame == std::floor(frame))) bad_column = "frame (not a frame number)";
+    row.frame = bad_column.empty() ? static_cast<int>(frame) : 0;
     row.success = parse(c_success, 0) != 0.0;
     row.timestamp_s = parse(c_time, 0.0);
     row.confidence = parse(c_conf, row.success ? 1.0 : 0.0);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <fstream>
+#include <istream>
 #include <map>
 #include <optional>
 #include <string>
@@ -56,13 +57,19 @@ class TrackingCsvWriter {
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
+  std::vector<int> line_numbers;  // Of each row in the file, 1-based.
   int Column(const std::string& name) const;  // -1 when absent.
 };
 bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
+// The same from a stream; errors name `path` and the line.
+bool ParseCsv(std::istream& in, const std::string& path, CsvTable* table, std::string* error);
 
 // Tracking rows from a CSV of the conventions; AUs in `au_names` order (NaN
 // where a column is absent). Errors name the file, line and column.
 bool ReadTrackingCsv(const std::string& path, const std::vector<std::string>& au_names, std::vector<TrackingRow>* rows,
                      std::string* error);
+// The same from a table read already (`path` for the messages).
+bool TrackingRowsFromTable(const CsvTable& table, const std::string& path, const std::vector<std::string>& au_names,
+                           std::vector<TrackingRow>* rows, std::string* error);
 
 }  // namespace facetrack

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer
+# (gcc) in build-asan/: any invalid access, leak or undefined behaviour fails
+# the test that caused it.
+#   scripts/sanitize.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${SANITIZE_BUILD_DIR:-build-asan}
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFACETRACK_SANITIZE=address,undefined >/dev/null
+fi
+cmake --build "$BUILD" -j "$(nproc)" >/dev/null
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir "$BUILD" --output-on-failure -j "$(nproc)" --timeout 1200
