@@ -60,34 +60,9 @@ using facetrack::Fail;
 using facetrack::kExitBadFlags;
 using facetrack::kExitBadInput;
 
-namespace {
-
-// Every value of --video (gflags keeps only the last), in order.
-std::vector<std::string> RepeatedFlag(int argc, char** argv, const std::string& name) {
-  std::vector<std::string> values;
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg == "--") break;
-    if (arg.rfind("--", 0) == 0) {
-      arg = arg.substr(2);
-    } else if (arg.rfind("-", 0) == 0) {
-      arg = arg.substr(1);
-    } else {
-      continue;
-    }
-    if (arg.rfind(name + "=", 0) == 0) {
-      values.push_back(arg.substr(name.size() + 1));
-    } else if (arg == name && i + 1 < argc) {
-      values.push_back(argv[++i]);
-    }
-  }
-  return values;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::string> videos = RepeatedFlag(argc, argv, "video");
+  const std::vector<std::string> videos = facetrack::RepeatedFlagValues(argc, argv, "video");
   if (const int status = facetrack::InitTool(
           "Tracks the head pose in a video.\n"
           "  facetrack-track --video=PATH --out_csv=PATH [--overlay=PATH]\n"
@@ -163,7 +138,9 @@ int main(int argc, char** argv) {
     batch_options.overlays = FLAGS_overlays;
     batch_options.contact_sheets = FLAGS_contact_sheets;
     batch_options.base = request;
-    // One core per input: OpenCV's own threads would only compete with the other jobs.
+    // One core per input: OpenCV's own threads would only compete with the
+    // other jobs. (FFmpeg's decoder keeps its threads: OpenCV 4.6 has no
+    // way to set them, so --jobs=1 gets some help from a second core.)
     cv::setNumThreads(0);
     return facetrack::RunBatch(&pipeline, inputs, batch_options);
   }

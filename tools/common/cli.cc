@@ -17,6 +17,27 @@ int InitTool(const char* usage, int* argc, char*** argv) {
   return kExitOk;
 }
 
+std::vector<std::string> RepeatedFlagValues(int argc, char** argv, const std::string& name) {
+  std::vector<std::string> values;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--") break;
+    if (arg.rfind("--", 0) == 0) {
+      arg = arg.substr(2);
+    } else if (arg.rfind("-", 0) == 0) {
+      arg = arg.substr(1);
+    } else {
+      continue;
+    }
+    if (arg.rfind(name + "=", 0) == 0) {
+      values.push_back(arg.substr(name.size() + 1));
+    } else if (arg == name && i + 1 < argc) {
+      values.push_back(argv[++i]);
+    }
+  }
+  return values;
+}
+
 int Fail(int status, const std::string& message) {
   std::fprintf(stderr, "%s: %s\n", gflags::ProgramInvocationShortName(), message.c_str());
   return status;

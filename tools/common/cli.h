@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace facetrack {
 
@@ -12,6 +13,10 @@ inline constexpr int kExitBadFlags = 2;  // A flag is missing, unknown or out of
 // Parses the flags, starts glog, and refuses stray positional arguments.
 // Returns kExitOk, or the status to exit with after it printed why.
 int InitTool(const char* usage, int* argc, char*** argv);
+
+// Every value given for flag `name` (--name=v, --name v, -name=v), in order:
+// gflags keeps only the last. Call before InitTool (which consumes argv).
+std::vector<std::string> RepeatedFlagValues(int argc, char** argv, const std::string& name);
 
 // Prints "<tool>: message" to stderr and returns status, for `return Fail(...)`.
 int Fail(int status, const std::string& message);

@@ -459,8 +459,25 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
     }
   };
 
+  // The largest inputs first, so that a long video does not start last and
+  // leave the other cores idle at the end; the rows stay in input order.
+  std::vector<size_t> order(inputs.size());
+  std::vector<uintmax_t> bytes(inputs.size(), 0);
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    order[i] = i;
+    const InputSpec& in = inputs[i].input;
+    if (in.kind == InputSpec::Kind::kImages) {
+      for (const auto& entry : fs::directory_iterator(in.path, ec)) {
+        bytes[i] += entry.is_regular_file(ec) ? entry.file_size(ec) : 0;
+      }
+    } else {
+      const uintmax_t size = fs::file_size(in.path, ec);
+      bytes[i] = ec ? 0 : size;
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bytes[a] > bytes[b]; });
   while (next < inputs.size() || !running.empty()) {
-    while (static_cast<int>(running.size()) < options.jobs && next < inputs.size()) start(next++);
+    while (static_cast<int>(running.size()) < options.jobs && next < inputs.size()) start(order[next++]);
     if (running.empty()) continue;
     int wait_status = 0;
     const pid_t pid = waitpid(-1, &wait_status, 0);

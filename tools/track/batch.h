@@ -45,7 +45,7 @@ struct BatchOptions {
   TrackRequest base;            // max_frames, vertices, au_names for every input.
 };
 
-// Tracks the shard's inputs, `jobs` at a time, each in a child process
+// Tracks the shard's inputs, `jobs` at a time (the largest files first), each in a child process
 // forked from this one (a crash or a kill costs that input alone), and
 // writes per input <name>.csv (when any frame was read), <name>.log (its
 // messages) and <name>.result.csv (its summary row, the last file written:
