@@ -4,8 +4,8 @@
 #   scripts/evaluate.sh NAME [facetrack-track flags...]
 #   scripts/evaluate.sh full
 #   scripts/evaluate.sh no_flow --optical_flow=false
-# Results: build/runs/NAME/ (CSVs, errors.md, errors.csv, plots/). Uses both
-# cores: two sequences are tracked at a time.
+# Results: build/runs/NAME/ (CSVs, errors.md, errors.csv, plots/; the batch's
+# summary.csv and logs). Uses every core: facetrack-track's batch mode.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 name=${1:?usage: scripts/evaluate.sh NAME [tracker flags]}
@@ -19,10 +19,8 @@ fi
 out=build/runs/$name
 mkdir -p "$out"
 echo "$*" > "$out/flags"
-ls "$synth"/*.avi | xargs -P "$(nproc)" -I{} sh -c \
-  'tool=$0; out=$1; shift; n=$(basename "{}" .avi);
-   "$tool" --video="{}" --out_csv="$out/$n.csv" --progress=false "$@" > "$out/$n.log" 2>&1 || true' \
-  "$bin/facetrack-track" "$out" "$@"
+"$bin/facetrack-track" --input_dir="$synth" --out_dir="$out" --jobs="$(nproc)" --progress=false "$@" \
+  > "$out/batch.log" 2>&1 || true
 "$bin/facetrack-eval" --tracked="$out" --truth="$synth" --out_md="$out/errors.md" --out_csv="$out/errors.csv" \
   --plots_dir="$out/plots" > /dev/null
 echo "evaluate: $out/errors.md"

@@ -16,8 +16,7 @@ bool SolveOptions::Check(std::string* error) const {
   return true;
 }
 
-SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem) {
-  CHECK(problem != nullptr);
+ceres::Solver::Options CeresSolverOptions(const SolveOptions& options) {
   ceres::Solver::Options ceres_options;
   ceres_options.linear_solver_type = ceres::DENSE_QR;
   ceres_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -28,6 +27,12 @@ SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem) {
   ceres_options.num_threads = 1;
   ceres_options.logging_type = ceres::SILENT;
   ceres_options.minimizer_progress_to_stdout = false;
+  return ceres_options;
+}
+
+SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem) {
+  CHECK(problem != nullptr);
+  const ceres::Solver::Options ceres_options = CeresSolverOptions(options);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(ceres_options, problem, &ceres_summary);
   SolveSummary summary;

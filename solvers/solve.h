@@ -25,7 +25,11 @@ struct SolveSummary {
   std::string message;        // Ceres' termination message.
 };
 
-// Solves `problem` with dense Levenberg-Marquardt on one thread, silently.
+// The Ceres settings of every stage: dense-QR Levenberg-Marquardt on one
+// thread, silent, with the limits of `options`.
+ceres::Solver::Options CeresSolverOptions(const SolveOptions& options);
+
+// Solves `problem` with CeresSolverOptions(options).
 SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem);
 
 }  // namespace facetrack

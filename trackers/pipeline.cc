@@ -83,6 +83,10 @@ bool PipelineOptions::Check(std::string* error) const {
     *error = "focal_px must be 0 (weak perspective) or in 50..100000 pixels";
     return false;
   }
+  if (!(smooth_region_margin >= 0.25 && smooth_region_margin <= 10.0)) {
+    *error = "smooth_region_margin must be in 0.25..10";
+    return false;
+  }
   if (!(smooth_sigma_px >= 0.0 && smooth_sigma_px <= 10.0)) {
     *error = "smooth_sigma_px must be in 0..10";
     return false;
@@ -215,6 +219,27 @@ void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   shape_ = model_.Deform(shape_params_, animation_params_);
 }
 
+void Pipeline::Smooth(const cv::Mat& gray, const cv::Rect& region) {
+  if (smooth_.size() != gray.size()) {
+    gray_float_.create(gray.size(), CV_32F);
+    smooth_.create(gray.size(), CV_32F);
+    smooth_.setTo(0.0f);
+  }
+  // The float copy reaches past the region by the blur's radius, so that the
+  // region's blur is the whole frame's blur there (the filter reads the
+  // pixels around a sub-image as its border).
+  const int radius = static_cast<int>(std::ceil(4.0 * options_.smooth_sigma_px)) + 1;
+  const cv::Rect whole(0, 0, gray.cols, gray.rows);
+  const cv::Rect padded =
+      cv::Rect(region.x - radius, region.y - radius, region.width + 2 * radius, region.height + 2 * radius) & whole;
+  gray(padded).convertTo(gray_float_(padded), CV_32F);
+  if (options_.smooth_sigma_px > 0.0) {
+    cv::GaussianBlur(gray_float_(region), smooth_(region), cv::Size(0, 0), options_.smooth_sigma_px);
+  } else {
+    gray_float_(region).copyTo(smooth_(region));
+  }
+}
+
 FrameResult Pipeline::Track(const cv::Mat& frame) {
   const auto t_start = Clock::now();
   FrameResult result;
@@ -228,9 +253,19 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   }
   auto t0 = Clock::now();
   const cv::Mat gray = ToGray8(frame);
-  cv::Mat smooth;
-  gray.convertTo(smooth, CV_32F);
-  if (options_.smooth_sigma_px > 0.0) cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), options_.smooth_sigma_px);
+  // The smoothed float frame the template and the feature trackers sample:
+  // while tracking, only around the face (where they sample) is made anew.
+  const cv::Rect whole(0, 0, frame.cols, frame.rows);
+  cv::Rect region = whole;
+  if (tracking_ && !last_face_.empty()) {
+    const int margin = static_cast<int>(options_.smooth_region_margin * std::max(last_face_.width, last_face_.height));
+    region = cv::Rect(last_face_.x - margin, last_face_.y - margin, last_face_.width + 2 * margin,
+                      last_face_.height + 2 * margin) &
+             whole;
+    if (region.area() == 0) region = whole;
+  }
+  Smooth(gray, region);
+  const cv::Mat& smooth = smooth_;
   std::vector<cv::Mat> pyramid;
   const cv::Size flow_window(options_.flow.window_px, options_.flow.window_px);
   if (options_.use_optical_flow) {
@@ -331,6 +366,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {
       // 5. Lost: re-locate the head in this same frame and restart both trackers.
+      if (region != whole) Smooth(gray, whole);  // The detector and the new template see the whole frame.
       if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
         // The pyramid was brought to the old face's light; the new reference is this frame as it is.
         cv::buildOpticalFlowPyramid(gray, pyramid, flow_window, options_.flow.pyramid_levels);

@@ -35,6 +35,10 @@ struct PipelineOptions {
   double max_template_error = 0.6;    // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
   int max_bad_frames = 3;             // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
   double smooth_sigma_px = 1.0;       // Gaussian smoothing of the frame for the template, pixels. >= 0.
+  // While tracking, the frame is smoothed only within the last face box
+  // grown by this share of its size on every side (the template and the
+  // feature trackers sample nowhere else). >= 0.25.
+  double smooth_region_margin = 0.75;
   // Leave the parts the tracked expressions move (the vertices of the mouth
   // and eyebrow units in use) out of the head template, so the pose rests on
   // the rigid face. Off by default: with a third fewer points the whole set
@@ -96,6 +100,7 @@ class Pipeline {
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   cv::Mat MatchFlowBrightness(const cv::Mat& gray) const;
+  void Smooth(const cv::Mat& gray, const cv::Rect& region);  // smooth_ within region (eq. 24's I).
   void ResetFlowPoints(const Pose& pose);
 
   const CandideModel& model_;
@@ -113,6 +118,7 @@ class Pipeline {
   Eigen::Matrix3Xd shape_;
   Pose pose_;
   std::vector<cv::Mat> previous_pyramid_;
+  cv::Mat gray_float_, smooth_;  // The frame as float and smoothed; kept, so not allocated per frame.
   std::vector<Eigen::Vector2d> flow_points_;
   std::vector<bool> flow_active_;
   std::vector<bool> flow_outliers_;

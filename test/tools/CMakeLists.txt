@@ -1,5 +1,5 @@
-facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc)
-target_link_libraries(tools_test PRIVATE facetrack_tools_common facetrack_synth facetrack_eval)
+facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc batch_naming_test.cc)
+target_link_libraries(tools_test PRIVATE facetrack_tools_common facetrack_synth facetrack_eval facetrack_track)
 
 # Command-line behaviour: exit status and message, through cmake/RunAndCheck.cmake.
 function(facetrack_cli_test name expected_status expected_regex)

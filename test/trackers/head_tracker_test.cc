@@ -250,7 +250,7 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
   std::string error;
   REQUIRE(pipeline.Init(&error));
   double max_rotation_error_deg = 0.0, max_translation_drift_px = 0.0;
-  Eigen::Vector2d first_offset;
+  Eigen::Vector2d first_offset = Eigen::Vector2d::Zero();
   for (int f = 0; f < 40; ++f) {
     const double t = f / 40.0;
     const Pose truth(6 * kDeg * std::sin(2 * M_PI * t), 15 * kDeg * std::sin(2 * M_PI * t), 0.0, 130.0,

@@ -15,7 +15,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -156,13 +155,19 @@ Outputs OutputsOf(const BatchOptions& options, const BatchInput& in) {
 // Removes the temporary files an interrupted earlier run left for these
 // outputs (TempPathFor's pattern: .<stem>.tmp<pid><ext>), and no other.
 void RemoveStaleTemporaries(const std::string& out_dir, const std::set<std::string>& output_names) {
-  static const std::regex kTemp(R"(^\.(.*)\.tmp[0-9]+(\.[^.]*)?$)");
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+    // ".<stem>.tmp<digits><ext>" names the output "<stem><ext>".
     const std::string file = entry.path().filename().string();
-    std::smatch m;
-    if (file.size() < 2 || file[0] != '.' || !std::regex_match(file, m, kTemp)) continue;
-    if (output_names.count(m[1].str() + m[2].str())) fs::remove(entry.path(), ec);
+    if (file.size() < 2 || file[0] != '.') continue;
+    const size_t tmp = file.rfind(".tmp");
+    if (tmp == std::string::npos || tmp < 2) continue;
+    size_t end = tmp + 4;
+    while (end < file.size() && std::isdigit(static_cast<unsigned char>(file[end]))) ++end;
+    if (end == tmp + 4 || (end < file.size() && file[end] != '.')) continue;
+    const std::string ext = file.substr(end);
+    if (ext.find('.', 1) != std::string::npos) continue;
+    if (output_names.count(file.substr(1, tmp - 1) + ext)) fs::remove(entry.path(), ec);
   }
 }
 
@@ -271,11 +276,14 @@ void NameOutputs(std::vector<BatchInput>* inputs) {
 }
 
 bool ParseShard(const std::string& text, int* k, int* n, std::string* error) {
-  static const std::regex kShard(R"(^([0-9]{1,6})/([0-9]{1,6})$)");
-  std::smatch m;
-  if (std::regex_match(text, m, kShard)) {
-    *k = std::stoi(m[1].str());
-    *n = std::stoi(m[2].str());
+  const size_t slash = text.find('/');
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 6 &&
+           std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+  };
+  if (slash != std::string::npos && digits(text.substr(0, slash)) && digits(text.substr(slash + 1))) {
+    *k = std::stoi(text.substr(0, slash));
+    *n = std::stoi(text.substr(slash + 1));
     if (*n >= 1 && *k < *n) return true;
   }
   *error = "--shard=" + text + ": use K/N with 0 <= K < N (K is 0-based, as Slurm's array index)";
