@@ -59,6 +59,7 @@ class EyebrowCost {
   }
 
   int num_residuals() const { return kParts * patch_w_ * patch_h_; }
+  int NumResiduals() const { return num_residuals(); }  // For ceres::TinySolverAutoDiffFunction (solvers/solve.h).
 
   template <typename T>
   bool operator()(const T* const displacement, T* residual) const {

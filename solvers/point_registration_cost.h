@@ -43,6 +43,41 @@ class PointRegistrationCost {
   const double focal_px_;
 };
 
+// The per-point residuals of PointRegistrationCost for a whole set of
+// points in one cost function (residuals 2N, pose (6)): the same problem as N
+// blocks, but Ceres evaluates one block instead of N (28 % faster in
+// facetrack-solver-bench, docs/solver_benchmark.md). For a robust loss, which
+// Ceres applies per block, use PointRegistrationCost per point.
+class PointSetRegistrationCost {
+ public:
+  PointSetRegistrationCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
+                           double focal_px = 0.0)
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), focal_px_(focal_px) {}
+
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    const PoseCamera<T> camera(pose, focal_px_);
+    for (size_t i = 0; i < vertices_.size(); ++i) {
+      const Eigen::Matrix<T, 2, 1> projected = camera.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>()));
+      residual[2 * i] = projected.x() - T(tracked_px_[i].x());  // eq. 20, per point
+      residual[2 * i + 1] = projected.y() - T(tracked_px_[i].y());
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
+                                     double focal_px = 0.0) {
+    const int residuals = 2 * static_cast<int>(vertices.size());
+    return new ceres::AutoDiffCostFunction<PointSetRegistrationCost, ceres::DYNAMIC, 6>(
+        new PointSetRegistrationCost(std::move(vertices), std::move(tracked_px), focal_px), residuals);
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d> vertices_;
+  const std::vector<Eigen::Vector2d> tracked_px_;
+  const double focal_px_;
+};
+
 // The thesis's own form of the registration (eq. 20, 21): one residual, the
 // sum over all points of the distance between the projected vertex and its
 // tracked point, so that E = r^2 is the squared summed distance. Parameter

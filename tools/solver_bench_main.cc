@@ -256,12 +256,12 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
       return SolveAndScore(options, &problem, pose, p.truth);
     });
   };
-  ceres_variant("per point, autodiff (default)", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
+  ceres_variant("per point, a block per point, autodiff", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
     for (size_t k = 0; k < p.vertices.size(); ++k) {
       problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k]), nullptr, pose);
     }
   });
-  ceres_variant("per point, numeric (central)", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
+  ceres_variant("per point, a block per point, numeric (central)", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
     for (size_t k = 0; k < p.vertices.size(); ++k) {
       problem->AddResidualBlock(
           new ceres::NumericDiffCostFunction<facetrack::PointRegistrationCost, ceres::CENTRAL, 2, 6>(
@@ -269,14 +269,14 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
           nullptr, pose);
     }
   });
-  ceres_variant("per point, Cauchy loss (2 px), autodiff",
+  ceres_variant("per point, a block per point, Cauchy loss (2 px), autodiff",
                 [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
                   for (size_t k = 0; k < p.vertices.size(); ++k) {
                     problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k]),
                                               new ceres::CauchyLoss(2.0), pose);
                   }
                 });
-  ceres_variant("per point, one block of all points, autodiff",
+  ceres_variant("per point, one block of all points, autodiff (default)",
                 [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
                   auto* functor = new AllPoints{&p};
                   problem->AddResidualBlock(
@@ -315,7 +315,7 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
                                    new SharedPointCost{&vertex_buffer[k], &tracked_buffer[k]}),
                                nullptr, pose.data());
     }
-    variants.emplace_back("per point, autodiff, one Problem reused", [&](int i) {
+    variants.emplace_back("per point, a block per point, autodiff, one Problem reused", [&](int i) {
       const RegistrationProblem& p = problems[i];
       for (size_t k = 0; k < points && k < 200; ++k) {
         vertex_buffer[k] = p.vertices[k];
@@ -514,14 +514,14 @@ std::vector<VariantStats> BenchEyebrow() {
       return outcome_of(d, problems[i].truth, static_cast<int>(summary.iterations.size()) - 1);
     });
   };
-  ceres_variant("autodiff (default)", false);
-  ceres_variant("numeric (central)", true);
-  variants.emplace_back("TinySolver, autodiff (no bounds)", [&](int i) {
+  ceres_variant("Ceres, autodiff", false);
+  ceres_variant("Ceres, numeric (central)", true);
+  variants.emplace_back("TinySolver, autodiff, clamped after (default)", [&](int i) {
+    // As trackers/eyebrow_tracker.cc does it.
     const facetrack::EyebrowCost cost(problems[i].image, centres, templates, kShapeWeight);
-    const auto functor = MakeTinyFunctor([&cost](const auto* x, auto* r) { return cost(x, r); }, cost.num_residuals());
-    const ceres::TinySolverAutoDiffFunction<decltype(functor), Eigen::Dynamic, 3> f(functor);
     Eigen::Vector3d x = Eigen::Vector3d::Zero();
-    const int iterations = TinySolve(f, &x);
+    const int iterations = facetrack::SolveTiny<3>(facetrack::SolveOptions(), cost, &x).iterations;
+    x = x.cwiseMax(-6.0).cwiseMin(6.0);
     return outcome_of(x.data(), problems[i].truth, iterations);
   });
   // One Problem for all frames: a header of one image buffer.
@@ -533,7 +533,7 @@ std::vector<VariantStats> BenchEyebrow() {
       problem.SetParameterLowerBound(d, k, -6.0);
       problem.SetParameterUpperBound(d, k, 6.0);
     }
-    variants.emplace_back("autodiff, one Problem reused", [&](int i) {
+    variants.emplace_back("Ceres, autodiff, one Problem reused", [&](int i) {
       problems[i].image.copyTo(buffer);
       d[0] = d[1] = d[2] = 0.0;
       ceres::Solver::Summary summary;

@@ -75,16 +75,14 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
   cv::Mat mask;
   brow.region.Render(image, model.Deform(identity, *animation), model.triangles, pose, focal_px, &result.rectified,
                      &mask);
-  double displacement[3] = {0.0, 0.0, 0.0};
-  ceres::Problem problem;
-  problem.AddResidualBlock(EyebrowCost::Create(result.rectified, brow.centres, brow.templates, options.shape_weight),
-                           nullptr, displacement);
-  for (int i = 0; i < 3; ++i) {
-    problem.SetParameterLowerBound(displacement, i, -options.max_step_px);
-    problem.SetParameterUpperBound(displacement, i, options.max_step_px);
-  }
-  result.summary = Solve(options.solve, &problem);  // eq. 48
+  // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
+  // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
+  const EyebrowCost cost(result.rectified, brow.centres, brow.templates, options.shape_weight);
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  result.summary = SolveTiny<3>(options.solve, cost, &x);
   if (!result.summary.usable) return result;
+  double displacement[3];
+  for (int i = 0; i < 3; ++i) displacement[i] = std::clamp(x[i], -options.max_step_px, options.max_step_px);
   const double r = brow.region.step().y();
   for (int i = 0; i < 3; ++i) {
     result.displacement_px[i] = displacement[i];

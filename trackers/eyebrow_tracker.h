@@ -50,7 +50,7 @@ struct EyebrowResult {
 };
 
 // One frame: the rectified eyebrow with the current animation (eq. 41), the
-// fit of eq. 48 as a Ceres problem of one EyebrowCost, and the units updated
+// fit of eq. 48 of one EyebrowCost (with ceres::TinySolver), and the units updated
 // with the parts' displacements in model units (as eq. 44) and clamped.
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
                            const cv::Mat& image, const Pose& pose, double focal_px,

@@ -116,13 +116,13 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
                                result.pose.data());
       break;
     case RegistrationResidual::kPerPoint:
+      problem.AddResidualBlock(PointSetRegistrationCost::Create(fit_vertices, fit_points, focal_px), nullptr,
+                               result.pose.data());
+      break;
     case RegistrationResidual::kPerPointCauchy:
       for (size_t k = 0; k < fit_points.size(); ++k) {
-        ceres::LossFunction* loss = options.residual == RegistrationResidual::kPerPointCauchy
-                                        ? new ceres::CauchyLoss(options.robust_scale_px)
-                                        : nullptr;
-        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], focal_px), loss,
-                                 result.pose.data());
+        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], focal_px),
+                                 new ceres::CauchyLoss(options.robust_scale_px), result.pose.data());
       }
       break;
   }

@@ -21,15 +21,16 @@ constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Any supported frame as 8-bit grey.
-cv::Mat ToGray8(const cv::Mat& frame) {
+// The frame as 8-bit grey, in *buffer unless it is one already (a buffer of
+// the right size is reused, not allocated).
+cv::Mat ToGray8(const cv::Mat& frame, cv::Mat* buffer) {
   cv::Mat eight = frame;
   if (frame.depth() == CV_16U) frame.convertTo(eight, CV_8U, 1.0 / 257.0);
   CHECK_EQ(eight.depth(), CV_8U) << "frames must be 8-bit or 16-bit";
-  cv::Mat gray;
+  cv::Mat& gray = *buffer;
   switch (eight.channels()) {
     case 1:
-      gray = eight;
-      break;
+      return eight;
     case 3:
       cv::cvtColor(eight, gray, cv::COLOR_BGR2GRAY);
       break;
@@ -248,11 +249,12 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   if (frame.size() != frame_size_) {
     tracking_ = false;  // A new size: start over.
     previous_pyramid_.clear();
+    pyramid_.clear();
     last_face_ = cv::Rect();
     frame_size_ = frame.size();
   }
   auto t0 = Clock::now();
-  const cv::Mat gray = ToGray8(frame);
+  const cv::Mat gray = ToGray8(frame, &gray_);
   // The smoothed float frame the template and the feature trackers sample:
   // while tracking, only around the face (where they sample) is made anew.
   const cv::Rect whole(0, 0, frame.cols, frame.rows);
@@ -266,7 +268,8 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   }
   Smooth(gray, region);
   const cv::Mat& smooth = smooth_;
-  std::vector<cv::Mat> pyramid;
+  // This frame's pyramid, built into the buffers of the frame before the last.
+  std::vector<cv::Mat>& pyramid = pyramid_;
   const cv::Size flow_window(options_.flow.window_px, options_.flow.window_px);
   if (options_.use_optical_flow) {
     cv::buildOpticalFlowPyramid(MatchFlowBrightness(gray), pyramid, flow_window, options_.flow.pyramid_levels);
@@ -373,7 +376,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       }
     }
   }
-  if (options_.use_optical_flow) previous_pyramid_ = std::move(pyramid);
+  if (options_.use_optical_flow) std::swap(previous_pyramid_, pyramid_);
   result.timings.total_ms = MsSince(t_start);
   return result;
 }

@@ -38,7 +38,7 @@ struct PipelineOptions {
   // While tracking, the frame is smoothed only within the last face box
   // grown by this share of its size on every side (the template and the
   // feature trackers sample nowhere else). >= 0.25.
-  double smooth_region_margin = 0.75;
+  double smooth_region_margin = 0.3;
   // Leave the parts the tracked expressions move (the vertices of the mouth
   // and eyebrow units in use) out of the head template, so the pose rests on
   // the rigid face. Off by default: with a third fewer points the whole set
@@ -118,7 +118,12 @@ class Pipeline {
   Eigen::Matrix3Xd shape_;
   Pose pose_;
   std::vector<cv::Mat> previous_pyramid_;
-  cv::Mat gray_float_, smooth_;  // The frame as float and smoothed; kept, so not allocated per frame.
+  // Buffers kept from frame to frame, so that the steady state allocates no
+  // images: the grey frame, this frame's pyramid (the one before the last
+  // frame's, rebuilt in place), the frame as float and smoothed.
+  cv::Mat gray_;
+  std::vector<cv::Mat> pyramid_;
+  cv::Mat gray_float_, smooth_;
   std::vector<Eigen::Vector2d> flow_points_;
   std::vector<bool> flow_active_;
   std::vector<bool> flow_outliers_;

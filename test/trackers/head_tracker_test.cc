@@ -35,7 +35,7 @@ Eigen::Matrix3Xd NeutralShape() {
 
 }  // namespace
 
-TEST_CASE("PointRegistrationCost and SummedDistanceCost have the Jacobian of finite differences", "[trackers][cost]") {
+TEST_CASE("PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences", "[trackers][cost]") {
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
   std::unique_ptr<ceres::CostFunction> point(facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}));
   CHECK(GradientAgrees(point.get(), pose));
@@ -43,6 +43,22 @@ TEST_CASE("PointRegistrationCost and SummedDistanceCost have the Jacobian of fin
   std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
   std::unique_ptr<ceres::CostFunction> summed(facetrack::SummedDistanceCost::Create(vertices, tracked));
   CHECK(GradientAgrees(summed.get(), pose));
+  std::unique_ptr<ceres::CostFunction> set(facetrack::PointSetRegistrationCost::Create(vertices, tracked));
+  CHECK(GradientAgrees(set.get(), pose));
+}
+
+TEST_CASE("PointSetRegistrationCost gives each point's PointRegistrationCost residuals", "[trackers][cost]") {
+  const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};
+  const std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
+  const std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
+  double together[6];
+  facetrack::PointSetRegistrationCost(vertices, tracked)(pose, together);
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    double alone[2];
+    facetrack::PointRegistrationCost(vertices[i], tracked[i])(pose, alone);
+    CHECK(together[2 * i] == alone[0]);
+    CHECK(together[2 * i + 1] == alone[1]);
+  }
 }
 
 TEST_CASE("SummedDistanceCost stays finite when a point sits exactly on its target", "[trackers][cost]") {
