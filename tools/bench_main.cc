@@ -34,6 +34,8 @@
 DEFINE_string(video, "", "Input video; repeat the flag for several.");
 DEFINE_string(images, "", "Input folder of images (one sequence).");
 DEFINE_int32(max_frames, 0, "Frames per input (0: all).");
+DEFINE_int32(restart_every, 0,
+             "Restart the tracker every N frames (Pipeline::Restart), to time re-detection frames (0: never).");
 DEFINE_int32(cpu, 0, "Pin the run to this CPU (-1: no pinning, and OpenCV's threads allowed).");
 DEFINE_string(out_md, "", "Also write the tables as Markdown here.");
 DEFINE_string(out_csv, "", "Also write every number as CSV here (input,stage,frames,median_ms,p90_ms,max_ms,mean_ms).");
@@ -93,6 +95,9 @@ int main(int argc, char** argv) {
   }
   std::string error;
   if (videos.empty() && FLAGS_images.empty()) return Fail(kExitBadFlags, "give --video (repeatable) or --images");
+  if (FLAGS_restart_every < 0) {
+    return Fail(kExitBadFlags, "--restart_every must be >= 0, got " + std::to_string(FLAGS_restart_every));
+  }
   if (FLAGS_max_frames < 0) return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
   const int cpus = static_cast<int>(std::thread::hardware_concurrency());
   if (FLAGS_cpu < -1 || FLAGS_cpu >= cpus) {
@@ -142,6 +147,7 @@ int main(int argc, char** argv) {
       result.height = frame.rows;
       result.stages.Add(pipeline.Track(frame));
       ++result.frames;
+      if (FLAGS_restart_every > 0 && result.frames % FLAGS_restart_every == 0) pipeline.Restart();
       if (result.frames % sample_every == 0) result.resident_mb.emplace_back(result.frames, ResidentMb());
     }
     result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

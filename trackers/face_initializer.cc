@@ -35,6 +35,11 @@ bool FaceInitializerOptions::Check(std::string* error) const {
     *error = "at least one face and one eye cascade are needed";
     return false;
   }
+  if (!(redetect_size_range > 1.0) || redetect_face_px < 40 ||
+      (redetect_eye_face_px != 0 && redetect_eye_face_px < 80)) {
+    *error = "redetect_size_range must be > 1, redetect_face_px >= 40, redetect_eye_face_px 0 or >= 80";
+    return false;
+  }
   if (!(mouth_shape_factor > 0.0)) {
     *error = "mouth_shape_factor must be > 0";
     return false;
@@ -88,30 +93,39 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
-                                                          const cv::Rect& roi) {
+                                                          const cv::Rect& roi, double expected_face_px) {
   CHECK_EQ(gray.type(), CV_8UC1);
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   if (!roi.empty()) {
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, region)) return found;
+      if (auto found = DetectIn(gray, model, region, expected_face_px)) return found;
     }
   }
-  return DetectIn(gray, model, frame);
+  return DetectIn(gray, model, frame, 0.0);
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
-                                                            const cv::Rect& region) {
-  // Faces on a reduced image: the cascade's cost grows with the pixel count.
-  const double reduce = std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
+                                                            const cv::Rect& region, double expected_face_px) {
+  // Faces on a reduced image: the cascade's cost grows with the pixel count
+  // and with the number of sizes searched. A face of known size is searched
+  // at that size only, on an image where it is redetect_face_px wide.
+  const bool known_size = expected_face_px > 0.0;
+  const double reduce =
+      known_size ? std::min(1.0, options_.redetect_face_px / expected_face_px)
+                 : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
   cv::equalizeHist(small, small);
-  const int min_face = std::max(20, static_cast<int>(options_.min_face_px * reduce));
+  const int min_face =
+      known_size ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
+                 : std::max(20, static_cast<int>(options_.min_face_px * reduce));
+  const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range) : 0;
   // Each face cascade in turn, until a face of it shows two eyes.
   for (cv::CascadeClassifier& face_cascade : faces_) {
     std::vector<cv::Rect> faces;
-    face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face));
+    face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face),
+                                  cv::Size(max_face, max_face));
     std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
     for (const cv::Rect& f_small : faces) {
       const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
@@ -120,26 +134,39 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
                              cv::Rect(0, 0, gray.cols, gray.rows);
       if (upper.empty()) continue;
+      // Re-detection looks for the eyes on the face reduced to
+      // redetect_eye_face_px; the positions are scaled back.
+      const double eye_reduce = known_size && options_.redetect_eye_face_px > 0
+                                    ? std::min(1.0, static_cast<double>(options_.redetect_eye_face_px) / face.width)
+                                    : 1.0;
       cv::Mat eyes_roi;
-      cv::equalizeHist(gray(upper), eyes_roi);
+      if (eye_reduce < 1.0) {
+        cv::resize(gray(upper), eyes_roi, cv::Size(), eye_reduce, eye_reduce, cv::INTER_AREA);
+        cv::equalizeHist(eyes_roi, eyes_roi);
+      } else {
+        cv::equalizeHist(gray(upper), eyes_roi);
+      }
+      const double eye_face = face.width * eye_reduce;  // The face's width in eyes_roi.
       // The best pair: one eye in each half, at similar heights, far enough apart.
       double best = -1.0;
       cv::Point2d best_r, best_l;
       for (cv::CascadeClassifier& cascade : eyes_) {
         if (best >= 0.0) break;
         std::vector<cv::Rect> eyes;
-        cascade.detectMultiScale(eyes_roi, eyes, 1.1, 3, cv::CASCADE_SCALE_IMAGE,
-                                 cv::Size(std::max(8, face.width / 10), std::max(8, face.width / 10)),
-                                 cv::Size(face.width / 2, face.width / 2));
+        const int eye_min = std::max(8, static_cast<int>(eye_face / 10)), eye_max = static_cast<int>(eye_face / 2);
+        cascade.detectMultiScale(eyes_roi, eyes, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(eye_min, eye_min),
+                                 cv::Size(eye_max, eye_max));
         for (size_t i = 0; i < eyes.size(); ++i) {
           for (size_t j = 0; j < eyes.size(); ++j) {
-            const cv::Point2d a(upper.x + eyes[i].x + eyes[i].width / 2.0, upper.y + eyes[i].y + eyes[i].height / 2.0);
-            const cv::Point2d b(upper.x + eyes[j].x + eyes[j].width / 2.0, upper.y + eyes[j].y + eyes[j].height / 2.0);
+            const cv::Point2d a(upper.x + (eyes[i].x + eyes[i].width / 2.0) / eye_reduce,
+                                upper.y + (eyes[i].y + eyes[i].height / 2.0) / eye_reduce);
+            const cv::Point2d b(upper.x + (eyes[j].x + eyes[j].width / 2.0) / eye_reduce,
+                                upper.y + (eyes[j].y + eyes[j].height / 2.0) / eye_reduce);
             const double mid = face.x + face.width / 2.0;
             if (!(a.x < mid && b.x > mid)) continue;
             const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
             if (dx < 0.32 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
-            const double score = std::min(eyes[i].area(), eyes[j].area()) / (1.0 + dy);
+            const double score = std::min(eyes[i].area(), eyes[j].area()) / (eye_reduce * eye_reduce) / (1.0 + dy);
             if (score > best) {
               best = score;
               best_r = a;

@@ -30,6 +30,14 @@ struct FaceInitializerOptions {
   double eye_box_offset_x = -0.027;
   double eye_box_offset_y = -0.045;
   double mouth_shape_factor = 10.0;  // eq. 18: f, shape-unit steps per model unit of mouth offset. > 0.
+  // Re-detection near a face of known size (Detect's expected_face_px):
+  // faces from 1/range to range times that size only, searched with the
+  // region reduced so that the expected face is redetect_face_px wide, and
+  // the eyes searched with the face reduced to redetect_eye_face_px (0: at
+  // full resolution). A first detection searches every size at full detail.
+  double redetect_size_range = 1.6;  // > 1.
+  int redetect_face_px = 80;         // >= 40.
+  int redetect_eye_face_px = 120;    // 0 or >= 80.
   bool Check(std::string* error) const;
 };
 
@@ -52,12 +60,14 @@ class FaceInitializer {
   // Looks for a face with two eyes in an 8-bit grey frame; nothing when there
   // is none (or the eyes are not found: the caller tries again on the next
   // frame rather than guess). roi, when not empty, is searched first (a
-  // region where the face was last seen), then the whole frame.
+  // region where the face was last seen, with expected_face_px its size
+  // there, or 0), then the whole frame at every size.
   std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
-                                           const cv::Rect& roi = cv::Rect());
+                                           const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0);
 
  private:
-  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const cv::Rect& region);
+  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const cv::Rect& region,
+                                             double expected_face_px);
   FaceInitializerOptions options_;
   std::vector<cv::CascadeClassifier> faces_;
   std::vector<cv::CascadeClassifier> eyes_;

@@ -159,12 +159,14 @@ cv::Mat Pipeline::MatchFlowBrightness(const cv::Mat& gray) const {
 bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
   const auto t0 = Clock::now();
   cv::Rect roi;
+  double expected_face_px = 0.0;
   if (!last_face_.empty()) {
-    // Around where the face was last seen, twice its size.
+    // Around where the face was last seen, twice its size, at about its size.
     roi = cv::Rect(last_face_.x - last_face_.width / 2, last_face_.y - last_face_.height / 2, last_face_.width * 2,
                    last_face_.height * 2);
+    expected_face_px = face_box_per_scale_ * pose_.scale();
   }
-  const std::optional<FaceInitialization> found = initializer_.Detect(gray, model_, roi);
+  const std::optional<FaceInitialization> found = initializer_.Detect(gray, model_, roi, expected_face_px);
   result->timings.detect_ms += MsSince(t0);
   if (!found) return false;
   shape_params_.setZero();
@@ -172,6 +174,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
+  face_box_per_scale_ = found->face.width / pose_.scale();  // For a later re-detection's size.
   template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid,
                                   options_.rigid_template ? deformable_ : std::vector<bool>());
   template_state_ = InitialTemplateState(template_);

@@ -87,6 +87,11 @@ class Pipeline {
   // (a change of size restarts the tracker).
   FrameResult Track(const cv::Mat& frame);
 
+  // Forgets the tracked head (for a cut in the video, or to time
+  // re-detection): the next frame runs the detector again, first around
+  // where the face was last seen.
+  void Restart() { tracking_ = false; }
+
   // The model's current shape (identity and expression), for drawing and CSVs.
   const Eigen::Matrix3Xd& shape() const { return shape_; }
   // The animation parameters (alpha of eq. 5), one per model unit; the
@@ -133,6 +138,9 @@ class Pipeline {
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
   cv::Rect last_face_;
+  // The Viola-Jones box's width per unit of pose scale when the model was
+  // last placed: the face's expected box at the current scale.
+  double face_box_per_scale_ = 0.0;
   // The face region's grey mean and spread at initialisation: every frame is
   // brought to them before Lucas-Kanade, whose brightness constancy a change
   // of light would break.

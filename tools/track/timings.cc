@@ -28,13 +28,15 @@ const std::vector<std::pair<std::string, std::string>>& StageTimings::Rows() {
       {"mouth", "mouth"},
       {"eyebrows (both)", "eyebrows"},
       {"total tracking, without decoding", "total"},
-      {"frames that ran the detector", "detect_frames"}};
+      {"frames that ran the detector", "detect_frames"},
+      {"... of which the detector (face, eyes, lip line)", "detector"}};
   return kRows;
 }
 
 void StageTimings::Add(const FrameResult& r) {
   if (r.timings.detect_ms > 0.0) {
     detect_.push_back(r.timings.total_ms);
+    detector_.push_back(r.timings.detect_ms);
     return;
   }
   convert_.push_back(r.timings.convert_ms);
@@ -55,6 +57,7 @@ const std::vector<double>& StageTimings::Series(const std::string& key) const {
   if (key == "mouth") return mouth_;
   if (key == "eyebrows") return eyebrows_;
   if (key == "total") return total_;
+  if (key == "detector") return detector_;
   return detect_;
 }
 

@@ -33,7 +33,7 @@ class StageTimings {
 
  private:
   const std::vector<double>& Series(const std::string& key) const;
-  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, total_, detect_, decode_;
+  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, total_, detect_, detector_, decode_;
 };
 
 }  // namespace facetrack
