@@ -75,6 +75,38 @@ double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y,
   return ssd / std::sqrt(std::max(1e-12, c * t_sq * area_sum_sq));                               // eq. 42
 }
 
+cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv::Rect& corners, double area_sum_sq,
+                           int area_count) {
+  CHECK_EQ(templ.type(), CV_32FC1);
+  CHECK_EQ(image.type(), CV_32FC1);
+  const int n = templ.rows * templ.cols;
+  const cv::Rect windows(corners.x, corners.y, corners.width + templ.cols - 1, corners.height + templ.rows - 1);
+  CHECK((windows & cv::Rect(0, 0, image.cols, image.rows)) == windows) << "search windows outside the image";
+  // The zero-mean template and its sum of squares.
+  const double t_mean = cv::mean(templ)[0];
+  cv::Mat t_zero;
+  templ.convertTo(t_zero, CV_32F, 1.0, -t_mean);
+  const double t_sq = t_zero.dot(t_zero);
+  cv::Mat correlation;  // sum t' I per window (corners.height x corners.width).
+  cv::matchTemplate(image(windows), t_zero, correlation, cv::TM_CCORR);
+  cv::Mat sum, sq_sum;
+  cv::integral(image(windows), sum, sq_sum, CV_64F, CV_64F);
+  const double c = static_cast<double>(n) * n / (static_cast<double>(area_count) * area_count);  // eq. 43
+  const double denominator = std::sqrt(std::max(1e-12, c * t_sq * area_sum_sq));
+  cv::Mat map(corners.height, corners.width, CV_64FC1);
+  for (int j = 0; j < corners.height; ++j) {
+    for (int i = 0; i < corners.width; ++i) {
+      const int i1 = i + templ.cols, j1 = j + templ.rows;
+      const double s = sum.at<double>(j1, i1) - sum.at<double>(j, i1) - sum.at<double>(j1, i) + sum.at<double>(j, i);
+      const double s2 =
+          sq_sum.at<double>(j1, i1) - sq_sum.at<double>(j, i1) - sq_sum.at<double>(j1, i) + sq_sum.at<double>(j, i);
+      const double ssd = std::max(0.0, t_sq - 2.0 * correlation.at<float>(j, i) + s2 - s * s / n);
+      map.at<double>(j, i) = ssd / denominator;  // eq. 42
+    }
+  }
+  return map;
+}
+
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
                           const Pose& pose, double focal_px, const MouthTrackerOptions& options) {
   MouthModel mouth;
@@ -147,48 +179,77 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   return mouth;
 }
 
+namespace {
+
+// How far a part is searched: +- sx, sy rectified pixels (the lips vertically only).
+void SearchRange(int part, const MouthTrackerOptions& options, int* sx, int* sy) {
+  const bool lip = part == MouthModel::kUpperLip || part == MouthModel::kLowerLip;
+  *sx = lip ? 0 : options.corner_search_px;
+  *sy = part == MouthModel::kUpperLip ? options.upper_lip_search_px
+        : lip                         ? options.lip_search_px
+                                      : options.corner_search_px;
+}
+
+// The search area A of eq. 42: every window the part's template can take,
+// clipped to the rectified image.
+cv::Rect SearchArea(const MouthModel& mouth, int part, const MouthTrackerOptions& options) {
+  const cv::Mat& templ = mouth.templates[part];
+  int sx, sy;
+  SearchRange(part, options, &sx, &sy);
+  const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
+  const int y0 = cvRound(mouth.origins[part].y() - templ.rows / 2.0);
+  return cv::Rect(x0 - sx, y0 - sy, templ.cols + 2 * sx, templ.rows + 2 * sy) &
+         cv::Rect(0, 0, mouth.region.cols(), mouth.region.rows());
+}
+
+}  // namespace
+
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
                        Eigen::VectorXd* animation) {
   CHECK(mouth.valid);
   MouthResult result;
   Eigen::VectorXd& alpha = *animation;
+  // The search areas of the four parts (eq. 42's A), the only pixels the
+  // matching reads: only they are rendered.
+  cv::Rect window;
+  for (int part = 0; part < MouthModel::kNumParts; ++part) window |= SearchArea(mouth, part, options);
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified,
-                        &mask);  // Step 4a.
+                        &mask, window);  // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {
       const cv::Mat& templ = mouth.templates[part];
-      const bool lip = part == MouthModel::kUpperLip || part == MouthModel::kLowerLip;
-      const int sx = lip ? 0 : options.corner_search_px;
-      const int sy = part == MouthModel::kUpperLip ? options.upper_lip_search_px
-                     : lip                         ? options.lip_search_px
-                                                   : options.corner_search_px;
+      int sx, sy;
+      SearchRange(part, options, &sx, &sy);
       const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
       const int y0 = cvRound(mouth.origins[part].y() - templ.rows / 2.0);
       // The search area A of eq. 42 (clipped to the image) and its spread.
-      const cv::Rect area = cv::Rect(x0 - sx, y0 - sy, templ.cols + 2 * sx, templ.rows + 2 * sy) &
-                            cv::Rect(0, 0, result.rectified.cols, result.rectified.rows);
+      const cv::Rect area = SearchArea(mouth, part, options);
       cv::Scalar mean, stddev;
       cv::meanStdDev(result.rectified(area), mean, stddev);
       const double area_sum_sq = stddev[0] * stddev[0] * area.area();
-      // Step 4b: the similarity map and its minimum.
+      // Step 4b: the similarity map (over the corners that keep the window
+      // in the image) and its minimum.
       const int nx = 2 * sx + 1, ny = 2 * sy + 1;
       std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
       double best = 1e300;
       int bi = sx, bj = sy;
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          const int x = x0 - sx + i, y = y0 - sy + j;
-          if (x < 0 || y < 0 || x + templ.cols > result.rectified.cols || y + templ.rows > result.rectified.rows) {
-            continue;
-          }
-          const double v = MouthSimilarity(templ, result.rectified, x, y, area_sum_sq, area.area());
-          map[static_cast<size_t>(j) * nx + i] = v;
-          if (v < best) {
-            best = v;
-            bi = i;
-            bj = j;
+      const cv::Rect corners = cv::Rect(x0 - sx, y0 - sy, nx, ny) &
+                               cv::Rect(0, 0, result.rectified.cols - templ.cols + 1,
+                                        result.rectified.rows - templ.rows + 1);
+      if (!corners.empty()) {
+        const cv::Mat values = MouthSimilarityMap(templ, result.rectified, corners, area_sum_sq, area.area());
+        for (int r = 0; r < corners.height; ++r) {
+          for (int c = 0; c < corners.width; ++c) {
+            const int i = corners.x + c - (x0 - sx), j = corners.y + r - (y0 - sy);
+            const double v = values.at<double>(r, c);
+            map[static_cast<size_t>(j) * nx + i] = v;
+            if (v < best) {
+              best = v;
+              bi = i;
+              bj = j;
+            }
           }
         }
       }

@@ -163,3 +163,33 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
   CHECK(recovered_after >= 1);  // ...and it came back.
   CHECK(recovered_after <= 10);
 }
+
+TEST_CASE("MouthSimilarityMap equals MouthSimilarity at every corner", "[trackers][mouth]") {
+  cv::Mat image(60, 100, CV_32FC1);
+  cv::randu(image, 0.0, 255.0);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.5);
+  const cv::Mat templ = image(cv::Rect(40, 20, 30, 12)).clone() + 7.0f;  // An offset the zero mean removes.
+  const cv::Rect corners(30, 8, 21, 29);
+  const cv::Rect area(30, 8, 21 + templ.cols - 1, 29 + templ.rows - 1);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(image(area), mean, stddev);
+  const double area_sum_sq = stddev[0] * stddev[0] * area.area();
+  const cv::Mat map = facetrack::MouthSimilarityMap(templ, image, corners, area_sum_sq, area.area());
+  REQUIRE(map.rows == corners.height);
+  REQUIRE(map.cols == corners.width);
+  double worst = 0.0;
+  for (int j = 0; j < corners.height; ++j) {
+    for (int i = 0; i < corners.width; ++i) {
+      const double direct =
+          facetrack::MouthSimilarity(templ, image, corners.x + i, corners.y + j, area_sum_sq, area.area());
+      worst = std::max(worst, std::abs(map.at<double>(j, i) - direct));
+    }
+  }
+  // The values are of order 1; the sums' cancellation in float leaves ~1e-6.
+  CHECK(worst < 1e-4);
+  // The template's own place is the minimum, and it is 0 there.
+  cv::Point at;
+  cv::minMaxLoc(map, nullptr, nullptr, &at, nullptr);
+  CHECK(at == cv::Point(40 - corners.x, 20 - corners.y));
+  CHECK(map.at<double>(at) < 1e-4);
+}
