@@ -37,7 +37,8 @@ add_library(facetrack_track STATIC
   track/batch.h track/batch.cc
   track/pipeline_flags.h track/pipeline_flags.cc
   track/timings.h track/timings.cc)
-target_link_libraries(facetrack_track PUBLIC facetrack_tools_common facetrack::trackers opencv_videoio gflags)
+target_link_libraries(facetrack_track PUBLIC facetrack_tools_common facetrack_eval facetrack::trackers opencv_videoio
+                                              gflags)
 facetrack_warnings(facetrack_track)
 
 # facetrack_tool(<name> <source>): an executable build/bin/<name>.

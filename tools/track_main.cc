@@ -50,6 +50,8 @@ DEFINE_bool(contact_sheets, false, "Batch: write <name>.sheet.jpg per input.");
 DEFINE_string(overlay, "", "Optional overlay video (.avi: MJPG, .mp4: MPEG-4): wireframe, axes, lost frames marked.");
 DEFINE_string(contact_sheet, "",
               "Optional JPEG/PNG: 12 overlay frames spread over the input, in a 4 x 3 grid, for a quick look.");
+DEFINE_string(mouth_figure, "",
+              "Optional PNG (with --mouth): the mouth units over time above a strip of 10 rectified mouths.");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
 DEFINE_bool(timings, false,
@@ -84,7 +86,8 @@ int main(int argc, char** argv) {
 
   facetrack::BatchOptions batch_options;
   if (batch) {
-    if (!FLAGS_out_csv.empty() || !FLAGS_overlay.empty() || !FLAGS_contact_sheet.empty()) {
+    if (!FLAGS_out_csv.empty() || !FLAGS_overlay.empty() || !FLAGS_contact_sheet.empty() ||
+        !FLAGS_mouth_figure.empty()) {
       return Fail(kExitBadFlags,
                   "--out_dir names the outputs itself: leave out --out_csv, --overlay and --contact_sheet (use "
                   "--overlays, --contact_sheets)");
@@ -107,6 +110,7 @@ int main(int argc, char** argv) {
       return Fail(kExitBadFlags, "give exactly one input: --video, --images or --camera");
     }
     if (FLAGS_out_csv.empty()) return Fail(kExitBadFlags, "--out_csv is required (or --out_dir for a batch)");
+    if (!FLAGS_mouth_figure.empty() && !options.use_mouth) return Fail(kExitBadFlags, "--mouth_figure needs --mouth");
     if (!FLAGS_overlay.empty()) {
       const std::string ext = std::filesystem::path(FLAGS_overlay).extension().string();
       if (ext != ".avi" && ext != ".mp4") return Fail(kExitBadFlags, "--overlay must end in .avi or .mp4");
@@ -158,6 +162,7 @@ int main(int argc, char** argv) {
   request.out_csv = FLAGS_out_csv;
   request.overlay = FLAGS_overlay;
   request.contact_sheet = FLAGS_contact_sheet;
+  request.mouth_figure = FLAGS_mouth_figure;
   request.progress = FLAGS_progress;
   const facetrack::TrackReport report = facetrack::TrackOne(&pipeline, request);
   if (report.csv_written) std::printf("%s\n", facetrack::SummaryLine(request, report).c_str());

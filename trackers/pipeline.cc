@@ -206,6 +206,14 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   return tracking_;
 }
 
+cv::Mat Pipeline::NeutralMouthImage() const {
+  if (!mouth_.valid || !tracking_ || smooth_.empty()) return cv::Mat();
+  cv::Mat rectified, mask;
+  mouth_.region.Render(smooth_, model_.Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size())),
+                       model_.triangles, pose_, options_.focal_px, &rectified, &mask);
+  return rectified;
+}
+
 void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {

@@ -87,6 +87,12 @@ class Pipeline {
   // (a change of size restarts the tracker).
   FrameResult Track(const cv::Mat& frame);
 
+  // The mouth's rectified image (eq. 41, CV_32FC1, grey levels) in the last
+  // frame tracked, with the expression left out: the mouth as the mouth
+  // tracker sees it before explaining it, for pictures. Empty when the mouth
+  // is not tracked or the head was not tracked in the last frame.
+  cv::Mat NeutralMouthImage() const;
+
   // Forgets the tracked head (for a cut in the video, or to time
   // re-detection): the next frame runs the detector again, first around
   // where the face was last seen.

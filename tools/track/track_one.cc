@@ -14,6 +14,7 @@
 #include "tools/common/cli.h"
 #include "tools/common/csv.h"
 #include "tools/common/draw.h"
+#include "tools/eval/plot.h"
 
 namespace facetrack {
 namespace {
@@ -124,6 +125,16 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   } overlay_guard{&overlay, overlay_temp};
 
   std::vector<double> track_ms;
+  std::vector<TrackingRow> mouth_rows;            // For the mouth figure: the mouth units per frame,
+  std::vector<std::pair<int, cv::Mat>> mouths;     // and the neutral rectified mouth at 10 frames.
+  std::vector<std::string> mouth_units;
+  std::vector<int> mouth_columns;
+  for (size_t k = 0; k < request.au_names.size(); ++k) {
+    if (request.au_names[k].find("eyebrow") == std::string::npos) {
+      mouth_units.push_back(request.au_names[k]);
+      mouth_columns.push_back(static_cast<int>(k));
+    }
+  }
   cv::Size size;
   std::string read_error;
   constexpr int kSheetTiles = 12;
@@ -167,6 +178,18 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
       for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline->shape().col(i)));
     }
     csv.Write(row);
+    if (!request.mouth_figure.empty()) {
+      TrackingRow mouth_row = row;
+      mouth_row.aus.clear();
+      for (int k : mouth_columns) mouth_row.aus.push_back(k < static_cast<int>(row.aus.size()) ? row.aus[k] : 0.0);
+      mouth_rows.push_back(mouth_row);
+      constexpr int kMouthTiles = 10;
+      const int every = std::max(1, planned / kMouthTiles);
+      if (r.success && (report.frames - 1) % every == every / 2 && static_cast<int>(mouths.size()) < kMouthTiles) {
+        const cv::Mat image = pipeline->NeutralMouthImage();
+        if (!image.empty()) mouths.emplace_back(report.frames, image.clone());
+      }
+    }
 
     const bool sheet_frame = !request.contact_sheet.empty() && (report.frames - 1) % sheet_every == sheet_every / 2 &&
                              static_cast<int>(sheet.size()) < kSheetTiles;
@@ -203,6 +226,21 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   }
   if (!sheet.empty() && !WriteContactSheet(sheet, request.contact_sheet, &error)) {
     return Failed(report, kInputBad, error);
+  }
+  if (!request.mouth_figure.empty() && !mouth_rows.empty()) {
+    const cv::Mat figure = PlotMouthUnits(source.name() + ": mouth units, and the mouth rectified without them",
+                                          mouth_rows, mouth_units, mouths);
+    const std::string temp = TempPathFor(request.mouth_figure);
+    bool written = false;
+    try {
+      written = cv::imwrite(temp, figure);
+    } catch (const cv::Exception&) {
+      written = false;
+    }
+    if (!written || !RenameIntoPlace(temp, request.mouth_figure, &error)) {
+      std::remove(temp.c_str());
+      return Failed(report, kInputBad, request.mouth_figure + ": cannot write the mouth figure");
+    }
   }
   if (!read_error.empty()) return Failed(report, kInputBad, read_error);
   if (report.frames == 0) {

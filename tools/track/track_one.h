@@ -21,6 +21,7 @@ struct TrackRequest {
   std::string out_csv;        // Required.
   std::string overlay;        // Optional .avi (MJPG) or .mp4 (MPEG-4).
   std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
+  std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
   int max_frames = 0;         // 0: all.
   bool vertices = false;      // The x_i, y_i columns.
   bool progress = false;      // A progress line on stderr.
