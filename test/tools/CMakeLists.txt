@@ -111,3 +111,25 @@ add_test(NAME cli:batch_kill_and_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh kill_and_resume $<TARGET_FILE:facetrack-track>
                  $<TARGET_FILE:facetrack-synth> $<TARGET_FILE:make_batch_inputs> ${cli_out}/batch_resume)
 set_tests_properties(cli:batch_bad_inputs cli:batch_kill_and_resume PROPERTIES TIMEOUT 600)
+
+# The benchmarks: a short run prints its tables; bad flags are refused.
+set(bench_tool $<TARGET_FILE:facetrack-bench>)
+set(solver_bench_tool $<TARGET_FILE:facetrack-solver-bench>)
+facetrack_cli_test(bench_prints_table 0
+                   "lenna_zrot_fast.avi \\| 640x480 \\| 4 \\|.*total tracking, without decoding \\| 3 \\|.*Peak resident memory"
+                   ${bench_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --mouth --out_csv=${cli_out}/bench.csv)
+set_tests_properties(cli:bench_prints_table PROPERTIES FIXTURES_REQUIRED synth_video)
+facetrack_cli_test(bench_needs_input 2 "give --video" ${bench_tool})
+facetrack_cli_test(bench_bad_cpu 2 "--cpu must be -1 or in 0.." ${bench_tool} --video=x.avi --cpu=999)
+facetrack_cli_test(bench_bad_restart 2 "--restart_every must be >= 0, got -1" ${bench_tool} --video=x.avi --restart_every=-1)
+facetrack_cli_test(bench_missing_video 1 "/nonexistent.avi: no such file" ${bench_tool} --video=/nonexistent.avi)
+facetrack_cli_test(solver_bench_runs 0
+                   "### registration \\(5 problems\\).*summed distance.*### template \\(5 problems\\).*TinySolver.*### eyebrow \\(5 problems\\)"
+                   ${solver_bench_tool} --problems=5 --repeats=1)
+facetrack_cli_test(solver_bench_bad_problems 2 "--problems must be in 1..100000, got 0" ${solver_bench_tool} --problems=0)
+facetrack_cli_test(track_mouth_figure_needs_mouth 2 "--mouth_figure needs --mouth"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_figure=${cli_out}/m.png)
+facetrack_cli_test(track_writes_mouth_figure 0 "4 frames, tracked 4"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/mouth.csv --mouth
+                   --mouth_figure=${cli_out}/mouth_figure.png)
+set_tests_properties(cli:track_writes_mouth_figure PROPERTIES FIXTURES_REQUIRED synth_video)
