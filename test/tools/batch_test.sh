@@ -113,6 +113,9 @@ EXPECT
   head -c 300 "$(dirname "$0")/../../../shared/data/models/candide3.wfm" >"$work/bad_data/models/candide3.wfm" 2>/dev/null ||
     echo "# not a model" >"$work/bad_data/models/candide3.wfm"
   check 1 "candide3.wfm" --video="$work/src/lenna_yrot_normal.avi" --out_dir="$work/o" --data_dir="$work/bad_data"
+  mkdir -p "$work/no_model"
+  check 1 "model was not found: looked for .*no_model/models/candide3.wfm" \
+    --video="$work/src/lenna_yrot_normal.avi" --out_dir="$work/o" --data_dir="$work/no_model"
   [ ! -e "$work/o" ] || fail "a failed batch created its output folder"
   echo "batch_test bad_inputs: passed"
   ;;
