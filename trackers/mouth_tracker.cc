@@ -87,8 +87,22 @@ cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv:
   cv::Mat t_zero;
   templ.convertTo(t_zero, CV_32F, 1.0, -t_mean);
   const double t_sq = t_zero.dot(t_zero);
-  cv::Mat correlation;  // sum t' I per window (corners.height x corners.width).
-  cv::matchTemplate(image(windows), t_zero, correlation, cv::TM_CCORR);
+  // sum t' I per window (corners.height x corners.width), directly: for
+  // these small maps a plain loop costs a fifth of cv::matchTemplate.
+  cv::Mat correlation(corners.height, corners.width, CV_64FC1);
+  for (int j = 0; j < corners.height; ++j) {
+    for (int i = 0; i < corners.width; ++i) {
+      double sum_ti = 0.0;
+      for (int r = 0; r < templ.rows; ++r) {
+        const float* t = t_zero.ptr<float>(r);
+        const float* im = image.ptr<float>(corners.y + j + r) + corners.x + i;
+        float row = 0.0f;
+        for (int c = 0; c < templ.cols; ++c) row += t[c] * im[c];
+        sum_ti += row;
+      }
+      correlation.at<double>(j, i) = sum_ti;
+    }
+  }
   cv::Mat sum, sq_sum;
   cv::integral(image(windows), sum, sq_sum, CV_64F, CV_64F);
   const double c = static_cast<double>(n) * n / (static_cast<double>(area_count) * area_count);  // eq. 43
@@ -100,7 +114,7 @@ cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv:
       const double s = sum.at<double>(j1, i1) - sum.at<double>(j, i1) - sum.at<double>(j1, i) + sum.at<double>(j, i);
       const double s2 =
           sq_sum.at<double>(j1, i1) - sq_sum.at<double>(j, i1) - sq_sum.at<double>(j1, i) + sq_sum.at<double>(j, i);
-      const double ssd = std::max(0.0, t_sq - 2.0 * correlation.at<float>(j, i) + s2 - s * s / n);
+      const double ssd = std::max(0.0, t_sq - 2.0 * correlation.at<double>(j, i) + s2 - s * s / n);
       map.at<double>(j, i) = ssd / denominator;  // eq. 42
     }
   }
@@ -212,12 +226,12 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   Eigen::VectorXd& alpha = *animation;
   // The search areas of the four parts (eq. 42's A), the only pixels the
   // matching reads: only they are rendered.
-  cv::Rect window;
-  for (int part = 0; part < MouthModel::kNumParts; ++part) window |= SearchArea(mouth, part, options);
+  std::vector<cv::Rect> windows;
+  for (int part = 0; part < MouthModel::kNumParts; ++part) windows.push_back(SearchArea(mouth, part, options));
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified,
-                        &mask, window);  // Step 4a.
+                        &mask, windows);  // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {
       const cv::Mat& templ = mouth.templates[part];
       int sx, sy;

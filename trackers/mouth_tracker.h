@@ -73,7 +73,7 @@ double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y,
 
 // The same for every top-left corner in `corners` (which must keep the
 // window inside the image), at once: the template's correlation with the
-// image by cv::matchTemplate and the windows' sums from integral images,
+// image and the windows' sums from integral images,
 // since sum ((t - mean t) - (I - mean I))^2 = sum t'^2 - 2 sum t' I +
 // sum I^2 - n (mean I)^2. CV_64FC1, corners.height x corners.width.
 cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv::Rect& corners, double area_sum_sq,

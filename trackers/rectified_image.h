@@ -25,12 +25,12 @@ class RectifiedRegion {
   // eq. 41: the rectified image (CV_32FC1, rows x cols) of `image` (CV_32FC1)
   // with the model deformed to `shape` at `pose`; cells off the model, on
   // back-facing triangles or outside the image are 0 in `mask` (CV_8UC1, 255
-  // elsewhere) and take the nearest border value in the image. A non-empty
-  // `window` (rectified pixels) limits the cells rendered to it; the others
-  // are 0 in both.
+  // elsewhere) and take the nearest border value in the image. Non-empty
+  // `windows` (rectified pixels) limit the cells rendered to those inside
+  // one of them; the others are 0 in both.
   void Render(const cv::Mat& image, const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
               const Pose& pose, double focal_px, cv::Mat* rectified, cv::Mat* mask,
-              const cv::Rect& window = cv::Rect()) const;
+              const std::vector<cv::Rect>& windows = {}) const;
 
   // Rectified pixel (column, row) of a model point in the frontal view, and back.
   Eigen::Vector2d ToPixel(const Eigen::Vector2d& model_xy) const;
