@@ -3,7 +3,7 @@
 # build; then the same suite built with AddressSanitizer and
 # UndefinedBehaviorSanitizer (scripts/sanitize.sh), and the fuzz targets for
 # a bounded time (scripts/fuzz.sh). CI runs this (.ci/run).
-#   scripts/test.sh                    # all of it (about 12 minutes on 2 cores from clean)
+#   scripts/test.sh                    # all of it (about 13 minutes on 2 cores from clean)
 #   FACETRACK_QUICK=1 scripts/test.sh  # the Release suite only (about 2 minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
