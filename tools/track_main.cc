@@ -45,6 +45,9 @@ DEFINE_string(out_dir, "",
 DEFINE_int32(jobs, 0, "Batch: inputs tracked at once, each in its own process (0: the number of cores).");
 DEFINE_bool(resume, false, "Batch: skip the inputs a previous run completed (those with a <name>.result.csv).");
 DEFINE_string(shard, "0/1", "Batch: K/N takes inputs K, K+N, K+2N, ... of the whole list (K from 0).");
+DEFINE_int32(input_timeout_s, 0,
+             "Batch: stop an input's tracking after this many seconds (status 4, crashed: a hung decoder costs "
+             "that input alone); 0: no limit.");
 DEFINE_bool(overlays, false, "Batch: write <name>.overlay.avi per input.");
 DEFINE_bool(contact_sheets, false, "Batch: write <name>.sheet.jpg per input.");
 DEFINE_string(overlay, "", "Optional overlay video (.avi: MJPG, .mp4: MPEG-4): wireframe, axes, lost frames marked.");
@@ -99,6 +102,9 @@ int main(int argc, char** argv) {
     if (FLAGS_jobs < 0 || FLAGS_jobs > 256) {
       return Fail(kExitBadFlags, "--jobs must be in 0..256, got " + std::to_string(FLAGS_jobs));
     }
+    if (FLAGS_input_timeout_s < 0) {
+      return Fail(kExitBadFlags, "--input_timeout_s must be >= 0, got " + std::to_string(FLAGS_input_timeout_s));
+    }
     if (!facetrack::ParseShard(FLAGS_shard, &batch_options.shard_k, &batch_options.shard_n, &error)) {
       return Fail(kExitBadFlags, error);
     }
@@ -141,6 +147,7 @@ int main(int argc, char** argv) {
     batch_options.resume = FLAGS_resume;
     batch_options.overlays = FLAGS_overlays;
     batch_options.contact_sheets = FLAGS_contact_sheets;
+    batch_options.input_timeout_s = FLAGS_input_timeout_s;
     batch_options.base = request;
     // One core per input: OpenCV's own threads would only compete with the
     // other jobs. (FFmpeg's decoder keeps its threads: OpenCV 4.6 has no

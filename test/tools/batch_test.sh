@@ -113,6 +113,16 @@ EXPECT
   head -c 300 "$(dirname "$0")/../../../shared/data/models/candide3.wfm" >"$work/bad_data/models/candide3.wfm" 2>/dev/null ||
     echo "# not a model" >"$work/bad_data/models/candide3.wfm"
   check 1 "candide3.wfm" --video="$work/src/lenna_yrot_normal.avi" --out_dir="$work/o" --data_dir="$work/bad_data"
+  # A time limit stops the input that runs over it (status 4), not the batch.
+  "$track" --video="$work/in/long.avi" --images="$work/in/one_pixel" --out_dir="$work/timeout" --jobs=2 \
+    --input_timeout_s=1 >"$work/timeout.txt" 2>&1
+  [ "$(summary_field long 2 "$work/timeout/summary.csv")" = 4 ] || fail "the long input was not stopped"
+  summary_field long 12 "$work/timeout/summary.csv" | grep -q "stopped after 1 s" ||
+    fail "the stopped input's message does not say why"
+  [ "$(summary_field one_pixel 2 "$work/timeout/summary.csv")" = 3 ] || fail "the other input was not tracked"
+  [ ! -e "$work/timeout/long.csv" ] || fail "a stopped input left a CSV"
+  [ "$(find "$work/timeout" -name '.*' -type f | wc -l)" = 0 ] || fail "a stopped input left temporary files"
+  check 2 "--input_timeout_s must be >= 0, got -1" --video=x.avi --out_dir="$work/o" --input_timeout_s=-1
   mkdir -p "$work/no_model"
   check 1 "model was not found: looked for .*no_model/models/candide3.wfm" \
     --video="$work/src/lenna_yrot_normal.avi" --out_dir="$work/o" --data_dir="$work/no_model"

@@ -3,7 +3,7 @@
 // rendered video: the same frames as grey, colour and 16-bit image folders,
 // a truncated and a corrupted copy, a text file and an empty file named as
 // videos, a video without a face, an empty folder, a folder whose frames
-// change size, a 1x1 frame and an 8000x6000 frame.
+// change size, a 1x1 frame, an 8000x6000 frame, and a long video.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -86,6 +86,14 @@ int main(int argc, char** argv) {
     no_face.write(noise);
   }
   no_face.release();
+
+  // A long video (the frames 30 times over), for the time limit.
+  cv::VideoWriter long_video((out / "long.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25,
+                             frames[0].size());
+  for (int repeat = 0; repeat < 30; ++repeat) {
+    for (const cv::Mat& f : frames) long_video.write(f);
+  }
+  long_video.release();
 
   fs::create_directories(out / "empty_folder");
   cv::Mat small;

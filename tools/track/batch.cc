@@ -118,6 +118,7 @@ struct Running {
   int report_fd = -1;
   std::string log_temp;
   Clock::time_point start;
+  bool timed_out = false;  // Killed for running over BatchOptions::input_timeout_s.
 };
 
 std::string ReadAll(int fd) {
@@ -424,12 +425,23 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
       report = TrackReport();
       report.status = kInputCrashed;
       report.message = in.input.Name() + ": the tracking process died";
-      if (WIFSIGNALED(wait_status)) {
+      if (r.timed_out) {
+        report.message = in.input.Name() + ": stopped after " + std::to_string(options.input_timeout_s) +
+                         " s (--input_timeout_s): the input took too long, or its decoding hung";
+      } else if (WIFSIGNALED(wait_status)) {
         report.message += " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" +
                           strsignal(WTERMSIG(wait_status)) + ")";
       } else if (WIFEXITED(wait_status)) {
         report.message += " with status " + std::to_string(WEXITSTATUS(wait_status)) + " and no report";
       }
+    }
+    if (report.status == kInputCrashed) {
+      // A killed child leaves its temporary files: removed now, not at the next run.
+      std::set<std::string> names;
+      for (const std::string& p : {o.csv, o.overlay, o.sheet}) {
+        if (!p.empty()) names.insert(fs::path(p).filename().string());
+      }
+      RemoveStaleTemporaries(options.out_dir, names);
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
     child_seconds += seconds;
@@ -488,11 +500,23 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
     while (static_cast<int>(running.size()) < options.jobs && next < inputs.size()) start(order[next++]);
     if (running.empty()) continue;
     int wait_status = 0;
-    const pid_t pid = waitpid(-1, &wait_status, 0);
+    // Without a time limit, wait for any child; with one, look every 50 ms
+    // and kill the children that ran over it (a decoder that hangs).
+    const pid_t pid = waitpid(-1, &wait_status, options.input_timeout_s > 0 ? WNOHANG : 0);
     if (pid < 0) {
       if (errno == EINTR) continue;
       std::perror("batch: waitpid");
       return kExitBadInput;
+    }
+    if (pid == 0) {
+      for (auto& [child, r] : running) {
+        if (!r.timed_out && std::chrono::duration<double>(Clock::now() - r.start).count() > options.input_timeout_s) {
+          r.timed_out = true;
+          kill(child, SIGKILL);
+        }
+      }
+      usleep(50000);
+      continue;
     }
     if (running.count(pid)) finish(pid, wait_status);
   }

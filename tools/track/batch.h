@@ -43,6 +43,7 @@ struct BatchOptions {
   bool overlays = false;        // <name>.overlay.avi per input.
   bool contact_sheets = false;  // <name>.sheet.jpg per input.
   TrackRequest base;            // max_frames, vertices, au_names for every input.
+  int input_timeout_s = 0;      // An input's process is killed after this long (status 4); 0: no limit.
 };
 
 // Tracks the shard's inputs, `jobs` at a time (the largest files first), each in a child process
