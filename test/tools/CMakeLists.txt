@@ -133,3 +133,7 @@ facetrack_cli_test(track_writes_mouth_figure 0 "4 frames, tracked 4"
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/mouth.csv --mouth
                    --mouth_figure=${cli_out}/mouth_figure.png)
 set_tests_properties(cli:track_writes_mouth_figure PROPERTIES FIXTURES_REQUIRED synth_video)
+add_test(NAME cli:no_memory_growth
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_growth_test.sh ${bench_tool}
+                 ${FACETRACK_DEFAULT_DATA_DIR}/videos/franck.mp4)
+set_tests_properties(cli:no_memory_growth PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
