@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const InputResult& r : results) {
     const auto& s = r.stages;
-    const auto lk = s.Stats("flow_lk"), fit = s.Stats("flow_fit"), tmpl = s.Stats("template"), conv = s.Stats("convert");
+    const auto lk = s.Stats("flow_lk"), fit = s.Stats("flow_fit"), tmpl = s.Stats("template");
     const auto total = s.Stats("total"), detect = s.Stats("detect_frames");
     const std::string base = r.name.substr(r.name.find_last_of('/') + 1);
     md << "| " << base << " | " << r.width << "x" << r.height << " | " << r.frames << " | "
@@ -179,7 +179,6 @@ int main(int argc, char** argv) {
        << Fmt("%.3f", total.median) << " | " << Fmt("%.3f", total.p90) << " | "
        << Fmt("%.0f", total.median > 0 ? 1000.0 / total.median : 0.0) << " | " << detect.count << " ("
        << Fmt("%.1f", detect.median) << ") | " << Fmt("%.3f", s.Stats("decode").median) << " |\n";
-    (void)conv;
   }
   md << "\nMilliseconds per frame; the tracking frames exclude the frames that ran the detector; \"head total\" "
         "includes the frame's grey conversion, smoothing and pyramid.\n";

@@ -36,8 +36,6 @@
 #include <vector>
 
 #include <ceres/ceres.h>
-#include <ceres/tiny_solver.h>
-#include <ceres/tiny_solver_autodiff_function.h>
 #include <gflags/gflags.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -168,17 +166,6 @@ TinyFunctor<F> MakeTinyFunctor(F f, int residuals) {
   return TinyFunctor<F>{f, residuals};
 }
 
-template <typename Function>
-int TinySolve(const Function& f, Eigen::Matrix<double, Function::NUM_PARAMETERS, 1>* x) {
-  ceres::TinySolver<Function> solver;
-  const facetrack::SolveOptions defaults;
-  solver.options.max_num_iterations = defaults.max_iterations;
-  solver.options.function_tolerance = defaults.function_tolerance;
-  solver.options.gradient_tolerance = defaults.gradient_tolerance;
-  solver.options.parameter_tolerance = defaults.parameter_tolerance;
-  return solver.Solve(f, x).iterations;
-}
-
 // ---------------------------------------------------------------- registration
 
 struct RegistrationProblem {
@@ -296,10 +283,9 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
   variants.emplace_back("per point, TinySolver, autodiff", [&](int i) {
     const RegistrationProblem& p = problems[i];
     const AllPoints functor{&p};
-    const ceres::TinySolverAutoDiffFunction<AllPoints, Eigen::Dynamic, 6> f(functor);
     Eigen::Matrix<double, 6, 1> x = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(p.start.data());
     Outcome o;
-    o.iterations = TinySolve(f, &x);
+    o.iterations = facetrack::SolveTiny<6>(facetrack::SolveOptions(), functor, &x).iterations;
     const facetrack::Pose pose(x[0], x[1], x[2], x[3], x[4], x[5]);
     PoseError(pose, p.truth, &o);
     return o;
@@ -417,10 +403,9 @@ std::vector<VariantStats> BenchTemplate(const TemplateProblems& tp) {
           return cost(x, &gain, r);
         },
         cost.num_points());
-    const ceres::TinySolverAutoDiffFunction<decltype(functor), Eigen::Dynamic, 6> f(functor);
     Eigen::Matrix<double, 6, 1> x = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(tp.truth[i].data());
     Outcome o;
-    o.iterations = TinySolve(f, &x);
+    o.iterations = facetrack::SolveTiny<6>(facetrack::SolveOptions(), functor, &x).iterations;
     const facetrack::Pose pose(x[0], x[1], x[2], x[3], x[4], x[5]);
     PoseError(pose, tp.truth[i + 1], &o);
     return o;

@@ -83,7 +83,7 @@ EXPECT
   # The same frames as grey, colour and 16-bit give the same poses.
   for variant in grey sixteen_bit; do
     cmp -s <(cut -d, -f6-11 "$work/out/in__colour.csv") <(cut -d, -f6-11 "$work/out/in__$variant.csv") ||
-      echo "note: in__$variant poses differ from in__colour's"
+      fail "in__$variant poses differ from in__colour's"
   done
   # No CSV for inputs that gave no frame; no temporary file left.
   for name in in__missing in__not_a_video in__zero_bytes in__empty_folder; do
