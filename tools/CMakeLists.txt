@@ -1,6 +1,7 @@
 # Only the tools read and write images and videos, and parse flags.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(gflags REQUIRED)
+find_package(Threads REQUIRED)  # FrameSource's decoding-ahead thread
 
 # Code shared by the executables only: file formats, drawing, flags.
 add_library(facetrack_tools_common STATIC
@@ -11,7 +12,7 @@ add_library(facetrack_tools_common STATIC
   common/landmarks_io.h common/landmarks_io.cc
   common/frame_source.h common/frame_source.cc)
 target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs opencv_videoio
-                                             gflags)
+                                             gflags Threads::Threads)
 target_compile_definitions(facetrack_tools_common PRIVATE
   FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}")
 facetrack_warnings(facetrack_tools_common)

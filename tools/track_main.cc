@@ -60,6 +60,9 @@ DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_1
 DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
+DEFINE_bool(decode_ahead, true,
+            "Decode the next frames on a second thread while tracking, so decoding runs on another core. A batch "
+            "does it only with --jobs >= 2: --jobs=1 keeps to one core.");
 
 using facetrack::Fail;
 using facetrack::kExitBadFlags;
@@ -148,6 +151,7 @@ int main(int argc, char** argv) {
     batch_options.overlays = FLAGS_overlays;
     batch_options.contact_sheets = FLAGS_contact_sheets;
     batch_options.input_timeout_s = FLAGS_input_timeout_s;
+    request.decode_ahead = FLAGS_decode_ahead && batch_options.jobs >= 2;
     batch_options.base = request;
     // One core per input: OpenCV's own threads would only compete with the
     // other jobs. (FFmpeg's decoder keeps its threads: OpenCV 4.6 has no
@@ -171,6 +175,7 @@ int main(int argc, char** argv) {
   request.contact_sheet = FLAGS_contact_sheet;
   request.mouth_figure = FLAGS_mouth_figure;
   request.progress = FLAGS_progress;
+  request.decode_ahead = FLAGS_decode_ahead;
   const facetrack::TrackReport report = facetrack::TrackOne(&pipeline, request);
   if (report.csv_written) std::printf("%s\n", facetrack::SummaryLine(request, report).c_str());
   if (FLAGS_timings && report.frames > 0) std::printf("\n%s", report.stages.Markdown().c_str());

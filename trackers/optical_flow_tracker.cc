@@ -60,7 +60,8 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
-                                   const Pose& start, double focal_px, const OpticalFlowOptions& options) {
+                                   const Pose& start, double focal_px, const OpticalFlowOptions& options,
+                                   const cv::Point& previous_origin, const cv::Point& origin) {
   const size_t n = points.size();
   CHECK_EQ(active.size(), n);
   CHECK_EQ(outliers.size(), n);
@@ -77,7 +78,10 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   std::vector<int> index;
   for (size_t i = 0; i < n; ++i) {
     if (!active[i]) continue;
-    from.emplace_back(static_cast<float>(points[i].x()), static_cast<float>(points[i].y()));
+    from.emplace_back(static_cast<float>(points[i].x() - previous_origin.x),
+                      static_cast<float>(points[i].y() - previous_origin.y));
+    // The search starts where the point was, in the other pyramid's pixels.
+    to.emplace_back(static_cast<float>(points[i].x() - origin.x), static_cast<float>(points[i].y() - origin.y));
     index.push_back(static_cast<int>(i));
   }
   std::vector<uchar> status;
@@ -85,7 +89,8 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   if (!from.empty()) {
     cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, from, to, status, err,
                              cv::Size(options.window_px, options.window_px), options.pyramid_levels,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03));
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03),
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
   }
   result.flow_ms = MsSince(t0);
 
@@ -95,7 +100,7 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   for (size_t k = 0; k < index.size(); ++k) {
     const int i = index[k];
     if (!status[k]) continue;
-    result.tracked[i] = Eigen::Vector2d(to[k].x, to[k].y);
+    result.tracked[i] = Eigen::Vector2d(to[k].x + origin.x, to[k].y + origin.y);
     result.tracked_ok[i] = true;
     if (options.remove_outliers && outliers[i]) {
       ++result.points_dropped;

@@ -142,18 +142,63 @@ void Pipeline::ResetFlowPoints(const Pose& pose) {
   }
 }
 
-cv::Mat Pipeline::MatchFlowBrightness(const cv::Mat& gray) const {
+Pipeline::FlowGain Pipeline::FlowBrightnessGain(const cv::Mat& gray) const {
+  FlowGain gain;
   const cv::Rect roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
-  if (!tracking_ || roi.area() < 64 || !(flow_reference_std_ > 0.0)) return gray;
+  if (!tracking_ || roi.area() < 64 || !(flow_reference_std_ > 0.0)) return gain;
   cv::Scalar mean, stddev;
   cv::meanStdDev(gray(roi), mean, stddev);
-  if (!(stddev[0] > 1.0)) return gray;
-  const double alpha = flow_reference_std_ / stddev[0];
-  const double beta = flow_reference_mean_ - alpha * mean[0];
-  if (std::abs(alpha - 1.0) < 0.03 && std::abs(beta) < 3.0) return gray;  // Unchanged light: no copy.
-  cv::Mat matched;
-  gray.convertTo(matched, CV_8U, alpha, beta);
-  return matched;
+  if (!(stddev[0] > 1.0)) return gain;
+  gain.alpha = flow_reference_std_ / stddev[0];
+  gain.beta = flow_reference_mean_ - gain.alpha * mean[0];
+  gain.apply = !(std::abs(gain.alpha - 1.0) < 0.03 && std::abs(gain.beta) < 3.0);  // Unchanged light: no copy.
+  return gain;
+}
+
+cv::Size Pipeline::FlowRegionSize(const cv::Rect& face, const cv::Size& current) const {
+  // Room around the face for its motion and for Lucas-Kanade's windows: a
+  // third of its size, and at least four windows (docs/decisions.md).
+  const int margin = std::max(4 * options_.flow.window_px, std::max(face.width, face.height) / 3);
+  auto round16 = [](int v) { return (v + 15) / 16 * 16; };
+  const cv::Size needed(std::min(frame_size_.width, round16(face.width + 2 * margin)),
+                        std::min(frame_size_.height, round16(face.height + 2 * margin)));
+  // The size is kept while it holds what is needed and is not much larger:
+  // a new size costs this frame a second pyramid.
+  const bool fits = current.width >= needed.width && current.height >= needed.height;
+  const bool tight = current.width <= needed.width * 3 / 2 + 16 && current.height <= needed.height * 3 / 2 + 16;
+  if (fits && tight) return current;
+  return cv::Size(std::min(frame_size_.width, round16(needed.width * 11 / 10)),
+                  std::min(frame_size_.height, round16(needed.height * 11 / 10)));
+}
+
+cv::Rect Pipeline::PlaceFlowRegion(const cv::Rect& face, const cv::Size& size) const {
+  // Centred on the face, inside the frame, its corner on a multiple of
+  // 2^levels so that its pyramid's pixels are the whole frame's pyramid's.
+  const int align = 1 << options_.flow.pyramid_levels;
+  auto place = [align](int centre, int extent, int frame) {
+    const int start = std::clamp(centre - extent / 2, 0, frame - extent);
+    return start / align * align;
+  };
+  return cv::Rect(place(face.x + face.width / 2, size.width, frame_size_.width),
+                  place(face.y + face.height / 2, size.height, frame_size_.height), size.width, size.height);
+}
+
+void Pipeline::BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain) {
+  cv::Mat image = gray(region);
+  if (gain.apply) {
+    image.convertTo(flow_matched_, CV_8U, gain.alpha, gain.beta);
+    image = flow_matched_;
+  }
+  const cv::Size window(options_.flow.window_px, options_.flow.window_px);
+  // Level 0 copied, never a view of the grey buffer: that holds the next
+  // frame when this pyramid is the previous one.
+  cv::buildOpticalFlowPyramid(image, pyramid_, window, options_.flow.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  flow_region_ = region;
+}
+
+void Pipeline::BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain) {
+  BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, FlowRegionSize(last_face_, cv::Size())), gain);
 }
 
 bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
@@ -279,24 +324,26 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   }
   Smooth(gray, region);
   const cv::Mat& smooth = smooth_;
-  // This frame's pyramid, built into the buffers of the frame before the last.
-  std::vector<cv::Mat>& pyramid = pyramid_;
-  const cv::Size flow_window(options_.flow.window_px, options_.flow.window_px);
-  if (options_.use_optical_flow) {
-    cv::buildOpticalFlowPyramid(MatchFlowBrightness(gray), pyramid, flow_window, options_.flow.pyramid_levels);
+  const bool can_track = tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty());
+  // This frame's pyramid, built into the buffers of the frame before the
+  // last: of a region around the face of the previous pyramid's size (the
+  // two of a pair must be of one size), brought to the reference light.
+  const FlowGain gain = FlowBrightnessGain(gray);
+  if (can_track && options_.use_optical_flow) {
+    BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, previous_flow_region_.size()), gain);
   }
   result.timings.convert_ms = MsSince(t0);
 
-  if (!tracking_ || (options_.use_optical_flow && previous_pyramid_.empty())) {
-    Initialize(gray, smooth, &result);
+  if (!can_track) {
+    if (Initialize(gray, smooth, &result) && options_.use_optical_flow) BuildFlowPyramidForFace(gray, FlowGain());
   } else {
     const Pose previous = pose_;
     Pose estimate = pose_;
     OpticalFlowResult flow;
     // 1. Optical-flow pre-estimation (4.2.2).
     if (options_.use_optical_flow) {
-      flow = TrackOpticalFlow(previous_pyramid_, pyramid, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
-                              options_.focal_px, options_.flow);
+      flow = TrackOpticalFlow(previous_pyramid_, pyramid_, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
+                              options_.focal_px, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
       result.timings.flow_lk_ms = flow.flow_ms;
       result.timings.flow_fit_ms = flow.fit_ms;
       result.flow_summary = flow.summary;
@@ -376,6 +423,12 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       result.confidence =
           acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
       last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
+      // The next pair's pyramids need a region of another size: this
+      // frame's pyramid made anew at it.
+      if (options_.use_optical_flow) {
+        const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
+        if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
+      }
       // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {
@@ -383,11 +436,14 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       if (region != whole) Smooth(gray, whole);  // The detector and the new template see the whole frame.
       if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
         // The pyramid was brought to the old face's light; the new reference is this frame as it is.
-        cv::buildOpticalFlowPyramid(gray, pyramid, flow_window, options_.flow.pyramid_levels);
+        BuildFlowPyramidForFace(gray, FlowGain());
       }
     }
   }
-  if (options_.use_optical_flow) std::swap(previous_pyramid_, pyramid_);
+  if (options_.use_optical_flow) {
+    std::swap(previous_pyramid_, pyramid_);
+    previous_flow_region_ = flow_region_;
+  }
   result.timings.total_ms = MsSince(t_start);
   return result;
 }

@@ -110,7 +110,20 @@ class Pipeline {
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
-  cv::Mat MatchFlowBrightness(const cv::Mat& gray) const;
+  // The gain and offset that bring the face's region to the reference
+  // light (flow_reference_*), measured where the face was last seen.
+  struct FlowGain {
+    double alpha = 1.0, beta = 0.0;
+    bool apply = false;  // False when the light is unchanged: no copy.
+  };
+  FlowGain FlowBrightnessGain(const cv::Mat& gray) const;
+  // The size of the region the Lucas-Kanade pyramids cover for a face box:
+  // `current` while it is large enough and not much larger.
+  cv::Size FlowRegionSize(const cv::Rect& face, const cv::Size& current) const;
+  cv::Rect PlaceFlowRegion(const cv::Rect& face, const cv::Size& size) const;
+  // This frame's pyramid (pyramid_, flow_region_) of gray within region.
+  void BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain);
+  void BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain);  // Around last_face_, a fresh size.
   void Smooth(const cv::Mat& gray, const cv::Rect& region);  // smooth_ within region (eq. 24's I).
   void ResetFlowPoints(const Pose& pose);
 
@@ -134,6 +147,10 @@ class Pipeline {
   // frame's, rebuilt in place), the frame as float and smoothed.
   cv::Mat gray_;
   std::vector<cv::Mat> pyramid_;
+  cv::Mat flow_matched_;  // The pyramid's region brought to the reference light, when it had to be.
+  // Where the pyramids lie in their frames: this frame's (pyramid_) and the
+  // previous frame's (previous_pyramid_); of one size while tracking.
+  cv::Rect flow_region_, previous_flow_region_;
   cv::Mat gray_float_, smooth_;
   std::vector<Eigen::Vector2d> flow_points_;
   std::vector<bool> flow_active_;

@@ -1,4 +1,4 @@
-facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc batch_naming_test.cc)
+facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc batch_naming_test.cc frame_source_test.cc)
 target_link_libraries(tools_test PRIVATE facetrack_tools_common facetrack_synth facetrack_eval facetrack_track)
 
 # Command-line behaviour: exit status and message, through cmake/RunAndCheck.cmake.

@@ -33,6 +33,17 @@ Eigen::Matrix3Xd NeutralShape() {
   return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
 }
 
+// The shape's vertices projected at pose (weak perspective), and which are visible there.
+std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, const Pose& pose,
+                                               std::vector<bool>* visible) {
+  const facetrack::PoseCamera<double> camera(pose.data());
+  *visible = facetrack::VisibleVertices(
+      shape.cols(), Candide().triangles, facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < shape.cols(); ++i) points.push_back(camera.Project(shape.col(i)));
+  return points;
+}
+
 }  // namespace
 
 TEST_CASE("PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences", "[trackers][cost]") {
@@ -133,11 +144,8 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
   cv::buildOpticalFlowPyramid(a, pa, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
   cv::buildOpticalFlowPyramid(b, pb, cv::Size(options.window_px, options.window_px), options.pyramid_levels);
   const Eigen::Matrix3Xd shape = NeutralShape();
-  const facetrack::PoseCamera<double> camera(from.data());
-  const std::vector<bool> visible = facetrack::VisibleVertices(
-      shape.cols(), Candide().triangles, facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
-  std::vector<Eigen::Vector2d> points;
-  for (int i = 0; i < shape.cols(); ++i) points.push_back(camera.Project(shape.col(i)));
+  std::vector<bool> visible;
+  const std::vector<Eigen::Vector2d> points = ProjectedVertices(shape, from, &visible);
   auto track = [&](facetrack::RegistrationResidual residual) {
     options.residual = residual;
     return facetrack::TrackOpticalFlow(pa, pb, points, visible, std::vector<bool>(shape.cols(), false), shape, from,
@@ -165,6 +173,46 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
   }
   REQUIRE(summed.ok);
   CHECK(summed.summary.final_cost < summed.summary.initial_cost);
+}
+
+TEST_CASE("Lucas-Kanade on pyramids of two regions of their frames finds what whole-frame pyramids find",
+          "[trackers][flow]") {
+  const Pose from(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const Pose to(1 * kDeg, 3 * kDeg, -1 * kDeg, 131.0, 330.0, 232.0);
+  const cv::Mat a = facetrack::test::Gray(facetrack::test::RenderAt(from));
+  const cv::Mat b = facetrack::test::Gray(facetrack::test::RenderAt(to));
+  facetrack::OpticalFlowOptions options;
+  const cv::Size window(options.window_px, options.window_px);
+  // The regions of the pipeline: of one size, corners on multiples of 8,
+  // each around its frame's face.
+  const cv::Rect ra(136, 40, 368, 400), rb(144, 32, 368, 400);
+  std::vector<cv::Mat> whole_a, whole_b, part_a, part_b;
+  cv::buildOpticalFlowPyramid(a, whole_a, window, options.pyramid_levels);
+  cv::buildOpticalFlowPyramid(b, whole_b, window, options.pyramid_levels);
+  cv::buildOpticalFlowPyramid(a(ra), part_a, window, options.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  cv::buildOpticalFlowPyramid(b(rb), part_b, window, options.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  std::vector<bool> visible;
+  const std::vector<Eigen::Vector2d> points = ProjectedVertices(shape, from, &visible);
+  const std::vector<bool> none(shape.cols(), false);
+  const facetrack::OpticalFlowResult whole =
+      facetrack::TrackOpticalFlow(whole_a, whole_b, points, visible, none, shape, from, 0.0, options);
+  const facetrack::OpticalFlowResult part = facetrack::TrackOpticalFlow(part_a, part_b, points, visible, none, shape,
+                                                                        from, 0.0, options, ra.tl(), rb.tl());
+  REQUIRE(whole.ok);
+  REQUIRE(part.ok);
+  int compared = 0;
+  double worst_px = 0.0;
+  for (int i = 0; i < shape.cols(); ++i) {
+    if (!whole.tracked_ok[i] || !part.tracked_ok[i]) continue;
+    ++compared;
+    worst_px = std::max(worst_px, (whole.tracked[i] - part.tracked[i]).norm());
+  }
+  CHECK(compared > 60);
+  CHECK(worst_px < 0.05);  // Frame pixels, not region pixels: the origins are applied both ways.
+  for (int k = 0; k < 6; ++k) CHECK(std::abs(whole.pose.params[k] - part.pose.params[k]) < 1e-2);
 }
 
 TEST_CASE("eq. 23 marks the distances far from the median as outliers", "[trackers][flow]") {
@@ -283,6 +331,45 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
   // The detector's placement error stays; tracking adds little to it.
   CHECK(max_rotation_error_deg < 4.0);
   CHECK(max_translation_drift_px < 4.0);
+}
+
+TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trackers][pipeline]") {
+  // The Lucas-Kanade pyramids cover a region around the face that moves
+  // with it and changes size as it grows: the face must be followed through
+  // both, as on the whole frame.
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  Eigen::Vector2d first_offset = Eigen::Vector2d::Zero();
+  double first_scale_ratio = 1.0, max_drift_px = 0.0, max_scale_drift = 0.0, max_motion_error_px = 0.0;
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  auto truth_at = [](int f) { return Pose(0.0, 0.0, 0.0, 85.0 + 0.8 * f, 260.0 + 3.0 * f, 320.0 - 3.0 * f); };
+  for (int f = 0; f < 50; ++f) {
+    const Pose truth = truth_at(f);
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
+    INFO("frame " << f);
+    REQUIRE(r.success);
+    CHECK(r.initialized == (f == 0));
+    if (f >= 2) {
+      // eq. 36's motion from the optical flow against the vertices' true motion.
+      const facetrack::PoseCamera<double> now(truth.data()), before(truth_at(f - 1).data());
+      double motion = 0.0;
+      for (int i = 0; i < shape.cols(); ++i) motion += (now.Project(shape.col(i)) - before.Project(shape.col(i))).norm();
+      motion /= shape.cols();
+      max_motion_error_px = std::max(max_motion_error_px, std::abs(r.motion_px - motion));
+    }
+    const Eigen::Vector2d offset(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty());
+    const double scale_ratio = r.pose.scale() / truth.scale();
+    if (f == 0) {
+      first_offset = offset;
+      first_scale_ratio = scale_ratio;
+    }
+    max_drift_px = std::max(max_drift_px, (offset - first_offset).norm());
+    max_scale_drift = std::max(max_scale_drift, std::abs(scale_ratio - first_scale_ratio));
+  }
+  CHECK(max_drift_px < 3.0);
+  CHECK(max_scale_drift < 0.03);
+  CHECK(max_motion_error_px < 0.5);
 }
 
 TEST_CASE("A face that leaves the picture is re-acquired within a few frames of its return", "[trackers][pipeline]") {

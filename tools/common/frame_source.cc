@@ -1,6 +1,7 @@
 #include "tools/common/frame_source.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -77,18 +78,97 @@ bool FrameSource::Open(const InputSpec& input, std::string* error) {
   return true;
 }
 
-bool FrameSource::Read(cv::Mat* frame, std::string* error) {
-  if (images_) {
-    if (next_ >= files_.size()) return false;
-    const std::string& path = files_[next_++];
-    *frame = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (frame->empty()) {
-      *error = path + ": cannot read the image";
-      return false;
+FrameSource::~FrameSource() {
+  if (thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
     }
-    return true;
+    changed_.notify_all();
+    thread_.join();
   }
-  return capture_.read(*frame) && !frame->empty();
+}
+
+FrameSource::Decoded FrameSource::Decode() {
+  const auto t0 = std::chrono::steady_clock::now();
+  Decoded d;
+  {
+    // A frame the reader has given back: decoding into it allocates nothing.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!spare_.empty()) {
+      d.frame = std::move(spare_.back());
+      spare_.pop_back();
+    }
+  }
+  try {
+    if (images_) {
+      if (next_ < files_.size()) {
+        const std::string& path = files_[next_++];
+        d.frame = cv::imread(path, cv::IMREAD_UNCHANGED);
+        d.ok = !d.frame.empty();
+        if (!d.ok) d.error = path + ": cannot read the image";
+      }
+    } else {
+      d.ok = capture_.read(d.frame) && !d.frame.empty();
+    }
+  } catch (const cv::Exception& e) {
+    d.ok = false;
+    d.error = name_ + ": cannot decode frame " + std::to_string(decoded_ + 1) + ": " + e.what();
+  }
+  if (d.ok) ++decoded_;
+  d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+void FrameSource::StartDecodingAhead(int depth) {
+  if (thread_.joinable() || depth < 1) return;
+  depth_ = static_cast<size_t>(depth);
+  thread_ = std::thread([this] { DecodeLoop(); });
+}
+
+void FrameSource::DecodeLoop() {
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return stop_ || ahead_.size() < depth_; });
+      if (stop_) return;
+    }
+    Decoded d = Decode();  // Outside the lock: the reader takes frames meanwhile.
+    const bool last = !d.ok;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ahead_.push_back(std::move(d));
+    }
+    changed_.notify_all();
+    if (last) return;
+  }
+}
+
+bool FrameSource::Read(cv::Mat* frame, std::string* error, double* decode_ms) {
+  if (ended_) return false;
+  if (frame->u != nullptr && frame->u->refcount == 1 && frame->u->origdata != nullptr) {
+    // The caller's last frame, held by nobody else: decoded into again.
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < depth_ + 1) spare_.push_back(std::move(*frame));
+  }
+  *frame = cv::Mat();
+  Decoded d;
+  if (thread_.joinable()) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return !ahead_.empty(); });
+    d = std::move(ahead_.front());
+    ahead_.pop_front();
+    lock.unlock();
+    changed_.notify_all();
+  } else {
+    d = Decode();
+  }
+  ended_ = !d.ok;
+  if (decode_ms != nullptr) *decode_ms = d.ms;
+  if (!d.error.empty()) *error = d.error;
+  if (!d.ok) return false;
+  *frame = std::move(d.frame);
+  return true;
 }
 
 }  // namespace facetrack

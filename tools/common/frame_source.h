@@ -1,6 +1,10 @@
 #pragma once
 
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,16 +25,40 @@ struct InputSpec {
 // Reads the frames of an InputSpec. Every error names the input.
 class FrameSource {
  public:
+  FrameSource() = default;
+  FrameSource(const FrameSource&) = delete;
+  FrameSource& operator=(const FrameSource&) = delete;
+  ~FrameSource();  // Stops the decoding thread, if any.
+
   bool Open(const InputSpec& input, std::string* error);
+  // Decodes up to `depth` frames ahead on a thread of its own from now on,
+  // so that decoding overlaps the caller's work on a second core; Read then
+  // hands them out in the same order, with the same errors. Call once, after
+  // Open.
+  void StartDecodingAhead(int depth);
   // The next frame; false at the end, or with *error set when a frame cannot
-  // be read (an image file that is not an image).
-  bool Read(cv::Mat* frame, std::string* error);
+  // be read (an image file that is not an image, a decoder's exception), and
+  // false from then on.
+  // *decode_ms, if given, is the time the frame's decoding took (on the
+  // decoding thread when decoding ahead, not the time Read waited). The
+  // frame *frame held before, if nothing else refers to it, is decoded into
+  // again: pass the same cv::Mat each time to save an allocation per frame.
+  bool Read(cv::Mat* frame, std::string* error, double* decode_ms = nullptr);
 
   const std::string& name() const { return name_; }
   double fps() const { return fps_; }
   int expected() const { return expected_; }  // Frames the input says it has; 0 when unknown.
 
  private:
+  struct Decoded {
+    cv::Mat frame;
+    bool ok = false;
+    std::string error;
+    double ms = 0.0;
+  };
+  Decoded Decode();  // The next frame, read on the caller's thread.
+  void DecodeLoop();
+
   std::string name_;
   cv::VideoCapture capture_;
   std::vector<std::string> files_;
@@ -38,6 +66,18 @@ class FrameSource {
   size_t next_ = 0;
   double fps_ = 25.0;
   int expected_ = 0;
+  int decoded_ = 0;  // Frames decoded so far, for the messages.
+
+  // Decoding ahead: the thread fills `ahead_` (at most depth_ items) and
+  // ends after the item that is not ok (the end or an error).
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Decoded> ahead_;
+  std::vector<cv::Mat> spare_;  // Frames given back by Read's caller, to decode into.
+  size_t depth_ = 0;
+  bool stop_ = false;
+  bool ended_ = false;  // Read has met the end or an error: it reads no further.
 };
 
 // True for the file names FrameSource reads as images in a folder.

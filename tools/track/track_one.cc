@@ -21,7 +21,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+// Frames decoded ahead with TrackRequest::decode_ahead: enough to even out
+// the decoder's uneven frames (key frames cost more), few enough that even
+// 8000x6000 frames (144 MB each) stay affordable.
+constexpr int kDecodeAheadFrames = 2;
 
 // The wireframe and axes, or a red frame and LOST; the frame number and
 // confidence below. No timings: the overlay of a run is reproducible.
@@ -108,6 +111,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   FrameSource source;
   std::string error;
   if (!source.Open(request.input, &error)) return Failed(report, kInputBad, error);
+  if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
   std::vector<int> au_index;
   for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
   TrackingCsvWriter csv(request.out_csv, request.au_names, false, request.vertices ? model.NumVertices() : 0);
@@ -142,17 +146,10 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   ProgressLine progress(request.progress);
   const int planned = request.max_frames > 0 ? request.max_frames : source.expected();
   const int sheet_every = std::max(1, planned / kSheetTiles);
+  cv::Mat frame;  // One for the whole input: Read decodes into it again.
   while (request.max_frames == 0 || report.frames < request.max_frames) {
-    const auto t_read = Clock::now();
-    cv::Mat frame;
-    bool read = false;
-    try {
-      read = source.Read(&frame, &read_error);
-    } catch (const cv::Exception& e) {
-      read_error = source.name() + ": cannot decode frame " + std::to_string(report.frames + 1) + ": " + e.what();
-    }
-    if (!read) break;
-    const double decode = MsSince(t_read);
+    double decode = 0.0;
+    if (!source.Read(&frame, &read_error, &decode)) break;
     report.decode_ms += decode;
     report.stages.AddDecode(decode);
     if (report.frames == 0) size = frame.size();

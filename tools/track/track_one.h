@@ -25,6 +25,7 @@ struct TrackRequest {
   int max_frames = 0;         // 0: all.
   bool vertices = false;      // The x_i, y_i columns.
   bool progress = false;      // A progress line on stderr.
+  bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
   std::vector<std::string> au_names;  // The au_* columns, without the prefix (tools/common/csv.h).
 };
 
