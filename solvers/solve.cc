@@ -9,8 +9,9 @@ bool SolveOptions::Check(std::string* error) const {
     *error = "max_iterations must be > 0, got " + std::to_string(max_iterations);
     return false;
   }
-  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) || !(parameter_tolerance >= 0.0)) {
-    *error = "solver tolerances must be >= 0";
+  if (!(function_tolerance >= 0.0 && function_tolerance < 1.0) || !(gradient_tolerance >= 0.0) ||
+      !(parameter_tolerance >= 0.0)) {
+    *error = "solver tolerances must be >= 0, and the function tolerance below 1";
     return false;
   }
   return true;

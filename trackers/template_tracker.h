@@ -29,7 +29,9 @@ struct TemplateTrackerOptions {
   // 400-point template, scaled with the square root of the points used).
   // 0: not fitted. >= 0.
   double depth_gain_stddev = 0.5;
-  SolveOptions solve;            // Thesis table 1: at most 10 iterations.
+  // Thesis table 1: at most 10 iterations. The solve stops when an
+  // iteration lowers the cost by less than 1e-4 of it (docs/decisions.md).
+  SolveOptions solve{10, 1e-4};
   bool Check(std::string* error) const;
 };
 

@@ -61,6 +61,8 @@ facetrack_cli_test(track_negative_max_frames 2 "--max_frames must be >= 0, got -
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --max_frames=-5)
 facetrack_cli_test(track_zero_grid_step 2 "grid_step_px must be in 1..200, got 0"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --grid_step_px=0)
+facetrack_cli_test(track_bad_tolerance 2 "the function tolerance below 1"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --template_tolerance=5)
 facetrack_cli_test(track_bad_residual 2 "--flow_residual=bogus"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --flow_residual=bogus)
 facetrack_cli_test(track_bad_overlay 2 "--overlay must end in .avi or .mp4"

@@ -26,6 +26,8 @@ DEFINE_int32(flow_window_px, 15, "Lucas-Kanade window, pixels (odd).");
 DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
 DEFINE_int32(flow_iterations, 10, "Pre-estimation iterations (table 1: 10).");
 DEFINE_int32(template_iterations, 10, "Template iterations (table 1: 10).");
+DEFINE_double(template_tolerance, 1e-4,
+              "Template solve: stop when an iteration lowers the cost by less than this share of it.");
 DEFINE_double(max_template_error, 0.6, "ZSSD-N above which a frame is not acceptable (4.2.4).");
 DEFINE_double(reproject_motion_px, 10.0, "4.2.4 d: re-project the flow points below this motion.");
 DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of the flow distances.");
@@ -69,6 +71,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->flow.pyramid_levels = FLAGS_flow_levels;
   options->flow.solve.max_iterations = FLAGS_flow_iterations;
   options->templ.solve.max_iterations = FLAGS_template_iterations;
+  options->templ.solve.function_tolerance = FLAGS_template_tolerance;
   options->max_template_error = FLAGS_max_template_error;
   options->reproject_motion_px = FLAGS_reproject_motion_px;
   options->reproject_sigma_px2 = FLAGS_reproject_sigma_px2;
