@@ -19,7 +19,7 @@ enum class RegistrationResidual {
 };
 
 struct OpticalFlowOptions {
-  int window_px = 15;            // Lucas-Kanade window side, pixels. Odd, >= 5.
+  int window_px = 13;            // Lucas-Kanade window side, pixels. Odd, >= 5 (docs/decisions.md).
   int pyramid_levels = 3;        // Pyramid levels above the frame. 0..6.
   bool remove_outliers = true;   // eq. 23 with the previous frame's distances.
   double outlier_c = 2.0;        // eq. 23: c. > 0.

@@ -22,7 +22,7 @@ DEFINE_string(template_normalization, "start",
               "(the thesis's eq. 30: the previous fitted frame).");
 DEFINE_string(flow_residual, "per_point", "Registration residual: summed (eq. 20), per_point, or cauchy.");
 DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
-DEFINE_int32(flow_window_px, 15, "Lucas-Kanade window, pixels (odd).");
+DEFINE_int32(flow_window_px, 13, "Lucas-Kanade window, pixels (odd).");
 DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
 DEFINE_int32(flow_iterations, 10, "Pre-estimation iterations (table 1: 10).");
 DEFINE_int32(template_iterations, 10, "Template iterations (table 1: 10).");
