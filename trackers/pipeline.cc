@@ -328,7 +328,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   // This frame's pyramid, built into the buffers of the frame before the
   // last: of a region around the face of the previous pyramid's size (the
   // two of a pair must be of one size), brought to the reference light.
-  const FlowGain gain = FlowBrightnessGain(gray);
+  const FlowGain gain = options_.use_optical_flow ? FlowBrightnessGain(gray) : FlowGain();
   if (can_track && options_.use_optical_flow) {
     BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, previous_flow_region_.size()), gain);
   }
