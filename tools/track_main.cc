@@ -56,6 +56,9 @@ DEFINE_string(contact_sheet, "",
 DEFINE_string(mouth_figure, "",
               "Optional PNG (with --mouth): the mouth units over time above a strip of 10 rectified mouths.");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
+DEFINE_int32(restart_every, 0,
+             "Forget the head every N frames, so the next frame re-detects it as after a head loss: to measure "
+             "re-detection against the ground truth (0: never).");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
 DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
@@ -81,12 +84,15 @@ int main(int argc, char** argv) {
   }
   std::string error;
   const bool batch = !FLAGS_out_dir.empty();
+  if (FLAGS_restart_every < 0)
+    return Fail(kExitBadFlags, "--restart_every must be >= 0, got " + std::to_string(FLAGS_restart_every));
   if (FLAGS_max_frames < 0)
     return Fail(kExitBadFlags, "--max_frames must be >= 0, got " + std::to_string(FLAGS_max_frames));
   facetrack::PipelineOptions options;
   if (!facetrack::PipelineOptionsFromFlags(&options, &error)) return Fail(kExitBadFlags, error);
   facetrack::TrackRequest request;
   request.max_frames = FLAGS_max_frames;
+  request.restart_every = FLAGS_restart_every;
   request.vertices = FLAGS_vertices;
   request.au_names = facetrack::TrackedUnitsFromFlags();
 

@@ -35,9 +35,16 @@ bool FaceInitializerOptions::Check(std::string* error) const {
     *error = "at least one face and one eye cascade are needed";
     return false;
   }
-  if (!(redetect_size_range > 1.0) || redetect_face_px < 40 ||
+  if (!(redetect_size_range > 1.0) || redetect_face_px < 40 || redetect_wide_face_px < 40 ||
       (redetect_eye_face_px != 0 && redetect_eye_face_px < 80)) {
-    *error = "redetect_size_range must be > 1, redetect_face_px >= 40, redetect_eye_face_px 0 or >= 80";
+    *error =
+        "redetect_size_range must be > 1, redetect_face_px and redetect_wide_face_px >= 40, redetect_eye_face_px "
+        "0 or >= 80";
+    return false;
+  }
+  if (redetect_full_search_every < 1 || redetect_full_eyes_every < 1) {
+    *error = "redetect_full_search_every and redetect_full_eyes_every must be >= 1, got " +
+             std::to_string(redetect_full_search_every) + " and " + std::to_string(redetect_full_eyes_every);
     return false;
   }
   if (!(mouth_shape_factor > 0.0)) {
@@ -93,39 +100,58 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
-                                                          const cv::Rect& roi, double expected_face_px) {
+                                                          const cv::Rect& roi, double expected_face_px,
+                                                          int failed_tries) {
   CHECK_EQ(gray.type(), CV_8UC1);
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
-  if (!roi.empty()) {
+  bool face_found = false;
+  if (!roi.empty() && expected_face_px > 0.0) {
+    const bool every_size = (failed_tries + 1) % options_.redetect_full_search_every == 0;
+    const bool full_detail_eyes = (failed_tries + 1) % options_.redetect_full_eyes_every == 0;
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, region, expected_face_px)) return found;
+      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, 1, full_detail_eyes},
+                                &face_found)) {
+        return found;
+      }
+    }
+    if (!every_size) {
+      // A face where it was, its eyes not showing in this frame: the next
+      // frame's try costs less than the rest of this frame.
+      if (face_found) return std::nullopt;
+      return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, 1, full_detail_eyes},
+                      &face_found);
     }
   }
-  return DetectIn(gray, model, frame, 0.0);
+  return DetectIn(gray, model, {frame, 0.0, 0, faces_.size(), true}, &face_found);
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
-                                                            const cv::Rect& region, double expected_face_px) {
+                                                            const Search& search, bool* face_found) {
   // Faces on a reduced image: the cascade's cost grows with the pixel count
   // and with the number of sizes searched. A face of known size is searched
-  // at that size only, on an image where it is redetect_face_px wide.
+  // at that size only, on an image where it is search.reduced_face_px wide.
+  const cv::Rect& region = search.region;
+  const double expected_face_px = search.expected_face_px;
   const bool known_size = expected_face_px > 0.0;
-  const double reduce =
-      known_size ? std::min(1.0, options_.redetect_face_px / expected_face_px)
-                 : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
+  const double reduce = known_size ? std::min(1.0, search.reduced_face_px / expected_face_px)
+                                   : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
   cv::equalizeHist(small, small);
-  const int min_face =
-      known_size ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
-                 : std::max(20, static_cast<int>(options_.min_face_px * reduce));
+  const int min_face = known_size
+                           ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
+                           : std::max(20, static_cast<int>(options_.min_face_px * reduce));
   const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range) : 0;
-  // Each face cascade in turn, until a face of it shows two eyes.
-  for (cv::CascadeClassifier& face_cascade : faces_) {
+  // Each face cascade in turn (of the first search.face_cascades), until a
+  // face of it shows two eyes.
+  *face_found = false;
+  for (size_t c = 0; c < std::min(search.face_cascades, faces_.size()); ++c) {
+    cv::CascadeClassifier& face_cascade = faces_[c];
     std::vector<cv::Rect> faces;
     face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face),
                                   cv::Size(max_face, max_face));
+    *face_found = *face_found || !faces.empty();
     std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
     for (const cv::Rect& f_small : faces) {
       const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
@@ -135,8 +161,9 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
                              cv::Rect(0, 0, gray.cols, gray.rows);
       if (upper.empty()) continue;
       // Re-detection looks for the eyes on the face reduced to
-      // redetect_eye_face_px; the positions are scaled back.
-      const double eye_reduce = known_size && options_.redetect_eye_face_px > 0
+      // redetect_eye_face_px, but on every redetect_full_eyes_every-th try;
+      // the positions are scaled back.
+      const double eye_reduce = known_size && !search.full_detail_eyes && options_.redetect_eye_face_px > 0
                                     ? std::min(1.0, static_cast<double>(options_.redetect_eye_face_px) / face.width)
                                     : 1.0;
       cv::Mat eyes_roi;
@@ -147,26 +174,54 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
         cv::equalizeHist(gray(upper), eyes_roi);
       }
       const double eye_face = face.width * eye_reduce;  // The face's width in eyes_roi.
-      // The best pair: one eye in each half, at similar heights, far enough apart.
+      // The eyes: each cascade in turn until a pair is found. A first
+      // detection, the reference of the whole track, takes each cascade's
+      // pairs on the whole region. A re-detection, bounded in time, runs a
+      // further cascade only on the half of the face where no eye was found
+      // yet (on the whole region when both or neither half had one), with
+      // its grouping relaxed from 3 neighbours to 2, and pairs eyes of
+      // different cascades (docs/performance.md, "Re-detection").
+      const double mid = face.x + face.width / 2.0;
+      std::vector<cv::Point2d> centres;  // Full-frame pixels.
+      std::vector<double> areas;         // Full-frame square pixels.
+      const int eye_min = std::max(8, static_cast<int>(eye_face / 10)), eye_max = static_cast<int>(eye_face / 2);
       double best = -1.0;
       cv::Point2d best_r, best_l;
-      for (cv::CascadeClassifier& cascade : eyes_) {
-        if (best >= 0.0) break;
+      for (size_t k = 0; k < eyes_.size() && best < 0.0; ++k) {
+        if (!known_size) {
+          centres.clear();
+          areas.clear();
+        }
+        const bool right_seen =
+            std::any_of(centres.begin(), centres.end(), [&](const cv::Point2d& c) { return c.x < mid; });
+        const bool left_seen =
+            std::any_of(centres.begin(), centres.end(), [&](const cv::Point2d& c) { return c.x > mid; });
+        cv::Rect area(0, 0, eyes_roi.cols, eyes_roi.rows);
+        if (right_seen != left_seen) {
+          // The missing eye's half, a twentieth of the face past the middle.
+          const int split =
+              std::clamp(static_cast<int>((mid - upper.x) * eye_reduce + (right_seen ? -1 : 1) * 0.05 * eye_face), 1,
+                         eyes_roi.cols - 1);
+          area = right_seen ? cv::Rect(split, 0, eyes_roi.cols - split, eyes_roi.rows)
+                            : cv::Rect(0, 0, split, eyes_roi.rows);
+        }
         std::vector<cv::Rect> eyes;
-        const int eye_min = std::max(8, static_cast<int>(eye_face / 10)), eye_max = static_cast<int>(eye_face / 2);
-        cascade.detectMultiScale(eyes_roi, eyes, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(eye_min, eye_min),
-                                 cv::Size(eye_max, eye_max));
-        for (size_t i = 0; i < eyes.size(); ++i) {
-          for (size_t j = 0; j < eyes.size(); ++j) {
-            const cv::Point2d a(upper.x + (eyes[i].x + eyes[i].width / 2.0) / eye_reduce,
-                                upper.y + (eyes[i].y + eyes[i].height / 2.0) / eye_reduce);
-            const cv::Point2d b(upper.x + (eyes[j].x + eyes[j].width / 2.0) / eye_reduce,
-                                upper.y + (eyes[j].y + eyes[j].height / 2.0) / eye_reduce);
-            const double mid = face.x + face.width / 2.0;
+        eyes_[k].detectMultiScale(eyes_roi(area), eyes, 1.1, right_seen != left_seen ? 2 : 3, cv::CASCADE_SCALE_IMAGE,
+                                  cv::Size(eye_min, eye_min), cv::Size(eye_max, eye_max));
+        for (const cv::Rect& e : eyes) {
+          centres.emplace_back(upper.x + (area.x + e.x + e.width / 2.0) / eye_reduce,
+                               upper.y + (area.y + e.y + e.height / 2.0) / eye_reduce);
+          areas.push_back(e.area() / (eye_reduce * eye_reduce));
+        }
+        // The best pair: one eye in each half, at similar heights, far enough apart.
+        for (size_t i = 0; i < centres.size(); ++i) {
+          for (size_t j = 0; j < centres.size(); ++j) {
+            const cv::Point2d& a = centres[i];
+            const cv::Point2d& b = centres[j];
             if (!(a.x < mid && b.x > mid)) continue;
             const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
-            if (dx < 0.32 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
-            const double score = std::min(eyes[i].area(), eyes[j].area()) / (eye_reduce * eye_reduce) / (1.0 + dy);
+            if (dx < 0.28 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
+            const double score = std::min(areas[i], areas[j]) / (1.0 + dy);
             if (score > best) {
               best = score;
               best_r = a;

@@ -13,15 +13,15 @@
 namespace facetrack {
 
 struct FaceInitializerOptions {
-  std::string cascade_dir = "/usr/share/opencv4/haarcascades";   // Debian's opencv-data.
+  std::string cascade_dir = "/usr/share/opencv4/haarcascades";  // Debian's opencv-data.
   // Cascades in cascade_dir (or paths), tried in order until one finds a
   // face and then until one finds a pair of eyes in it (the second eye
   // cascade is trained on faces with glasses).
   std::vector<std::string> face_cascades = {"haarcascade_frontalface_alt2.xml", "haarcascade_frontalface_default.xml"};
   std::vector<std::string> eye_cascades = {"haarcascade_eye.xml", "haarcascade_eye_tree_eyeglasses.xml"};
-  int min_face_px = 48;             // Smallest face searched for, pixels of the full frame. > 0.
-  int detect_width_px = 320;        // The frame is reduced to this width for the face search. >= 80.
-  bool locate_mouth = true;         // Fit the mouth's vertical shape unit (eq. 18) at initialisation.
+  int min_face_px = 48;       // Smallest face searched for, pixels of the full frame. > 0.
+  int detect_width_px = 320;  // The frame is reduced to this width for the face search. >= 80.
+  bool locate_mouth = true;   // Fit the mouth's vertical shape unit (eq. 18) at initialisation.
   // Where the eye cascade's box centre sits from the eye's centre (the mean
   // of its corners), in eye distances, image x right and y down: the boxes
   // sit high and a little to the image left. Measured on the landmarks of
@@ -31,23 +31,34 @@ struct FaceInitializerOptions {
   double eye_box_offset_y = -0.045;
   double mouth_shape_factor = 10.0;  // eq. 18: f, shape-unit steps per model unit of mouth offset. > 0.
   // Re-detection near a face of known size (Detect's expected_face_px):
-  // faces from 1/range to range times that size only, searched with the
-  // region reduced so that the expected face is redetect_face_px wide, and
-  // the eyes searched with the face reduced to redetect_eye_face_px (0: at
-  // full resolution). A first detection searches every size at full detail.
-  double redetect_size_range = 1.6;  // > 1.
-  int redetect_face_px = 80;         // >= 40.
-  int redetect_eye_face_px = 120;    // 0 or >= 80.
+  // faces from 1/range to range times that size only, with the first face
+  // cascade, searched with the region reduced so that the expected face is
+  // redetect_face_px wide, and the eyes searched with the face reduced to
+  // redetect_eye_face_px (0: at full resolution), at full resolution on
+  // every redetect_full_eyes_every-th failed try. A face found there without
+  // a pair of eyes ends the frame's search (its eyes do not show in this
+  // frame); where none was found, the whole frame is searched at the known
+  // size, reduced so that the face is redetect_wide_face_px wide. The whole
+  // frame at every size, with every cascade, is searched instead on every
+  // redetect_full_search_every-th frame of a run of failed re-detections (1:
+  // on every one), which the Pipeline counts. A first detection searches
+  // every size at full detail (docs/decisions.md, "Re-detection").
+  double redetect_size_range = 1.6;     // > 1.
+  int redetect_face_px = 80;            // >= 40.
+  int redetect_wide_face_px = 40;       // >= 40.
+  int redetect_eye_face_px = 120;       // 0 or >= 80.
+  int redetect_full_search_every = 15;  // >= 1.
+  int redetect_full_eyes_every = 3;     // >= 1.
   bool Check(std::string* error) const;
 };
 
 // What initialisation found (thesis section 4.2.1).
 struct FaceInitialization {
-  Pose pose;                       // rx = ry = 0; rz, s, (tx, ty) from the eyes (eq. 14-17).
-  double mouth_shape = 0.0;        // eq. 18: the "mouth vertical position" shape unit.
-  cv::Rect face;                   // The Viola-Jones face box, full-frame pixels.
-  cv::Point2d right_eye, left_eye; // Subject's right (image left) and left eye centres.
-  double mouth_model_y = 0.0;      // Where the lip line was found, model units.
+  Pose pose;                        // rx = ry = 0; rz, s, (tx, ty) from the eyes (eq. 14-17).
+  double mouth_shape = 0.0;         // eq. 18: the "mouth vertical position" shape unit.
+  cv::Rect face;                    // The Viola-Jones face box, full-frame pixels.
+  cv::Point2d right_eye, left_eye;  // Subject's right (image left) and left eye centres.
+  double mouth_model_y = 0.0;       // Where the lip line was found, model units.
 };
 
 // Viola-Jones face and eye detection, then the model's placement. Holds only
@@ -59,15 +70,30 @@ class FaceInitializer {
 
   // Looks for a face with two eyes in an 8-bit grey frame; nothing when there
   // is none (or the eyes are not found: the caller tries again on the next
-  // frame rather than guess). roi, when not empty, is searched first (a
-  // region where the face was last seen, with expected_face_px its size
-  // there, or 0), then the whole frame at every size.
+  // frame rather than guess). Without a region, the whole frame at every
+  // size. With roi (where the face was last seen) and expected_face_px (its
+  // size there), a re-detection after failed_tries failed ones: roi at about
+  // that size first; then the whole frame at every size on the
+  // redetect_full_search_every-th try, else, unless a face showed in roi
+  // without its eyes, the whole frame at about that size (the options).
   std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
-                                           const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0);
+                                           const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
+                                           int failed_tries = 0);
 
  private:
-  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const cv::Rect& region,
-                                             double expected_face_px);
+  // One search: a region; the face's expected width there (0: every size)
+  // and the width it is reduced to for the face cascades; how many of those
+  // to try; whether a known size's eyes are searched at full resolution.
+  struct Search {
+    cv::Rect region;
+    double expected_face_px = 0.0;
+    int reduced_face_px = 0;
+    size_t face_cascades = 0;
+    bool full_detail_eyes = false;
+  };
+  // *face_found tells whether any face was found, with or without eyes.
+  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const Search& search,
+                                             bool* face_found);
   FaceInitializerOptions options_;
   std::vector<cv::CascadeClassifier> faces_;
   std::vector<cv::CascadeClassifier> eyes_;

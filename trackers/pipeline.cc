@@ -131,14 +131,14 @@ bool Pipeline::Init(std::string* error) {
 
 void Pipeline::ResetFlowPoints(const Pose& pose) {
   const PoseCamera<double> camera(pose.data(), options_.focal_px);
-  const std::vector<bool> visible =
-      VisibleVertices(model_.NumVertices(), model_.triangles, FrontFacingTriangles(shape_, model_.triangles, camera.rotation));
+  const std::vector<bool> visible = VisibleVertices(model_.NumVertices(), model_.triangles,
+                                                    FrontFacingTriangles(shape_, model_.triangles, camera.rotation));
   flow_points_.resize(model_.NumVertices());
   flow_active_.assign(model_.NumVertices(), false);
   for (int i = 0; i < model_.NumVertices(); ++i) {
     flow_points_[i] = camera.Project(shape_.col(i));
-    flow_active_[i] = visible[i] && InsideImage(flow_points_[i].x(), flow_points_[i].y(), frame_size_.width,
-                                                frame_size_.height);
+    flow_active_[i] =
+        visible[i] && InsideImage(flow_points_[i].x(), flow_points_[i].y(), frame_size_.width, frame_size_.height);
   }
 }
 
@@ -206,14 +206,20 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   cv::Rect roi;
   double expected_face_px = 0.0;
   if (!last_face_.empty()) {
-    // Around where the face was last seen, twice its size, at about its size.
+    // Around where the face was last seen, twice its size, at about its
+    // size; the failed tries since decide how thorough (FaceInitializerOptions).
     roi = cv::Rect(last_face_.x - last_face_.width / 2, last_face_.y - last_face_.height / 2, last_face_.width * 2,
                    last_face_.height * 2);
     expected_face_px = face_box_per_scale_ * pose_.scale();
   }
-  const std::optional<FaceInitialization> found = initializer_.Detect(gray, model_, roi, expected_face_px);
+  const std::optional<FaceInitialization> found =
+      initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_);
   result->timings.detect_ms += MsSince(t0);
-  if (!found) return false;
+  if (!found) {
+    ++failed_detections_;
+    return false;
+  }
+  failed_detections_ = 0;
   shape_params_.setZero();
   shape_params_[mouth_shape_unit_] = found->mouth_shape;  // eq. 18
   animation_params_.setZero();
@@ -307,6 +313,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     previous_pyramid_.clear();
     pyramid_.clear();
     last_face_ = cv::Rect();
+    failed_detections_ = 0;
     frame_size_ = frame.size();
   }
   auto t0 = Clock::now();
@@ -361,7 +368,8 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     {
       const PoseCamera<double> a(estimate.data(), options_.focal_px), b(previous.data(), options_.focal_px);
       double sum = 0.0;
-      for (int i = 0; i < model_.NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
+      for (int i = 0; i < model_.NumVertices(); ++i)
+        sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
       result.motion_px = sum / model_.NumVertices();
     }
     // 2. Template refinement (4.2.3).

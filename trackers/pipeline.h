@@ -160,6 +160,7 @@ class Pipeline {
   EyebrowModel eyebrows_[2];  // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
+  int failed_detections_ = 0;  // Detector frames without a face since the last placement (the search schedule).
   cv::Rect last_face_;
   // The Viola-Jones box's width per unit of pose scale when the model was
   // last placed: the face's expected box at the current scale.

@@ -1,4 +1,4 @@
-facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc batch_naming_test.cc frame_source_test.cc)
+facetrack_test(tools_test main.cc landmarks_io_test.cc synth_eval_test.cc batch_naming_test.cc frame_source_test.cc timings_test.cc)
 target_link_libraries(tools_test PRIVATE facetrack_tools_common facetrack_synth facetrack_eval facetrack_track)
 
 # Command-line behaviour: exit status and message, through cmake/RunAndCheck.cmake.
@@ -44,6 +44,10 @@ facetrack_cli_test(track_writes_csv 0 "4 frames, tracked 4 \\(100.0%\\), 0 head 
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/track.csv
                    --overlay=${cli_out}/track.avi)
 set_tests_properties(cli:track_writes_csv PROPERTIES FIXTURES_REQUIRED synth_video FIXTURES_SETUP track_csv)
+facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 head losses, 2 detections"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/restart.csv
+                   --restart_every=2)
+set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
 facetrack_cli_test(eval_scores_track 0 "lenna_zrot_fast \\| [0-9]+\\.[0-9]+ \\|.*0/4 \\| 0 \\|"
                    ${eval_tool} --tracked=${cli_out}/track.csv --truth=${cli_out}/synth/lenna_zrot_fast.csv)
 set_tests_properties(cli:eval_scores_track PROPERTIES FIXTURES_REQUIRED track_csv)
@@ -59,6 +63,10 @@ facetrack_cli_test(track_needs_out_csv 2 "--out_csv is required" ${track_tool} -
 facetrack_cli_test(track_stray_argument 2 "unexpected argument 'clip.avi'" ${track_tool} clip.avi)
 facetrack_cli_test(track_negative_max_frames 2 "--max_frames must be >= 0, got -5"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --max_frames=-5)
+facetrack_cli_test(track_negative_restart 2 "--restart_every must be >= 0, got -1"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --restart_every=-1)
+facetrack_cli_test(track_zero_full_search 2 "redetect_full_search_every and redetect_full_eyes_every must be >= 1, got 0"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --redetect_full_search_every=0)
 facetrack_cli_test(track_zero_grid_step 2 "grid_step_px must be in 1..200, got 0"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --grid_step_px=0)
 facetrack_cli_test(track_bad_tolerance 2 "the function tolerance below 1"

@@ -125,6 +125,37 @@ TEST_CASE("The initialiser places the model on a rendered frontal face", "[track
   CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide()).has_value());
 }
 
+TEST_CASE("A re-detection searches the known size, and every size on its n-th try", "[trackers][init]") {
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  const Pose truth(0.0, 0.0, 0.0, 130.0, 330.0, 245.0);
+  const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth));
+  const auto first = init.Detect(gray, Candide());
+  REQUIRE(first.has_value());
+  const double size = first->face.width;
+  // Last seen in the far corner at this size: the region misses it, the
+  // whole frame at the known size finds it.
+  const cv::Rect corner(0, 0, static_cast<int>(size), static_cast<int>(size));
+  const auto moved = init.Detect(gray, Candide(), corner, size, 0);
+  REQUIRE(moved.has_value());
+  CHECK(moved->pose.scale() == Approx(first->pose.scale()).epsilon(0.05));
+  CHECK(std::abs(moved->pose.tx() - first->pose.tx()) < 5.0);
+  // Expected at a third of its size: outside the known sizes (1/1.6 to 1.6
+  // times), found only by the search at every size, on the 15th try.
+  const int every_n = facetrack::FaceInitializerOptions().redetect_full_search_every;
+  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, 0).has_value());
+  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n - 2).has_value());
+  const auto every = init.Detect(gray, Candide(), corner, size / 3.0, every_n - 1);
+  REQUIRE(every.has_value());
+  CHECK(every->pose.scale() == Approx(first->pose.scale()).epsilon(0.02));
+  // Bad options are named.
+  facetrack::FaceInitializerOptions options;
+  options.redetect_full_search_every = 0;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("redetect_full_search_every") != std::string::npos);
+}
+
 TEST_CASE("The initialiser names a cascade it cannot load", "[trackers][init]") {
   facetrack::FaceInitializer init;
   facetrack::FaceInitializerOptions options;
@@ -398,6 +429,38 @@ TEST_CASE("A face that leaves the picture is re-acquired within a few frames of 
   }
   CHECK(frames_to_reacquire >= 0);
   CHECK(frames_to_reacquire <= 2);
+}
+
+TEST_CASE("A face back at another size is re-acquired by the search at every size", "[trackers][pipeline]") {
+  // Gone, then back at about half its size elsewhere: outside the sizes
+  // a re-detection looks for first, so found on the redetect_full_search_every-th
+  // failed try at the latest, and in its first frame when every try searches every size.
+  cv::Mat empty;
+  facetrack::test::Face().background.convertTo(empty, CV_8UC3);
+  for (const int every : {1, 4}) {
+    facetrack::PipelineOptions options;
+    options.init.redetect_full_search_every = every;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    const cv::Mat near = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 160.0, 320.0, 240.0));
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(near).success);
+    for (int k = 0; k < 5; ++k) pipeline.Track(empty);
+    REQUIRE_FALSE(pipeline.tracking());
+    const Pose back(0.0, 0.0, 0.0, 80.0, 430.0, 180.0);
+    int frames_to_reacquire = -1;
+    for (int k = 0; k < 10 && frames_to_reacquire < 0; ++k) {
+      const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(back));
+      if (r.success) {
+        frames_to_reacquire = k;
+        CHECK(r.pose.scale() == Approx(back.scale()).epsilon(0.08));
+        CHECK(std::abs(r.pose.tx() - back.tx()) < 6.0);
+      }
+    }
+    INFO("redetect_full_search_every " << every);
+    CHECK(frames_to_reacquire >= 0);
+    CHECK(frames_to_reacquire < every);
+  }
 }
 
 TEST_CASE("The pipeline takes grey, colour, BGRA and 16-bit frames", "[trackers][pipeline]") {

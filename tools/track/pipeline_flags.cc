@@ -34,6 +34,10 @@ DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of 
 DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
 DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
+DEFINE_int32(redetect_full_search_every, 15,
+             "After a head loss, search the whole frame at every face size on every N-th failed try, and around the "
+             "last face at about its size on the others (1: every size on each try, finding some heads a frame "
+             "sooner at up to 50-150 ms a frame; docs/performance.md).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
@@ -78,6 +82,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->templ.outlier_sigma = FLAGS_outlier_sigma;
   options->flow.outlier_c = FLAGS_flow_outlier_c;
   options->init.min_face_px = FLAGS_min_face_px;
+  options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
   options->focal_px = FLAGS_focal_px;
   return options->Check(error);
 }

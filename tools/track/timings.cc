@@ -28,15 +28,21 @@ const std::vector<std::pair<std::string, std::string>>& StageTimings::Rows() {
       {"mouth", "mouth"},
       {"eyebrows (both)", "eyebrows"},
       {"total tracking, without decoding", "total"},
-      {"frames that ran the detector", "detect_frames"},
+      {"first detection: frames until the face is first placed", "first_detect"},
+      {"re-detection frames: the detector after a loss", "detect_frames"},
       {"... of which the detector (face, eyes, lip line)", "detector"}};
   return kRows;
 }
 
 void StageTimings::Add(const FrameResult& r) {
   if (r.timings.detect_ms > 0.0) {
-    detect_.push_back(r.timings.total_ms);
-    detector_.push_back(r.timings.detect_ms);
+    if (placed_) {
+      detect_.push_back(r.timings.total_ms);
+      detector_.push_back(r.timings.detect_ms);
+    } else {
+      first_detect_.push_back(r.timings.total_ms);
+    }
+    placed_ = placed_ || r.initialized;
     return;
   }
   convert_.push_back(r.timings.convert_ms);
@@ -58,6 +64,7 @@ const std::vector<double>& StageTimings::Series(const std::string& key) const {
   if (key == "eyebrows") return eyebrows_;
   if (key == "total") return total_;
   if (key == "detector") return detector_;
+  if (key == "first_detect") return first_detect_;
   return detect_;
 }
 

@@ -155,6 +155,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     if (report.frames == 0) size = frame.size();
     const FrameResult r = pipeline->Track(frame);
     ++report.frames;
+    if (request.restart_every > 0 && report.frames % request.restart_every == 0) pipeline->Restart();
     track_ms.push_back(r.timings.total_ms);
     report.tracking_ms += r.timings.total_ms;
     report.stages.Add(r);

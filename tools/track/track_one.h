@@ -23,6 +23,7 @@ struct TrackRequest {
   std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
   std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
   int max_frames = 0;         // 0: all.
+  int restart_every = 0;      // Pipeline::Restart() after every N frames (0: never).
   bool vertices = false;      // The x_i, y_i columns.
   bool progress = false;      // A progress line on stderr.
   bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
