@@ -180,7 +180,7 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       // further cascade only on the half of the face where no eye was found
       // yet (on the whole region when both or neither half had one), with
       // its grouping relaxed from 3 neighbours to 2, and pairs eyes of
-      // different cascades (docs/performance.md, "Re-detection").
+      // different cascades (docs/decisions.md, "Re-detection ...").
       const double mid = face.x + face.width / 2.0;
       std::vector<cv::Point2d> centres;  // Full-frame pixels.
       std::vector<double> areas;         // Full-frame square pixels.
