@@ -107,10 +107,13 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
   bool face_found = false;
   if (!roi.empty() && expected_face_px > 0.0) {
     const bool every_size = (failed_tries + 1) % options_.redetect_full_search_every == 0;
-    const bool full_detail_eyes = (failed_tries + 1) % options_.redetect_full_eyes_every == 0;
+    // The eyes on the face reduced to redetect_eye_face_px, but at full
+    // resolution on every redetect_full_eyes_every-th try.
+    const int eye_face_px =
+        (failed_tries + 1) % options_.redetect_full_eyes_every == 0 ? 0 : options_.redetect_eye_face_px;
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, 1, full_detail_eyes},
+      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, 1, eye_face_px},
                                 &face_found)) {
         return found;
       }
@@ -119,11 +122,11 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
       // A face where it was, its eyes not showing in this frame: the next
       // frame's try costs less than the rest of this frame.
       if (face_found) return std::nullopt;
-      return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, 1, full_detail_eyes},
+      return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, 1, eye_face_px},
                       &face_found);
     }
   }
-  return DetectIn(gray, model, {frame, 0.0, 0, faces_.size(), true}, &face_found);
+  return DetectIn(gray, model, {frame, 0.0, 0, faces_.size(), 0}, &face_found);
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
@@ -156,16 +159,14 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
     for (const cv::Rect& f_small : faces) {
       const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
                           cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));
-      // Eyes in the upper part of the face box, at full resolution.
+      // Eyes in the upper part of the face box.
       const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
                              cv::Rect(0, 0, gray.cols, gray.rows);
       if (upper.empty()) continue;
-      // Re-detection looks for the eyes on the face reduced to
-      // redetect_eye_face_px, but on every redetect_full_eyes_every-th try;
-      // the positions are scaled back.
-      const double eye_reduce = known_size && !search.full_detail_eyes && options_.redetect_eye_face_px > 0
-                                    ? std::min(1.0, static_cast<double>(options_.redetect_eye_face_px) / face.width)
-                                    : 1.0;
+      // On the face reduced to search.eye_face_px (0: full resolution); the
+      // positions are scaled back.
+      const double eye_reduce =
+          search.eye_face_px > 0 ? std::min(1.0, static_cast<double>(search.eye_face_px) / face.width) : 1.0;
       cv::Mat eyes_roi;
       if (eye_reduce < 1.0) {
         cv::resize(gray(upper), eyes_roi, cv::Size(), eye_reduce, eye_reduce, cv::INTER_AREA);

@@ -83,13 +83,13 @@ class FaceInitializer {
  private:
   // One search: a region; the face's expected width there (0: every size)
   // and the width it is reduced to for the face cascades; how many of those
-  // to try; whether a known size's eyes are searched at full resolution.
+  // to try; the face's width for the eye cascades (0: full resolution).
   struct Search {
     cv::Rect region;
     double expected_face_px = 0.0;
     int reduced_face_px = 0;
     size_t face_cascades = 0;
-    bool full_detail_eyes = false;
+    int eye_face_px = 0;
   };
   // *face_found tells whether any face was found, with or without eyes.
   std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const Search& search,

@@ -37,7 +37,7 @@ DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try, and around the "
              "last face at about its size on the others (1: every size on each try, finding some heads a frame "
-             "sooner at up to 50-150 ms a frame; docs/performance.md).");
+             "sooner at 40 to 150 ms a frame; docs/performance.md).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
