@@ -16,9 +16,23 @@ namespace {
 constexpr double kModelLipLineY = -0.461;  // Vertices 81-84, 87, 40: where the lips meet.
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
-  if (name.find('/') != std::string::npos) return name;
-  return (std::filesystem::path(dir) / name).string();
+  if (std::filesystem::path(name).is_absolute()) return name;
+  return (std::filesystem::path(dir) / name).lexically_normal().string();
 }
+
+bool LoadCascade(const std::string& path, cv::CascadeClassifier* cascade, std::string* error) {
+  if (!std::filesystem::is_regular_file(path) || !cascade->load(path)) {
+    *error = path + ": cannot load the Viola-Jones cascade (Debian package opencv-data)";
+    return false;
+  }
+  return true;
+}
+
+// A re-detection's eye boxes, in face widths: the eye cascades' boxes on the
+// synthetic set and the real videos are 0.17 to 0.38 face widths (1st to
+// 99th percentile); the smallest sizes, the most costly to search, are left
+// out. A first detection searches 0.1 to 0.5.
+constexpr double kRedetectEyeMin = 0.15, kRedetectEyeMax = 0.42;
 
 }  // namespace
 
@@ -88,15 +102,11 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
   for (auto [classifiers, names] :
        {std::pair{&faces_, &options.face_cascades}, std::pair{&eyes_, &options.eye_cascades}}) {
     for (const std::string& name : *names) {
-      const std::string path = CascadePath(options.cascade_dir, name);
       classifiers->emplace_back();
-      if (!std::filesystem::is_regular_file(path) || !classifiers->back().load(path)) {
-        *error = path + ": cannot load the Viola-Jones cascade (Debian package opencv-data)";
-        return false;
-      }
+      if (!LoadCascade(CascadePath(options.cascade_dir, name), &classifiers->back(), error)) return false;
     }
   }
-  return true;
+  return LoadCascade(CascadePath(options.cascade_dir, options.redetect_face_cascade), &redetect_face_, error);
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
@@ -111,22 +121,22 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
     // resolution on every redetect_full_eyes_every-th try.
     const int eye_face_px =
         (failed_tries + 1) % options_.redetect_full_eyes_every == 0 ? 0 : options_.redetect_eye_face_px;
+    // The whole frame at every size covers roi too; its eyes on the reduced face.
+    if (every_size) return DetectIn(gray, model, {frame, 0.0, 0, true, options_.redetect_eye_face_px}, &face_found);
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, 1, eye_face_px},
+      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
                                 &face_found)) {
         return found;
       }
     }
-    if (!every_size) {
-      // A face where it was, its eyes not showing in this frame: the next
-      // frame's try costs less than the rest of this frame.
-      if (face_found) return std::nullopt;
-      return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, 1, eye_face_px},
-                      &face_found);
-    }
+    // A face where it was, its eyes not showing in this frame: the next
+    // frame's try costs less than the rest of this frame.
+    if (face_found) return std::nullopt;
+    return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, true, eye_face_px},
+                    &face_found);
   }
-  return DetectIn(gray, model, {frame, 0.0, 0, faces_.size(), 0}, &face_found);
+  return DetectIn(gray, model, {frame, 0.0, 0, false, 0}, &face_found);
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
@@ -146,11 +156,12 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
                            ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
                            : std::max(20, static_cast<int>(options_.min_face_px * reduce));
   const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range) : 0;
-  // Each face cascade in turn (of the first search.face_cascades), until a
-  // face of it shows two eyes.
+  // Each face cascade in turn (a re-detection's one), until a face of it
+  // shows two eyes.
   *face_found = false;
-  for (size_t c = 0; c < std::min(search.face_cascades, faces_.size()); ++c) {
-    cv::CascadeClassifier& face_cascade = faces_[c];
+  const size_t num_cascades = search.redetection ? 1 : faces_.size();
+  for (size_t c = 0; c < num_cascades; ++c) {
+    cv::CascadeClassifier& face_cascade = search.redetection ? redetect_face_ : faces_[c];
     std::vector<cv::Rect> faces;
     face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face),
                                   cv::Size(max_face, max_face));
@@ -185,11 +196,12 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       const double mid = face.x + face.width / 2.0;
       std::vector<cv::Point2d> centres;  // Full-frame pixels.
       std::vector<double> areas;         // Full-frame square pixels.
-      const int eye_min = std::max(8, static_cast<int>(eye_face / 10)), eye_max = static_cast<int>(eye_face / 2);
+      const int eye_min = std::max(8, static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMin : 0.1)));
+      const int eye_max = static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMax : 0.5));
       double best = -1.0;
       cv::Point2d best_r, best_l;
       for (size_t k = 0; k < eyes_.size() && best < 0.0; ++k) {
-        if (!known_size) {
+        if (!search.redetection) {
           centres.clear();
           areas.clear();
         }

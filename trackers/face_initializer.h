@@ -14,9 +14,9 @@ namespace facetrack {
 
 struct FaceInitializerOptions {
   std::string cascade_dir = "/usr/share/opencv4/haarcascades";  // Debian's opencv-data.
-  // Cascades in cascade_dir (or paths), tried in order until one finds a
-  // face and then until one finds a pair of eyes in it (the second eye
-  // cascade is trained on faces with glasses).
+  // Cascades in cascade_dir (relative paths are taken from there), tried in
+  // order until one finds a face and then until one finds a pair of eyes in
+  // it (the second eye cascade is trained on faces with glasses).
   std::vector<std::string> face_cascades = {"haarcascade_frontalface_alt2.xml", "haarcascade_frontalface_default.xml"};
   std::vector<std::string> eye_cascades = {"haarcascade_eye.xml", "haarcascade_eye_tree_eyeglasses.xml"};
   int min_face_px = 48;       // Smallest face searched for, pixels of the full frame. > 0.
@@ -30,25 +30,34 @@ struct FaceInitializerOptions {
   double eye_box_offset_x = -0.027;
   double eye_box_offset_y = -0.045;
   double mouth_shape_factor = 10.0;  // eq. 18: f, shape-unit steps per model unit of mouth offset. > 0.
-  // Re-detection near a face of known size (Detect's expected_face_px):
-  // faces from 1/range to range times that size only, with the first face
-  // cascade, searched with the region reduced so that the expected face is
-  // redetect_face_px wide, and the eyes searched with the face reduced to
-  // redetect_eye_face_px (0: at full resolution), at full resolution on
-  // every redetect_full_eyes_every-th failed try. A face found there without
-  // a pair of eyes ends the frame's search (its eyes do not show in this
-  // frame); where none was found, the whole frame is searched at the known
-  // size, reduced so that the face is redetect_wide_face_px wide. The whole
-  // frame at every size, with every cascade, is searched instead on every
-  // redetect_full_search_every-th frame of a run of failed re-detections (1:
-  // on every one), which the Pipeline counts. A first detection searches
-  // every size at full detail (docs/decisions.md, "Re-detection").
+  // The face cascade of every re-detection (a relative path is taken from
+  // cascade_dir): the LBP frontal face finds the faces of the synthetic set
+  // and the real videos as often as the first Haar cascade does, its boxes
+  // 4-7 % wider on the same centre, in a third of its time (docs/decisions.md).
+  std::string redetect_face_cascade = "../lbpcascades/lbpcascade_frontalface.xml";
+  // Re-detection near a face of known size (Detect's expected_face_px),
+  // after failed_tries failed ones, which the Pipeline counts:
+  // - faces from 1/range to range times that size, with
+  //   redetect_face_cascade, on the region reduced so that the expected face
+  //   is redetect_face_px wide;
+  // - the eyes (0.15 to 0.42 face widths, not 0.1 to 0.5 as at a first
+  //   detection) on the face reduced to redetect_eye_face_px, but at full
+  //   resolution on every redetect_full_eyes_every-th try;
+  // - a face found there without a pair of eyes ends the frame's search (its
+  //   eyes do not show in this frame); where none was found, the whole frame
+  //   at the known size, reduced so that the face is redetect_wide_face_px;
+  // - on every redetect_full_search_every-th try (1: on every one), instead
+  //   of all that, the whole frame at every size, the eyes on the reduced
+  //   face.
+  // A first detection searches every size with every cascade in
+  // face_cascades, the eyes at full resolution (docs/decisions.md,
+  // "Re-detection").
   double redetect_size_range = 1.6;     // > 1.
   int redetect_face_px = 80;            // >= 40.
   int redetect_wide_face_px = 40;       // >= 40.
   int redetect_eye_face_px = 120;       // 0 or >= 80.
   int redetect_full_search_every = 15;  // >= 1.
-  int redetect_full_eyes_every = 3;     // >= 1.
+  int redetect_full_eyes_every = 2;     // >= 1.
   bool Check(std::string* error) const;
 };
 
@@ -73,22 +82,23 @@ class FaceInitializer {
   // frame rather than guess). Without a region, the whole frame at every
   // size. With roi (where the face was last seen) and expected_face_px (its
   // size there), a re-detection after failed_tries failed ones: roi at about
-  // that size first; then the whole frame at every size on the
-  // redetect_full_search_every-th try, else, unless a face showed in roi
-  // without its eyes, the whole frame at about that size (the options).
+  // that size, then, unless a face showed in roi without its eyes, the whole
+  // frame at about that size; the whole frame at every size alone on the
+  // redetect_full_search_every-th try (the options).
   std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
                                            const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
                                            int failed_tries = 0);
 
  private:
   // One search: a region; the face's expected width there (0: every size)
-  // and the width it is reduced to for the face cascades; how many of those
-  // to try; the face's width for the eye cascades (0: full resolution).
+  // and the width it is reduced to for the face cascade; a re-detection (its
+  // face cascade, and its eye search bounded in time) or a first detection;
+  // the face's width for the eye cascades (0: full resolution).
   struct Search {
     cv::Rect region;
     double expected_face_px = 0.0;
     int reduced_face_px = 0;
-    size_t face_cascades = 0;
+    bool redetection = false;
     int eye_face_px = 0;
   };
   // *face_found tells whether any face was found, with or without eyes.
@@ -96,6 +106,7 @@ class FaceInitializer {
                                              bool* face_found);
   FaceInitializerOptions options_;
   std::vector<cv::CascadeClassifier> faces_;
+  cv::CascadeClassifier redetect_face_;
   std::vector<cv::CascadeClassifier> eyes_;
 };
 

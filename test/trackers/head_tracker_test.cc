@@ -37,8 +37,8 @@ Eigen::Matrix3Xd NeutralShape() {
 std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, const Pose& pose,
                                                std::vector<bool>* visible) {
   const facetrack::PoseCamera<double> camera(pose.data());
-  *visible = facetrack::VisibleVertices(
-      shape.cols(), Candide().triangles, facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
+  *visible = facetrack::VisibleVertices(shape.cols(), Candide().triangles,
+                                        facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i < shape.cols(); ++i) points.push_back(camera.Project(shape.col(i)));
   return points;
@@ -46,7 +46,9 @@ std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, co
 
 }  // namespace
 
-TEST_CASE("PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences", "[trackers][cost]") {
+TEST_CASE(
+    "PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences",
+    "[trackers][cost]") {
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
   std::unique_ptr<ceres::CostFunction> point(facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}));
   CHECK(GradientAgrees(point.get(), pose));
@@ -163,6 +165,14 @@ TEST_CASE("The initialiser names a cascade it cannot load", "[trackers][init]") 
   std::string error;
   CHECK_FALSE(init.Load(options, &error));
   CHECK(error.find("/nonexistent/face.xml") != std::string::npos);
+  // The re-detection's cascade, by default a path relative to cascade_dir.
+  facetrack::FaceInitializerOptions relative;
+  relative.redetect_face_cascade = "../lbpcascades/missing_face.xml";
+  CHECK_FALSE(init.Load(relative, &error));
+  CHECK(error ==
+        "/usr/share/opencv4/lbpcascades/missing_face.xml: cannot load the Viola-Jones cascade (Debian package "
+        "opencv-data)");
+  CHECK(init.Load(facetrack::FaceInitializerOptions(), &error));
 }
 
 TEST_CASE("The optical-flow stage recovers a known motion between rendered frames", "[trackers][flow]") {
@@ -230,8 +240,8 @@ TEST_CASE("Lucas-Kanade on pyramids of two regions of their frames finds what wh
   const std::vector<bool> none(shape.cols(), false);
   const facetrack::OpticalFlowResult whole =
       facetrack::TrackOpticalFlow(whole_a, whole_b, points, visible, none, shape, from, 0.0, options);
-  const facetrack::OpticalFlowResult part = facetrack::TrackOpticalFlow(part_a, part_b, points, visible, none, shape,
-                                                                        from, 0.0, options, ra.tl(), rb.tl());
+  const facetrack::OpticalFlowResult part =
+      facetrack::TrackOpticalFlow(part_a, part_b, points, visible, none, shape, from, 0.0, options, ra.tl(), rb.tl());
   REQUIRE(whole.ok);
   REQUIRE(part.ok);
   int compared = 0;
@@ -385,7 +395,8 @@ TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trac
       // eq. 36's motion from the optical flow against the vertices' true motion.
       const facetrack::PoseCamera<double> now(truth.data()), before(truth_at(f - 1).data());
       double motion = 0.0;
-      for (int i = 0; i < shape.cols(); ++i) motion += (now.Project(shape.col(i)) - before.Project(shape.col(i))).norm();
+      for (int i = 0; i < shape.cols(); ++i)
+        motion += (now.Project(shape.col(i)) - before.Project(shape.col(i))).norm();
       motion /= shape.cols();
       max_motion_error_px = std::max(max_motion_error_px, std::abs(r.motion_px - motion));
     }

@@ -36,8 +36,8 @@ DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try, and around the "
-             "last face at about its size on the others (1: every size on each try, finding some heads a frame "
-             "sooner at 40 to 150 ms a frame; docs/performance.md).");
+             "last face at about its size on the others (1: every size on each try, for a face that comes back at "
+             "another size; 10 to 15 ms a frame at 640x480; docs/performance.md).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
