@@ -219,9 +219,11 @@ std::vector<SequenceSpec> StandardSet() {
       brows.frames = 200;
       for (int k = 4; k < 10; ++k) brows.aus[k].waves.push_back({0.05, 40.0 + 7.0 * k, 0.0});
       if (moving) {
+        // Frontal at frame 1, as every sequence of the set: the
+        // initialisation (4.2.1) places a frontal model.
         for (SequenceSpec* s : {&mouth, &brows}) {
           s->pose[Pose::kRy].waves.push_back({20 * kDeg, 130.0, 0.0});
-          s->pose[Pose::kRx].waves.push_back({10 * kDeg, 90.0, 1.0});
+          s->pose[Pose::kRx].waves.push_back({10 * kDeg, 90.0, 0.0});
         }
       }
       set.push_back(mouth);
