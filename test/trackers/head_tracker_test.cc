@@ -158,6 +158,30 @@ TEST_CASE("A re-detection searches the known size, and every size on its n-th tr
   CHECK(error.find("redetect_full_search_every") != std::string::npos);
 }
 
+TEST_CASE("A re-detection finds the face with its own cascade", "[trackers][init]") {
+  const Pose truth(0.0, 0.0, 0.0, 130.0, 330.0, 245.0);
+  const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth));
+  // The default (the LBP frontal face) finds it again where it was; a
+  // cascade trained on cutlery does not, though the first detection, with
+  // the Haar cascades, still does.
+  for (const bool cutlery : {false, true}) {
+    facetrack::FaceInitializerOptions options;
+    if (cutlery) options.redetect_face_cascade = "../lbpcascades/lbpcascade_silverware.xml";
+    facetrack::FaceInitializer init;
+    std::string error;
+    REQUIRE(init.Load(options, &error));
+    const auto first = init.Detect(gray, Candide());
+    REQUIRE(first.has_value());
+    // Around the last face at twice its size, as the Pipeline asks.
+    const cv::Rect& f = first->face;
+    const auto again = init.Detect(
+        gray, Candide(), cv::Rect(f.x - f.width / 2, f.y - f.height / 2, 2 * f.width, 2 * f.height), f.width, 0);
+    INFO("cutlery cascade " << cutlery);
+    CHECK(again.has_value() == !cutlery);
+    if (again) CHECK(again->pose.scale() == Approx(first->pose.scale()).epsilon(0.03));
+  }
+}
+
 TEST_CASE("The initialiser names a cascade it cannot load", "[trackers][init]") {
   facetrack::FaceInitializer init;
   facetrack::FaceInitializerOptions options;
