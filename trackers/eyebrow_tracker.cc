@@ -2,17 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <glog/logging.h>
 
 #include "solvers/eyebrow_cost.h"
 
 namespace facetrack {
+namespace {
+
+// The rectified region spans the eyebrow's corners widened this much.
+constexpr double kBrowRegionWidening = 1.3;
+
+}  // namespace
 
 bool EyebrowTrackerOptions::Check(std::string* error) const {
   if (size_px < 16 || size_px > 500 || template_w_px < 3 || template_h_px < 3 || template_w_px > size_px / 2 ||
       template_h_px > size_px / 2) {
     *error = "eyebrow rectified image must be 16..500 pixels and the templates 3 pixels to half of it";
+    return false;
+  }
+  // The corner parts sit this far inside the region's sides (pixel centres
+  // at margin - 0.5 and size - margin - 0.5): their templates must fit.
+  const double margin = 0.5 * size_px * (1.0 - 1.0 / kBrowRegionWidening);
+  if ((template_w_px - 1) / 2.0 > margin) {
+    *error = "eyebrow template_w_px " + std::to_string(template_w_px) + " does not fit the corners of a " +
+             std::to_string(size_px) + " px rectified eyebrow: at most " +
+             std::to_string(static_cast<int>(2.0 * margin + 1.0)) + " px";
     return false;
   }
   if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max)) {
@@ -22,9 +38,8 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
   return solve.Check(error);
 }
 
-EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left,
-                              const cv::Mat& image, const Pose& pose, double focal_px,
-                              const EyebrowTrackerOptions& options) {
+EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left, const cv::Mat& image,
+                              const Pose& pose, double focal_px, const EyebrowTrackerOptions& options) {
   EyebrowModel brow;
   // Outer, middle (top and bottom), inner vertices and the units that raise them.
   const int outer = left ? 15 : 48, mid_top = left ? 16 : 49, mid_bottom = left ? 18 : 51, inner = left ? 17 : 50;
@@ -37,7 +52,7 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
                                     shape.col(inner).head<2>()};
   // A square region around the brow, a little wider than it.
   const double x_lo = std::min(parts[0].x(), parts[2].x()), x_hi = std::max(parts[0].x(), parts[2].x());
-  const double half = 0.5 * (x_hi - x_lo) * 1.3;
+  const double half = 0.5 * (x_hi - x_lo) * kBrowRegionWidening;
   const Eigen::Vector2d centre(0.5 * (x_lo + x_hi), parts[1].y());
   brow.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half, half),
                                 centre + Eigen::Vector2d(half, half), options.size_px, options.size_px);

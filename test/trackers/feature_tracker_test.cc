@@ -100,6 +100,26 @@ TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[trackers][eyeb
   CHECK(agrees);
 }
 
+TEST_CASE("The eyebrow options refuse corner templates that cannot fit, and no more", "[trackers][eyebrows]") {
+  // At 60 x 60 the corner parts' centres sit 6.9 px inside the sides: a 15 px
+  // wide template cannot be cut there, a 14 px one can.
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  for (const int width : {14, 15}) {
+    facetrack::EyebrowTrackerOptions options;
+    options.size_px = 60;
+    options.template_w_px = width;
+    options.template_h_px = 17;
+    std::string error;
+    const bool ok = options.Check(&error);
+    INFO("template width " << width << ": " << error);
+    CHECK(ok == (width == 14));
+    if (!ok) CHECK(error.find("template_w_px 15") != std::string::npos);
+    for (const bool left : {true, false}) {
+      CHECK(facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, 0.0, options).valid == ok);
+    }
+  }
+}
+
 TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers][eyebrows]") {
   const facetrack::EyebrowTrackerOptions options;
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
@@ -147,9 +167,12 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
   CHECK(pipeline.animation()[unit] == Approx(0.05).margin(0.015));
   // One wrong frame: the brows flash far down for a single frame (a glitch of
   // the video) and drag the estimate with them.
-  const Eigen::VectorXd lowered = Animation({{"raise_l_i_eyebrow", -0.1}, {"raise_l_m_eyebrow", -0.1},
-                                             {"raise_l_o_eyebrow", -0.1}, {"raise_r_i_eyebrow", -0.1},
-                                             {"raise_r_m_eyebrow", -0.1}, {"raise_r_o_eyebrow", -0.1}});
+  const Eigen::VectorXd lowered = Animation({{"raise_l_i_eyebrow", -0.1},
+                                             {"raise_l_m_eyebrow", -0.1},
+                                             {"raise_l_o_eyebrow", -0.1},
+                                             {"raise_r_i_eyebrow", -0.1},
+                                             {"raise_r_m_eyebrow", -0.1},
+                                             {"raise_r_o_eyebrow", -0.1}});
   pipeline.Track(RenderAt(kFrontal, 0.0, lowered));
   const double off = std::abs(pipeline.animation()[unit] - 0.05);
   // Then the raised brows again: back within ten frames.
