@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
 namespace facetrack {
 namespace {
+
+// The rectified mouth spans the corners' distance widened this much.
+constexpr double kMouthRegionWidening = 1.45;
 
 double UnitRate(const CandideModel& model, int unit, int vertex, int axis) {
   if (unit < 0) return 0.0;
@@ -46,6 +50,16 @@ bool MouthTrackerOptions::Check(std::string* error) const {
   }
   if (!(max_yaw_rad > 0.0)) {
     *error = "mouth max_yaw_rad must be > 0";
+    return false;
+  }
+  // The corners' centres sit this far inside the region's sides, and the
+  // Harris refinement may move them harris_window_px further out: their
+  // templates must still be cut there.
+  const double margin = 0.5 * width_px * (1.0 - 1.0 / kMouthRegionWidening) - harris_window_px;
+  if (corner_template_px / 2.0 > margin || corner_template_px / 2.0 > height_px / 2.0 - harris_window_px) {
+    *error = "mouth corner_template_px " + std::to_string(corner_template_px) + " does not fit the corners of a " +
+             std::to_string(width_px) + " x " + std::to_string(height_px) +
+             " px rectified mouth with harris_window_px " + std::to_string(harris_window_px);
     return false;
   }
   return true;
@@ -127,7 +141,7 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   // The region: the mouth corners' span widened 1.45 times, centred on the lip line.
   const Eigen::Vector2d left = shape.col(31).head<2>(), right = shape.col(64).head<2>();
   const Eigen::Vector2d centre = 0.5 * (left + right);
-  const double half_w = 1.45 * 0.5 * (left - right).norm();
+  const double half_w = kMouthRegionWidening * 0.5 * (left - right).norm();
   const double half_h = half_w * options.height_px / options.width_px;
   mouth.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half_w, half_h),
                                  centre + Eigen::Vector2d(half_w, half_h), options.width_px, options.height_px);
@@ -230,8 +244,8 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   for (int part = 0; part < MouthModel::kNumParts; ++part) windows.push_back(SearchArea(mouth, part, options));
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
-    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified,
-                        &mask, windows);  // Step 4a.
+    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified, &mask,
+                        windows);  // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {
       const cv::Mat& templ = mouth.templates[part];
       int sx, sy;
@@ -249,9 +263,9 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
       std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
       double best = 1e300;
       int bi = sx, bj = sy;
-      const cv::Rect corners = cv::Rect(x0 - sx, y0 - sy, nx, ny) &
-                               cv::Rect(0, 0, result.rectified.cols - templ.cols + 1,
-                                        result.rectified.rows - templ.rows + 1);
+      const cv::Rect corners =
+          cv::Rect(x0 - sx, y0 - sy, nx, ny) &
+          cv::Rect(0, 0, result.rectified.cols - templ.cols + 1, result.rectified.rows - templ.rows + 1);
       if (!corners.empty()) {
         const cv::Mat values = MouthSimilarityMap(templ, result.rectified, corners, area_sum_sq, area.area());
         for (int r = 0; r < corners.height; ++r) {

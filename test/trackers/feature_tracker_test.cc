@@ -43,6 +43,25 @@ TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][m
   }
 }
 
+TEST_CASE("The mouth options refuse corner templates that may not fit", "[trackers][mouth]") {
+  // In the 100 x 60 mouth the corners' centres sit 15 px inside the sides and
+  // Harris may move them 4 px out: a 23 px template is always cut, 24 may not be.
+  for (const int size : {23, 24}) {
+    facetrack::MouthTrackerOptions options;
+    options.corner_template_px = size;
+    std::string error;
+    const bool ok = options.Check(&error);
+    INFO("corner template " << size << ": " << error);
+    CHECK(ok == (size == 23));
+    if (ok) {
+      CHECK(facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options)
+                .valid);
+    } else {
+      CHECK(error.find("corner_template_px 24") != std::string::npos);
+    }
+  }
+}
+
 TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth]") {
   const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =
