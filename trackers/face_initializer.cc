@@ -116,13 +116,14 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   bool face_found = false;
   if (!roi.empty() && expected_face_px > 0.0) {
-    const bool every_size = (failed_tries + 1) % options_.redetect_full_search_every == 0;
+    // The whole frame at every size covers roi too; its eyes on the reduced face.
+    if ((failed_tries + 1) % options_.redetect_full_search_every == 0) {
+      return DetectIn(gray, model, {frame, 0.0, 0, true, options_.redetect_eye_face_px}, &face_found);
+    }
     // The eyes on the face reduced to redetect_eye_face_px, but at full
     // resolution on every redetect_full_eyes_every-th try.
     const int eye_face_px =
         (failed_tries + 1) % options_.redetect_full_eyes_every == 0 ? 0 : options_.redetect_eye_face_px;
-    // The whole frame at every size covers roi too; its eyes on the reduced face.
-    if (every_size) return DetectIn(gray, model, {frame, 0.0, 0, true, options_.redetect_eye_face_px}, &face_found);
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
       if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},

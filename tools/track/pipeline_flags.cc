@@ -37,7 +37,7 @@ DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try, and around the "
              "last face at about its size on the others (1: every size on each try, for a face that comes back at "
-             "another size; 10 to 15 ms a frame at 640x480; docs/performance.md).");
+             "another size; 10 to 16 ms a frame at 640x480, more in a slow hour; docs/performance.md).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
@@ -86,7 +86,6 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->focal_px = FLAGS_focal_px;
   return options->Check(error);
 }
-
 
 std::vector<std::string> TrackedUnitsFromFlags() {
   std::vector<std::string> names;
