@@ -59,6 +59,10 @@ DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
 DEFINE_int32(restart_every, 0,
              "Forget the head every N frames, so the next frame re-detects it as after a head loss: to measure "
              "re-detection against the ground truth (0: never).");
+DEFINE_string(start_csv, "",
+              "Start from the pose of frame 1 in this CSV (the conventions' columns, e.g. a ground truth) instead of "
+              "detecting the face: the thesis's protocol of starting from the truth (5.1.1). A batch takes a folder "
+              "and reads <name>.csv there per input.");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
 DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
@@ -111,6 +115,10 @@ int main(int argc, char** argv) {
     if (FLAGS_jobs < 0 || FLAGS_jobs > 256) {
       return Fail(kExitBadFlags, "--jobs must be in 0..256, got " + std::to_string(FLAGS_jobs));
     }
+    if (!FLAGS_start_csv.empty() && !std::filesystem::is_directory(FLAGS_start_csv)) {
+      return Fail(kExitBadFlags, "--start_csv in a batch must be a folder of <name>.csv: " + FLAGS_start_csv);
+    }
+    batch_options.start_csv_dir = FLAGS_start_csv;
     if (FLAGS_input_timeout_s < 0) {
       return Fail(kExitBadFlags, "--input_timeout_s must be >= 0, got " + std::to_string(FLAGS_input_timeout_s));
     }
@@ -177,6 +185,7 @@ int main(int argc, char** argv) {
     request.input.camera = FLAGS_camera;
   }
   request.out_csv = FLAGS_out_csv;
+  request.start_csv = FLAGS_start_csv;
   request.overlay = FLAGS_overlay;
   request.contact_sheet = FLAGS_contact_sheet;
   request.mouth_figure = FLAGS_mouth_figure;

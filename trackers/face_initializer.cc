@@ -255,41 +255,52 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       init.right_eye = best_r;
       init.left_eye = best_l;
       init.pose = PoseFromEyes(model, best_r, best_l);
-      init.mouth_model_y = kModelLipLineY;
-      if (options_.locate_mouth) {
-        // No mouth cascade ships with OpenCV 4: the lip line is the darkest
-        // row of the face's lower middle, sampled in model coordinates through
-        // the eye-based pose (docs/decisions.md).
-        const PoseCamera<double> camera(init.pose.data());
-        double darkest = 1e300;
-        std::vector<double> profile;
-        const double y_from = -0.33, y_to = -0.62, step = 0.005;
-        for (double y = y_from; y >= y_to; y -= step) {
-          double sum = 0.0;
-          int n = 0;
-          for (double x = -0.12; x <= 0.12; x += 0.02) {
-            const Eigen::Vector2d uv = camera.Project(Eigen::Vector3d(x, y, 0.1));
-            if (!InsideImage(uv.x(), uv.y(), gray.cols, gray.rows)) continue;
-            sum += SampleBilinear(gray, uv.x(), uv.y());
-            ++n;
-          }
-          profile.push_back(n > 0 ? sum / n : 1e300);
-        }
-        // Smooth over three rows, take the minimum.
-        for (size_t k = 1; k + 1 < profile.size(); ++k) {
-          const double v = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
-          if (v < darkest) {
-            darkest = v;
-            init.mouth_model_y = y_from - k * step;
-          }
-        }
-        // eq. 18: the shape unit that moves the model's lip line there.
-        init.mouth_shape = std::clamp(options_.mouth_shape_factor * (init.mouth_model_y - kModelLipLineY), -1.5, 1.5);
-      }
+      LocateMouth(gray, &init);
       return init;
     }
   }
   return std::nullopt;
+}
+
+void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init) const {
+  init->mouth_model_y = kModelLipLineY;
+  init->mouth_shape = 0.0;
+  if (!options_.locate_mouth) return;
+  // No mouth cascade ships with OpenCV 4: the lip line is the darkest row of
+  // the face's lower middle, sampled in model coordinates through the pose
+  // (docs/decisions.md).
+  const PoseCamera<double> camera(init->pose.data());
+  double darkest = 1e300;
+  std::vector<double> profile;
+  const double y_from = -0.33, y_to = -0.62, step = 0.005;
+  for (double y = y_from; y >= y_to; y -= step) {
+    double sum = 0.0;
+    int n = 0;
+    for (double x = -0.12; x <= 0.12; x += 0.02) {
+      const Eigen::Vector2d uv = camera.Project(Eigen::Vector3d(x, y, 0.1));
+      if (!InsideImage(uv.x(), uv.y(), gray.cols, gray.rows)) continue;
+      sum += SampleBilinear(gray, uv.x(), uv.y());
+      ++n;
+    }
+    profile.push_back(n > 0 ? sum / n : 1e300);
+  }
+  // Smooth over three rows, take the minimum.
+  for (size_t k = 1; k + 1 < profile.size(); ++k) {
+    const double v = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
+    if (v < darkest) {
+      darkest = v;
+      init->mouth_model_y = y_from - k * step;
+    }
+  }
+  // eq. 18: the shape unit that moves the model's lip line there.
+  init->mouth_shape = std::clamp(options_.mouth_shape_factor * (init->mouth_model_y - kModelLipLineY), -1.5, 1.5);
+}
+
+FaceInitialization FaceInitializer::PlaceAt(const cv::Mat& gray, const Pose& pose) const {
+  FaceInitialization init;
+  init.pose = pose;
+  LocateMouth(gray, &init);
+  return init;
 }
 
 }  // namespace facetrack

@@ -89,7 +89,15 @@ class FaceInitializer {
                                            const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
                                            int failed_tries = 0);
 
+ // The placement at a pose given by the caller instead of detected: eq. 18's
+  // mouth shape unit located in the 8-bit grey frame through that pose; no
+  // face box or eyes.
+  FaceInitialization PlaceAt(const cv::Mat& gray, const Pose& pose) const;
+
  private:
+  // eq. 18: init->mouth_shape (and mouth_model_y) from the lip line found in
+  // gray through init->pose (options: locate_mouth).
+  void LocateMouth(const cv::Mat& gray, FaceInitialization* init) const;
   // One search: a region; the face's expected width there (0: every size)
   // and the width it is reduced to for the face cascade; a re-detection (its
   // face cascade, and its eye search bounded in time) or a first detection;

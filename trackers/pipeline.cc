@@ -213,7 +213,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
     expected_face_px = face_box_per_scale_ * pose_.scale();
   }
   const std::optional<FaceInitialization> found =
-      initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_);
+      start_pose_ ? initializer_.PlaceAt(gray, *start_pose_)
+                  : initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
     ++failed_detections_;
@@ -225,7 +226,9 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
-  face_box_per_scale_ = found->face.width / pose_.scale();  // For a later re-detection's size.
+  // For a later re-detection's size (a given start has no box: kept as it was).
+  if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
+  start_pose_.reset();
   template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid,
                                   options_.rigid_template ? deformable_ : std::vector<bool>());
   template_state_ = InitialTemplateState(template_);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,17 @@ class Pipeline {
   // where the face was last seen.
   void Restart() { tracking_ = false; }
 
+  // Places the model at `pose` in the next frame instead of detecting the
+  // face: 4.2.1's roll, scale and position given, eq. 18's mouth shape unit
+  // still located in that frame. For a caller with a face detector of its
+  // own, and for the evaluation that starts from the ground truth, as the
+  // thesis does on the Boston set (5.1.1; docs/head_tracking_results.md).
+  // Forgets the tracked head as Restart() does; a later loss re-detects.
+  void StartAt(const Pose& pose) {
+    start_pose_ = pose;
+    tracking_ = false;
+  }
+
   // The model's current shape (identity and expression), for drawing and CSVs.
   const Eigen::Matrix3Xd& shape() const { return shape_; }
   // The animation parameters (alpha of eq. 5), one per model unit; the
@@ -160,6 +172,7 @@ class Pipeline {
   EyebrowModel eyebrows_[2];  // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
+  std::optional<Pose> start_pose_;  // StartAt()'s pose, until the frame that places the model there.
   int failed_detections_ = 0;  // Detector frames without a face since the last placement (the search schedule).
   cv::Rect last_face_;
   // The Viola-Jones box's width per unit of pose scale when the model was

@@ -48,6 +48,21 @@ facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 he
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/restart.csv
                    --restart_every=2)
 set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
+# Started from the ground truth's frame 1 (the thesis's protocol): every
+# pose error under 0.5 deg and 0.5 px on the four frames, read from the table.
+facetrack_cli_test(track_start_csv 0 "4 frames, tracked 4 \\(100.0%\\), 0 head losses"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/start.csv
+                   --start_csv=${cli_out}/synth/lenna_zrot_fast.csv)
+set_tests_properties(cli:track_start_csv PROPERTIES FIXTURES_REQUIRED synth_video FIXTURES_SETUP start_csv)
+facetrack_cli_test(eval_scores_start 0 "lenna_zrot_fast \\| 0\\.[0-4][0-9] \\| 0\\.[0-4][0-9] \\| 0\\.[0-4][0-9] \\| [0-9.]+ \\| 0\\.[0-4][0-9] \\| 0\\.[0-4][0-9] \\| 0\\.[0-4][0-9] \\|"
+                   ${eval_tool} --tracked=${cli_out}/start.csv --truth=${cli_out}/synth/lenna_zrot_fast.csv)
+set_tests_properties(cli:eval_scores_start PROPERTIES FIXTURES_REQUIRED start_csv)
+facetrack_cli_test(track_start_csv_missing 1 "no_such.csv: cannot open the CSV file"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/x.csv
+                   --start_csv=${cli_out}/no_such.csv)
+set_tests_properties(cli:track_start_csv_missing PROPERTIES FIXTURES_REQUIRED synth_video)
+facetrack_cli_test(track_start_csv_batch_file 2 "--start_csv in a batch must be a folder"
+                   ${track_tool} --video=a.avi --out_dir=${cli_out}/x --start_csv=${cli_out}/no_such.csv)
 facetrack_cli_test(eval_scores_track 0 "lenna_zrot_fast \\| [0-9]+\\.[0-9]+ \\|.*0/4 \\| 0 \\|"
                    ${eval_tool} --tracked=${cli_out}/track.csv --truth=${cli_out}/synth/lenna_zrot_fast.csv)
 set_tests_properties(cli:eval_scores_track PROPERTIES FIXTURES_REQUIRED track_csv)

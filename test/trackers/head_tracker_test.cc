@@ -398,6 +398,43 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
   CHECK(max_translation_drift_px < 4.0);
 }
 
+TEST_CASE("A pipeline started at a given pose tracks from it, without the detector", "[trackers][pipeline]") {
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  auto truth_at = [](int f) {
+    const double t = f / 40.0;
+    return Pose(6 * kDeg * std::sin(2 * M_PI * t), 15 * kDeg * std::sin(2 * M_PI * t), 0.0, 130.0,
+                320.0 + 30.0 * std::sin(2 * M_PI * t), 240.0);
+  };
+  // A start the detector could not give: a third of the way into the motion.
+  pipeline.StartAt(truth_at(5));
+  double max_rotation_error_deg = 0.0, max_translation_error_px = 0.0;
+  for (int f = 5; f < 45; ++f) {
+    const Pose truth = truth_at(f);
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
+    REQUIRE(r.success);
+    CHECK(r.initialized == (f == 5));
+    if (f == 5) {
+      for (int k = 0; k < Pose::kSize; ++k) CHECK(r.pose.params[k] == truth.params[k]);
+    }
+    for (int k = 0; k < 3; ++k)
+      max_rotation_error_deg = std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
+    max_translation_error_px =
+        std::max(max_translation_error_px, std::hypot(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty()));
+  }
+  INFO("max rotation error " << max_rotation_error_deg << " deg, translation " << max_translation_error_px << " px");
+  // Absolute errors: no placement error to carry.
+  CHECK(max_rotation_error_deg < 1.0);
+  CHECK(max_translation_error_px < 1.0);
+  // Forgotten once used: a restart detects the face again, here 21 px to the
+  // left of the start given.
+  pipeline.Restart();
+  const facetrack::FrameResult again = pipeline.Track(facetrack::test::RenderAt(Pose(0, 0, 0, 130.0, 320.0, 240.0)));
+  REQUIRE(again.initialized);
+  CHECK(std::abs(again.pose.tx() - 320.0) < 5.0);
+}
+
 TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trackers][pipeline]") {
   // The Lucas-Kanade pyramids cover a region around the face that moves
   // with it and changes size as it grows: the face must be followed through

@@ -392,6 +392,7 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
       request.overlay = o.overlay;
       request.contact_sheet = o.sheet;
       request.progress = false;
+      if (!options.start_csv_dir.empty()) request.start_csv = (fs::path(options.start_csv_dir) / (in.name + ".csv")).string();
       TrackReport report;
       try {
         report = TrackOne(pipeline, request);

@@ -43,6 +43,7 @@ struct BatchOptions {
   bool overlays = false;        // <name>.overlay.avi per input.
   bool contact_sheets = false;  // <name>.sheet.jpg per input.
   TrackRequest base;            // max_frames, vertices, au_names for every input.
+  std::string start_csv_dir;    // Optional: each input starts from the frame 1 of <dir>/<name>.csv (start_csv).
   int input_timeout_s = 0;      // An input's process is killed after this long (status 4); 0: no limit.
 };
 

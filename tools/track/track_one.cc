@@ -105,11 +105,33 @@ TrackReport Failed(TrackReport report, int status, std::string message) {
 
 }  // namespace
 
+bool ReadStartPose(const std::string& path, Pose* pose, std::string* error) {
+  std::vector<TrackingRow> rows;
+  if (!ReadTrackingCsv(path, {}, &rows, error)) return false;
+  for (const TrackingRow& row : rows) {
+    if (row.frame != 1) continue;
+    if (!row.success) break;
+    if (!(row.pose.scale() > 0.0)) {
+      *error = path + ": frame 1 has a scale of " + std::to_string(row.pose.scale()) + ", not a pose to start from";
+      return false;
+    }
+    *pose = row.pose;
+    return true;
+  }
+  *error = path + ": no frame 1 with success = 1, so no pose to start from";
+  return false;
+}
+
 TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   TrackReport report;
   const CandideModel& model = pipeline->model();
   FrameSource source;
   std::string error;
+  if (!request.start_csv.empty()) {
+    Pose start;
+    if (!ReadStartPose(request.start_csv, &start, &error)) return Failed(report, kInputBad, error);
+    pipeline->StartAt(start);
+  }
   if (!source.Open(request.input, &error)) return Failed(report, kInputBad, error);
   if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
   std::vector<int> au_index;

@@ -24,6 +24,9 @@ struct TrackRequest {
   std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
   int max_frames = 0;         // 0: all.
   int restart_every = 0;      // Pipeline::Restart() after every N frames (0: never).
+  // Optional CSV of the conventions (a ground truth): the pose of its frame 1
+  // starts the tracker (Pipeline::StartAt) instead of the face detector.
+  std::string start_csv;
   bool vertices = false;      // The x_i, y_i columns.
   bool progress = false;      // A progress line on stderr.
   bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
@@ -40,6 +43,10 @@ struct TrackReport {
   double median_ms = 0.0;                     // Tracking, per frame.
   StageTimings stages;
 };
+
+// The pose of frame 1 in a CSV of the conventions (start_csv); false with a
+// message naming the file when it cannot be read or frame 1 has no pose.
+bool ReadStartPose(const std::string& path, Pose* pose, std::string* error);
 
 // Tracks request.input with a freshly initialised pipeline and writes the
 // outputs, each to a temporary name renamed when complete: a failure leaves
