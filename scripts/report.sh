@@ -69,7 +69,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "  away, though: it is a misplacement of the model on the head, which turns and scales with the head. A"
   echo "  model origin 2 px off the true pivot gives translation errors of 2 px x 2 sin(theta / 2) under a roll of"
   echo "  theta. A model too large or shifted gives the template's points the depths of other parts of the face,"
-  echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.19 deg from the truth, 1.11 from Viola-Jones."
+  echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.18 deg from the truth, 1.11 from Viola-Jones."
   echo "- **Viola-Jones start, absolute**: the same run against the truth as rendered."
   echo
   echo "The placement itself, over the 42 first frames of the set: scale -0.1 % +- 4.1 %, roll -0.7 +- 0.7 deg,"

@@ -14,6 +14,7 @@ namespace facetrack {
 namespace {
 
 constexpr double kModelLipLineY = -0.461;  // Vertices 81-84, 87, 40: where the lips meet.
+constexpr double kLipEdgeSearch = 0.05;    // Model units below the darkest row searched for the lower lip's brightest.
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
   if (std::filesystem::path(name).is_absolute()) return name;
@@ -284,14 +285,38 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
     }
     profile.push_back(n > 0 ? sum / n : 1e300);
   }
-  // Smooth over three rows, take the minimum.
+  // Smoothed over three rows. The darkest row is the upper lip, the darker
+  // of the two lips in grey; the lips meet at its lower edge: where the
+  // profile, going down, is half-way from that minimum to the brightest row
+  // within kLipEdgeSearch below it (the lower lip). Taking the darkest row
+  // itself put the lip line 0.02 to 0.04 model units high on both faces of
+  // the synthetic set (docs/decisions.md).
+  std::vector<double> smooth(profile.size(), 1e300);
+  size_t k_min = 0;
   for (size_t k = 1; k + 1 < profile.size(); ++k) {
-    const double v = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
-    if (v < darkest) {
-      darkest = v;
-      init->mouth_model_y = y_from - k * step;
+    smooth[k] = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
+    if (smooth[k] < darkest) {
+      darkest = smooth[k];
+      k_min = k;
     }
   }
+  if (k_min == 0) return;  // No row inside the image.
+  double edge_k = static_cast<double>(k_min);
+  const size_t k_end = std::min(profile.size() - 1, k_min + static_cast<size_t>(kLipEdgeSearch / step + 0.5));
+  size_t k_max = k_min;
+  for (size_t k = k_min + 1; k < k_end; ++k) {
+    if (smooth[k] < 1e300 && smooth[k] > smooth[k_max]) k_max = k;
+  }
+  if (k_max > k_min) {
+    const double half = 0.5 * (darkest + smooth[k_max]);
+    for (size_t k = k_min + 1; k <= k_max; ++k) {
+      if (smooth[k] >= half) {
+        edge_k = (k - 1) + (half - smooth[k - 1]) / (smooth[k] - smooth[k - 1]);
+        break;
+      }
+    }
+  }
+  init->mouth_model_y = y_from - edge_k * step;
   // eq. 18: the shape unit that moves the model's lip line there.
   init->mouth_shape = std::clamp(options_.mouth_shape_factor * (init->mouth_model_y - kModelLipLineY), -1.5, 1.5);
 }

@@ -48,6 +48,14 @@ bool MouthTrackerOptions::Check(std::string* error) const {
     *error = "mouth template sizes, search ranges or iterations out of range";
     return false;
   }
+  // The lips meet about half-way down the region: each lip template, with
+  // its gap to that line, must fit in its half.
+  if (lip_template_gap_px < 0 || lip_template_gap_px + lip_template_h_px > height_px / 2) {
+    *error = "mouth lip_template_gap_px " + std::to_string(lip_template_gap_px) + " with lip_template_h_px " +
+             std::to_string(lip_template_h_px) + " does not fit half of a " + std::to_string(height_px) +
+             " px high rectified mouth (gap >= 0, gap + height <= " + std::to_string(height_px / 2) + ")";
+    return false;
+  }
   if (!(max_yaw_rad > 0.0)) {
     *error = "mouth max_yaw_rad must be > 0";
     return false;
@@ -149,10 +157,12 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   mouth.region.Render(image, shape, model.triangles, pose, focal_px, &rectified, &mask);  // Algorithm 1, step 1.
 
   // Step 2: the parts' locations, projected from the model; the corners refined with Harris.
-  // The lip templates border the line where the lips meet (vertices 87 above,
-  // 40 below), its darkest and most contrasted feature: the upper one just
-  // above it, the lower one just below.
-  const double half_lip = options.lip_template_h_px / 2.0;
+  // The lip templates lie on either side of the line where the lips meet
+  // (vertices 87 above, 40 below), lip_template_gap_px away from it: the
+  // upper one above, the lower one below. The gap keeps the mouth's dark
+  // inside, which shows there as the lips part, out of both templates
+  // (docs/feature_tracking.md).
+  const double half_lip = options.lip_template_h_px / 2.0 + options.lip_template_gap_px;
   mouth.origins[MouthModel::kUpperLip] = mouth.region.ToPixel(shape.col(87).head<2>()) - Eigen::Vector2d(0, half_lip);
   mouth.origins[MouthModel::kLowerLip] = mouth.region.ToPixel(shape.col(40).head<2>()) + Eigen::Vector2d(0, half_lip);
   mouth.origins[MouthModel::kLeftCorner] = mouth.region.ToPixel(left);

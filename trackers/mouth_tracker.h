@@ -17,6 +17,9 @@ struct MouthTrackerOptions {
   int height_px = 60;           // >= 24.
   int lip_template_w_px = 30;   // Lip templates, rectified pixels. >= 6.
   int lip_template_h_px = 12;   // >= 4.
+  // Rectified pixels between the lip line and each lip template (0: the
+  // templates border it). >= 0, and gap + lip_template_h_px <= height_px / 2.
+  int lip_template_gap_px = 4;
   int corner_template_px = 12;  // Corner templates (square). >= 5.
   int lip_search_px = 14;       // Vertical search of the lower lip (the jaw), +- rectified pixels. >= 1.
   int upper_lip_search_px = 6;  // Vertical search of the upper lip, which moves less, +- rectified pixels. >= 1.

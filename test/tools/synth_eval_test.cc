@@ -138,6 +138,17 @@ TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips
   CHECK(written[1].pose.ry() == Approx(30 * kDeg * std::sin(2 * 3.14159265358979323846 / 100.0)).margin(1e-9));
 }
 
+TEST_CASE("Every sequence of the standard set starts frontal and neutral", "[tools][synth]") {
+  // The initialisation places a frontal model (4.2.1) and cuts the mouth and
+  // eyebrow templates from a neutral face (4.3): frame 1 must be both.
+  for (const facetrack::SequenceSpec& spec : facetrack::StandardSet()) {
+    INFO(spec.name);
+    const facetrack::Pose pose = facetrack::PoseAt(spec, 0.0);
+    for (int k = 0; k < 3; ++k) CHECK(std::abs(pose.params[k]) < 1e-9);
+    for (const double alpha : facetrack::AnimationAt(spec, 0.0)) CHECK(std::abs(alpha) < 1e-9);
+  }
+}
+
 TEST_CASE("An occluder's covered share of the face is measured", "[tools][synth]") {
   facetrack::SequenceSpec spec;
   spec.name = "occ";

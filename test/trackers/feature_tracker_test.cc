@@ -62,6 +62,19 @@ TEST_CASE("The mouth options refuse corner templates that may not fit", "[tracke
   }
 }
 
+TEST_CASE("The mouth options refuse lip templates that leave their half of the mouth", "[trackers][mouth]") {
+  // 60 px high, 12 px templates: a gap of 18 px still fits in the 30 px half; 19 does not, nor a negative one.
+  auto refusal = [](int gap) {
+    facetrack::MouthTrackerOptions options;
+    options.lip_template_gap_px = gap;
+    std::string error;
+    return options.Check(&error) ? std::string() : error;
+  };
+  CHECK(refusal(18).empty());
+  CHECK_THAT(refusal(19), Catch::Matchers::Contains("lip_template_gap_px 19"));
+  CHECK_THAT(refusal(-1), Catch::Matchers::Contains("lip_template_gap_px -1"));
+}
+
 TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth]") {
   const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =

@@ -127,6 +127,25 @@ TEST_CASE("The initialiser places the model on a rendered frontal face", "[track
   CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide()).has_value());
 }
 
+TEST_CASE("A given placement locates the lip line (eq. 18) at the upper lip's lower edge", "[trackers][init]") {
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  const Pose truth(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const facetrack::FaceInitialization placed =
+      init.PlaceAt(facetrack::test::Gray(facetrack::test::RenderAt(truth)), truth);
+  CHECK(placed.pose.params == truth.params);
+  // Where the rendered model's lips meet (its mouth shape unit moves them 0.1
+  // model units a step), in pixels at this scale. Takeo's lips are parted on
+  // the photo, the teeth showing: the upper lip's lower edge, which the search
+  // finds, lies 3 px above the fitted lip line (the darkest row, the rule
+  // before, 5 px).
+  const double rendered_y = -0.461 + 0.1 * facetrack::test::Face().identity[10];
+  const double error_px = (placed.mouth_model_y - rendered_y) * truth.scale();
+  INFO("lip line " << placed.mouth_model_y << " against " << rendered_y << ": " << error_px << " px");
+  CHECK(std::abs(error_px) < 4.0);
+}
+
 TEST_CASE("A re-detection searches the known size, and every size on its n-th try", "[trackers][init]") {
   facetrack::FaceInitializer init;
   std::string error;

@@ -212,9 +212,11 @@ std::vector<SequenceSpec> StandardSet() {
       mouth.frames = 200;
       mouth.aus[1].waves.push_back({0.25, 50.0, -kPi / 2});  // jaw drop 0..0.5
       mouth.aus[1].base = 0.25;
+      // Every unit at 0 in frame 1: the templates are cut from the first
+      // frame's mouth, which the tracker takes as neutral (4.3.2).
       mouth.aus[0].waves.push_back({0.15, 80.0, 0.0});  // upper lip raiser
-      mouth.aus[2].waves.push_back({0.25, 64.0, 1.0});  // lip stretcher
-      mouth.aus[3].waves.push_back({0.3, 110.0, 2.0});  // lip corner depressor
+      mouth.aus[2].waves.push_back({0.25, 64.0, 0.0});  // lip stretcher
+      mouth.aus[3].waves.push_back({0.3, 110.0, 0.0});  // lip corner depressor
       SequenceSpec brows = base(moving ? "eyebrows_moving" : "eyebrows_still");
       brows.frames = 200;
       for (int k = 4; k < 10; ++k) brows.aus[k].waves.push_back({0.05, 40.0 + 7.0 * k, 0.0});
