@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,7 @@ namespace facetrack {
 namespace {
 
 constexpr double kModelLipLineY = -0.461;  // Vertices 81-84, 87, 40: where the lips meet.
+constexpr double kSmallestFacePx = 24.0;   // The LBP face cascade's window.
 constexpr double kLipEdgeSearch = 0.05;    // Model units below the darkest row searched for the lower lip's brightest.
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
@@ -55,6 +57,17 @@ bool FaceInitializerOptions::Check(std::string* error) const {
     *error =
         "redetect_size_range must be > 1, redetect_face_px and redetect_wide_face_px >= 40, redetect_eye_face_px "
         "0 or >= 80";
+    return false;
+  }
+  if (redetect_full_eye_face_px != 0 && redetect_full_eye_face_px < redetect_eye_face_px) {
+    *error = "redetect_full_eye_face_px must be 0 (full resolution) or >= redetect_eye_face_px (" +
+             std::to_string(redetect_eye_face_px) + "), got " + std::to_string(redetect_full_eye_face_px);
+    return false;
+  }
+  if (redetect_split_face_px < kSmallestFacePx) {
+    char got[32];
+    std::snprintf(got, sizeof(got), "%g", redetect_split_face_px);
+    *error = std::string("redetect_split_face_px must be >= 24, got ") + got;
     return false;
   }
   if (redetect_full_search_every < 1 || redetect_full_eyes_every < 1) {
@@ -112,19 +125,41 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
                                                           const cv::Rect& roi, double expected_face_px,
-                                                          int failed_tries) {
+                                                          int failed_tries, cv::Rect* seen_face,
+                                                          bool seen_before) {
   CHECK_EQ(gray.type(), CV_8UC1);
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   bool face_found = false;
+  if (seen_face != nullptr) *seen_face = cv::Rect();
   if (!roi.empty() && expected_face_px > 0.0) {
-    // The whole frame at every size covers roi too; its eyes on the reduced face.
-    if ((failed_tries + 1) % options_.redetect_full_search_every == 0) {
-      return DetectIn(gray, model, {frame, 0.0, 0, true, options_.redetect_eye_face_px}, &face_found);
+    // The whole frame at every size covers roi too, in two halves on two
+    // tries in a row: the faces below redetect_split_face_px, then those
+    // above on an image reduced further (every = 1: the halves in turn on
+    // every try). Its eyes on the reduced face, or, with seen_face, on the
+    // next try. No frame pays for more than one of these.
+    const int every = options_.redetect_full_search_every;
+    const int t = failed_tries;
+    const bool small_half = every == 1 ? t % 2 == 0 : (t + 1) % every == 0;
+    const bool large_half = every == 1 ? t % 2 == 1 : t % every == 0 && t > 0;
+    if (!seen_before && (small_half || large_half)) {
+      Search every_size{frame, 0.0, 0, true, options_.redetect_eye_face_px};
+      const double split = options_.redetect_split_face_px;
+      if (small_half) {
+        every_size.max_face_px = split;
+      } else {
+        every_size.min_face_px = split;
+        every_size.reduce = std::min(1.0, std::min(static_cast<double>(options_.detect_width_px) / frame.width,
+                                                   kSmallestFacePx / split));
+      }
+      every_size.seen_face = seen_face;
+      if (small_half && options_.min_face_px >= split) return std::nullopt;  // Nothing that small is searched for.
+      return DetectIn(gray, model, every_size, &face_found);
     }
-    // The eyes on the face reduced to redetect_eye_face_px, but at full
-    // resolution on every redetect_full_eyes_every-th try.
-    const int eye_face_px =
-        (failed_tries + 1) % options_.redetect_full_eyes_every == 0 ? 0 : options_.redetect_eye_face_px;
+    // The eyes on the face reduced to redetect_eye_face_px, but reduced only
+    // to redetect_full_eye_face_px on every redetect_full_eyes_every-th try.
+    const int eye_face_px = (failed_tries + 1) % options_.redetect_full_eyes_every == 0
+                                ? options_.redetect_full_eye_face_px
+                                : options_.redetect_eye_face_px;
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
       if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
@@ -149,15 +184,19 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
   const cv::Rect& region = search.region;
   const double expected_face_px = search.expected_face_px;
   const bool known_size = expected_face_px > 0.0;
-  const double reduce = known_size ? std::min(1.0, search.reduced_face_px / expected_face_px)
-                                   : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
+  const double reduce = known_size          ? std::min(1.0, search.reduced_face_px / expected_face_px)
+                       : search.reduce > 0.0 ? search.reduce
+                                             : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
   cv::equalizeHist(small, small);
+  const double smallest = search.min_face_px > 0.0 ? search.min_face_px : options_.min_face_px;
   const int min_face = known_size
                            ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
-                           : std::max(20, static_cast<int>(options_.min_face_px * reduce));
-  const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range) : 0;
+                           : std::max(20, static_cast<int>(smallest * reduce));
+  const int max_face = known_size                 ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range)
+                       : search.max_face_px > 0.0 ? static_cast<int>(std::ceil(search.max_face_px * reduce))
+                                                  : 0;
   // Each face cascade in turn (a re-detection's one), until a face of it
   // shows two eyes.
   *face_found = false;
@@ -169,6 +208,15 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
                                   cv::Size(max_face, max_face));
     *face_found = *face_found || !faces.empty();
     std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+    if (search.seen_face != nullptr) {
+      // The eyes are left to the next try, around the largest face.
+      if (!faces.empty()) {
+        const cv::Rect& f = faces.front();
+        *search.seen_face = cv::Rect(region.x + cvRound(f.x / reduce), region.y + cvRound(f.y / reduce),
+                                     cvRound(f.width / reduce), cvRound(f.height / reduce));
+      }
+      return std::nullopt;
+    }
     for (const cv::Rect& f_small : faces) {
       const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
                           cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));

@@ -41,14 +41,17 @@ struct FaceInitializerOptions {
   //   redetect_face_cascade, on the region reduced so that the expected face
   //   is redetect_face_px wide;
   // - the eyes (0.15 to 0.42 face widths, not 0.1 to 0.5 as at a first
-  //   detection) on the face reduced to redetect_eye_face_px, but at full
-  //   resolution on every redetect_full_eyes_every-th try;
+  //   detection) on the face reduced to redetect_eye_face_px, but to
+  //   redetect_full_eye_face_px (0: full resolution) on every
+  //   redetect_full_eyes_every-th try;
   // - a face found there without a pair of eyes ends the frame's search (its
   //   eyes do not show in this frame); where none was found, the whole frame
   //   at the known size, reduced so that the face is redetect_wide_face_px;
-  // - on every redetect_full_search_every-th try (1: on every one), instead
-  //   of all that, the whole frame at every size, the eyes on the reduced
-  //   face.
+  // - on every redetect_full_search_every-th try and the one after it,
+  //   instead of all that, the whole frame at every size, in two halves: the
+  //   faces below redetect_split_face_px on the first, those above on the
+  //   second (on an image where that size is the cascade's 24 px window);
+  //   the eyes on the reduced face (1: the halves in turn on every try).
   // A first detection searches every size with every cascade in
   // face_cascades, the eyes at full resolution (docs/decisions.md,
   // "Re-detection").
@@ -58,6 +61,12 @@ struct FaceInitializerOptions {
   int redetect_eye_face_px = 120;       // 0 or >= 80.
   int redetect_full_search_every = 15;  // >= 1.
   int redetect_full_eyes_every = 2;     // >= 1.
+  // The face's width for those tries' eye search: at full resolution a
+  // 200 px face's two eye cascades took 16 to 18 ms (docs/performance.md).
+  int redetect_full_eye_face_px = 160;  // 0 or >= redetect_eye_face_px.
+  // Where the every-size search splits, full-frame pixels: 80 gives two
+  // halves of 4 to 6 ms at 640x480 where the whole took 14. >= 24.
+  double redetect_split_face_px = 80.0;
   bool Check(std::string* error) const;
 };
 
@@ -84,10 +93,16 @@ class FaceInitializer {
   // size there), a re-detection after failed_tries failed ones: roi at about
   // that size, then, unless a face showed in roi without its eyes, the whole
   // frame at about that size; the whole frame at every size alone on the
-  // redetect_full_search_every-th try (the options).
+  // redetect_full_search_every-th try (the options). With seen_face, that
+  // every-size try only looks for faces: it returns nothing and sets
+  // *seen_face to the largest face's box (empty when none), and the next
+  // try, given that box as roi, its width as expected_face_px and
+  // seen_before, searches it for its eyes at that size (the Pipeline does
+  // this: no frame pays for both searches).
   std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
                                            const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
-                                           int failed_tries = 0);
+                                           int failed_tries = 0, cv::Rect* seen_face = nullptr,
+                                           bool seen_before = false);
 
  // The placement at a pose given by the caller instead of detected: eq. 18's
   // mouth shape unit located in the 8-bit grey frame through that pose; no
@@ -108,6 +123,10 @@ class FaceInitializer {
     int reduced_face_px = 0;
     bool redetection = false;
     int eye_face_px = 0;
+    cv::Rect* seen_face = nullptr;  // Given: faces only, the largest's box here, no eyes searched.
+    // Without an expected size: the sizes searched (full-frame pixels, 0:
+    // min_face_px and no limit) and the reduction (0: to detect_width_px).
+    double min_face_px = 0.0, max_face_px = 0.0, reduce = 0.0;
   };
   // *face_found tells whether any face was found, with or without eyes.
   std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const Search& search,

@@ -203,24 +203,28 @@ void Pipeline::BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain
 
 bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
   const auto t0 = Clock::now();
+  // Around where the face was last seen (or, after an every-size try that
+  // found one, around that face), twice its size, at about its size; the
+  // failed tries since decide how thorough (FaceInitializerOptions).
+  const bool seen_before = !seen_face_.empty();
+  const cv::Rect around = seen_before ? seen_face_ : last_face_;
   cv::Rect roi;
   double expected_face_px = 0.0;
-  if (!last_face_.empty()) {
-    // Around where the face was last seen, twice its size, at about its
-    // size; the failed tries since decide how thorough (FaceInitializerOptions).
-    roi = cv::Rect(last_face_.x - last_face_.width / 2, last_face_.y - last_face_.height / 2, last_face_.width * 2,
-                   last_face_.height * 2);
-    expected_face_px = face_box_per_scale_ * pose_.scale();
+  if (!around.empty()) {
+    roi = cv::Rect(around.x - around.width / 2, around.y - around.height / 2, around.width * 2, around.height * 2);
+    expected_face_px = seen_before ? seen_face_.width : face_box_per_scale_ * pose_.scale();
   }
   const std::optional<FaceInitialization> found =
       start_pose_ ? initializer_.PlaceAt(gray, *start_pose_)
-                  : initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_);
+                  : initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_, &seen_face_,
+                                        seen_before);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
     ++failed_detections_;
     return false;
   }
   failed_detections_ = 0;
+  seen_face_ = cv::Rect();
   shape_params_.setZero();
   shape_params_[mouth_shape_unit_] = found->mouth_shape;  // eq. 18
   animation_params_.setZero();
@@ -316,6 +320,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     previous_pyramid_.clear();
     pyramid_.clear();
     last_face_ = cv::Rect();
+    seen_face_ = cv::Rect();
     failed_detections_ = 0;
     frame_size_ = frame.size();
   }

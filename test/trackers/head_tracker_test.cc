@@ -163,13 +163,27 @@ TEST_CASE("A re-detection searches the known size, and every size on its n-th tr
   CHECK(moved->pose.scale() == Approx(first->pose.scale()).epsilon(0.05));
   CHECK(std::abs(moved->pose.tx() - first->pose.tx()) < 5.0);
   // Expected at a third of its size: outside the known sizes (1/1.6 to 1.6
-  // times), found only by the search at every size, on the 15th try.
+  // times), found only by the search at every size: not on the 15th try,
+  // which searches the faces below 80 px, but on the 16th, the larger ones.
   const int every_n = facetrack::FaceInitializerOptions().redetect_full_search_every;
+  REQUIRE(size > facetrack::FaceInitializerOptions().redetect_split_face_px);
   CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, 0).has_value());
   CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n - 2).has_value());
-  const auto every = init.Detect(gray, Candide(), corner, size / 3.0, every_n - 1);
+  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n - 1).has_value());
+  const auto every = init.Detect(gray, Candide(), corner, size / 3.0, every_n);
   REQUIRE(every.has_value());
   CHECK(every->pose.scale() == Approx(first->pose.scale()).epsilon(0.02));
+  // With seen_face that try finds the face but leaves its eyes to the next,
+  // which searches there at that size.
+  cv::Rect seen;
+  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n, &seen).has_value());
+  REQUIRE(!seen.empty());
+  CHECK(std::abs(seen.width - size) < 0.2 * size);
+  const cv::Rect around(seen.x - seen.width / 2, seen.y - seen.height / 2, seen.width * 2, seen.height * 2);
+  const auto verified = init.Detect(gray, Candide(), around, seen.width, every_n + 1, &seen, true);
+  REQUIRE(verified.has_value());
+  CHECK(std::abs(verified->pose.tx() - first->pose.tx()) < 5.0);
+  CHECK(seen.empty());
   // Bad options are named.
   facetrack::FaceInitializerOptions options;
   options.redetect_full_search_every = 0;
@@ -524,8 +538,10 @@ TEST_CASE("A face that leaves the picture is re-acquired within a few frames of 
 
 TEST_CASE("A face back at another size is re-acquired by the search at every size", "[trackers][pipeline]") {
   // Gone, then back at about half its size elsewhere: outside the sizes
-  // a re-detection looks for first, so found on the redetect_full_search_every-th
-  // failed try at the latest, and in its first frame when every try searches every size.
+  // a re-detection looks for first, so seen on the redetect_full_search_every-th
+  // failed try at the latest and placed on the next (its eyes are searched a
+  // frame later, so that no frame pays for both): in its second frame when
+  // every try searches every size.
   cv::Mat empty;
   facetrack::test::Face().background.convertTo(empty, CV_8UC3);
   for (const int every : {1, 4}) {
@@ -548,9 +564,9 @@ TEST_CASE("A face back at another size is re-acquired by the search at every siz
         CHECK(std::abs(r.pose.tx() - back.tx()) < 6.0);
       }
     }
-    INFO("redetect_full_search_every " << every);
+    INFO("redetect_full_search_every " << every << ": placed in frame " << frames_to_reacquire);
     CHECK(frames_to_reacquire >= 0);
-    CHECK(frames_to_reacquire < every);
+    CHECK(frames_to_reacquire <= every);
   }
 }
 

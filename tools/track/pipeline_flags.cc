@@ -35,9 +35,15 @@ DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.
 DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
-             "After a head loss, search the whole frame at every face size on every N-th failed try, and around the "
-             "last face at about its size on the others (1: every size on each try, for a face that comes back at "
-             "another size; 10 to 16 ms a frame at 640x480, more in a slow hour; docs/performance.md).");
+             "After a head loss, search the whole frame at every face size on every N-th failed try and the one after "
+             "it (the faces below --redetect_split_face_px, then the larger ones; a face found there has its eyes "
+             "searched on the next try), and around the last face at about its size on the others (1: every size, "
+             "in halves, on each try, for a face that comes back at another size; docs/performance.md).");
+DEFINE_double(redetect_split_face_px, 80.0, "Where the every-size search splits its two tries, face width in pixels.");
+DEFINE_int32(redetect_full_eye_face_px, 160,
+             "A re-detection's thorough eye search (every second try) on the face reduced to this width, pixels (0: "
+             "full resolution).");
+DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
@@ -83,6 +89,9 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->flow.outlier_c = FLAGS_flow_outlier_c;
   options->init.min_face_px = FLAGS_min_face_px;
   options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
+  options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;
+  options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
+  options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->focal_px = FLAGS_focal_px;
   return options->Check(error);
 }
