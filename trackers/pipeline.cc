@@ -230,6 +230,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
+  Smooth(gray, SmoothRegion(ProjectedBox(shape_, pose_, options_.focal_px)));  // What the new models sample.
   // For a later re-detection's size (a given start has no box: kept as it was).
   if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
   start_pose_.reset();
@@ -310,6 +311,14 @@ void Pipeline::Smooth(const cv::Mat& gray, const cv::Rect& region) {
   }
 }
 
+cv::Rect Pipeline::SmoothRegion(const cv::Rect& face) const {
+  const cv::Rect whole(0, 0, frame_size_.width, frame_size_.height);
+  const int margin = static_cast<int>(options_.smooth_region_margin * std::max(face.width, face.height));
+  const cv::Rect region =
+      cv::Rect(face.x - margin, face.y - margin, face.width + 2 * margin, face.height + 2 * margin) & whole;
+  return region.area() > 0 ? region : whole;
+}
+
 FrameResult Pipeline::Track(const cv::Mat& frame) {
   const auto t_start = Clock::now();
   FrameResult result;
@@ -326,20 +335,12 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   }
   auto t0 = Clock::now();
   const cv::Mat gray = ToGray8(frame, &gray_);
-  // The smoothed float frame the template and the feature trackers sample:
-  // while tracking, only around the face (where they sample) is made anew.
-  const cv::Rect whole(0, 0, frame.cols, frame.rows);
-  cv::Rect region = whole;
-  if (tracking_ && !last_face_.empty()) {
-    const int margin = static_cast<int>(options_.smooth_region_margin * std::max(last_face_.width, last_face_.height));
-    region = cv::Rect(last_face_.x - margin, last_face_.y - margin, last_face_.width + 2 * margin,
-                      last_face_.height + 2 * margin) &
-             whole;
-    if (region.area() == 0) region = whole;
-  }
-  Smooth(gray, region);
+  // The smoothed float frame the template and the feature trackers sample,
+  // made anew only around the face, where they sample: while tracking,
+  // around the last face; when not, by Initialize() around the face it places.
   const cv::Mat& smooth = smooth_;
   const bool can_track = tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty());
+  if (can_track) Smooth(gray, SmoothRegion(last_face_));
   // This frame's pyramid, built into the buffers of the frame before the
   // last: of a region around the face of the previous pyramid's size (the
   // two of a pair must be of one size), brought to the reference light.
@@ -449,7 +450,6 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {
       // 5. Lost: re-locate the head in this same frame and restart both trackers.
-      if (region != whole) Smooth(gray, whole);  // The detector and the new template see the whole frame.
       if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
         // The pyramid was brought to the old face's light; the new reference is this frame as it is.
         BuildFlowPyramidForFace(gray, FlowGain());

@@ -137,6 +137,8 @@ class Pipeline {
   void BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain);
   void BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain);  // Around last_face_, a fresh size.
   void Smooth(const cv::Mat& gray, const cv::Rect& region);  // smooth_ within region (eq. 24's I).
+  // The region smoothed for a face box: grown by smooth_region_margin of its size on each side, in the frame.
+  cv::Rect SmoothRegion(const cv::Rect& face) const;
   void ResetFlowPoints(const Pose& pose);
 
   const CandideModel& model_;
