@@ -64,3 +64,21 @@ TEST_CASE("Outside the image the nearest border value is taken, with zero deriva
   const cv::Mat one(1, 1, CV_32FC1, cv::Scalar(7.0));
   CHECK(SampleBilinear(one, 0.3, -2.0) == Approx(7.0));
 }
+
+TEST_CASE("The float image's quick path gives the general path's value to the bit", "[core][sampling]") {
+  // A non-linear image, so that the interpolation's rounding shows; the
+  // general path is the one automatic differentiation takes (a Jet's value).
+  using Jet = ceres::Jet<double, 2>;
+  cv::Mat f(30, 40, CV_32FC1);
+  cv::randu(f, 0.0, 255.0);
+  cv::RNG rng(7);
+  for (int k = 0; k < 2000; ++k) {
+    // Inside, and on the last row and column, where the quick path leaves off.
+    const double u = k % 10 == 0 ? 39.0 : rng.uniform(0.0, 39.0);
+    const double v = k % 10 == 1 ? 29.0 : rng.uniform(0.0, 29.0);
+    const double quick = SampleBilinear(f, u, v);
+    const Jet general = SampleBilinear(f, Jet(u, 0), Jet(v, 1));
+    INFO("at (" << u << ", " << v << ")");
+    REQUIRE(quick == general.a);
+  }
+}
