@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
 #include <opencv2/core.hpp>
 
 #include "core/scalar.h"
@@ -29,21 +28,23 @@ inline bool InsideImage(double u, double v, int width, int height) {
 // not use such values test InsideImage() first.
 template <typename T>
 T SampleBilinear(const cv::Mat& image, const T& u, const T& v) {
-  if constexpr (std::is_same_v<T, double>) {
-    // The common case (a float image, a plain position strictly inside the
-    // pixel centres) without the checks and clamps below: the same
-    // arithmetic, so the same value to the bit, in a third of the time
-    // (docs/performance.md).
-    if (image.type() == CV_32FC1 && u >= 0.0 && v >= 0.0 && u < image.cols - 1.0 && v < image.rows - 1.0) {
-      const int x0 = static_cast<int>(u);
-      const int y0 = static_cast<int>(v);
+  // The common case (a float image, a position strictly inside the pixel
+  // centres) without the checks and clamps below: the same arithmetic, so
+  // the same value and derivatives to the bit, in a fraction of the time
+  // (docs/performance.md).
+  if (image.type() == CV_32FC1) {
+    const double uq = ScalarValue(u);
+    const double vq = ScalarValue(v);
+    if (uq >= 0.0 && vq >= 0.0 && uq < image.cols - 1.0 && vq < image.rows - 1.0) {
+      const int x0 = static_cast<int>(uq);
+      const int y0 = static_cast<int>(vq);
       const float* row0 = image.ptr<float>(y0) + x0;
       const float* row1 = image.ptr<float>(y0 + 1) + x0;
-      const double fx = u - x0;
-      const double fy = v - y0;
       const double p00 = row0[0], p01 = row0[1], p10 = row1[0], p11 = row1[1];
-      const double top = p00 + fx * (p01 - p00);
-      const double bottom = p10 + fx * (p11 - p10);
+      const T fx = u - T(x0);
+      const T fy = v - T(y0);
+      const T top = T(p00) + fx * T(p01 - p00);
+      const T bottom = T(p10) + fx * T(p11 - p10);
       return top + fy * (bottom - top);
     }
   }

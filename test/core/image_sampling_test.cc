@@ -65,20 +65,27 @@ TEST_CASE("Outside the image the nearest border value is taken, with zero deriva
   CHECK(SampleBilinear(one, 0.3, -2.0) == Approx(7.0));
 }
 
-TEST_CASE("The float image's quick path gives the general path's value to the bit", "[core][sampling]") {
-  // A non-linear image, so that the interpolation's rounding shows; the
-  // general path is the one automatic differentiation takes (a Jet's value).
+TEST_CASE("Bilinear sampling of a float image matches its formula to the bit, derivatives too", "[core][sampling]") {
+  // A non-linear image, so that the interpolation's rounding shows, against
+  // the interpolation written out; inside, and on the last row and column,
+  // where the quick path of the common case leaves off.
   using Jet = ceres::Jet<double, 2>;
   cv::Mat f(30, 40, CV_32FC1);
   cv::randu(f, 0.0, 255.0);
   cv::RNG rng(7);
   for (int k = 0; k < 2000; ++k) {
-    // Inside, and on the last row and column, where the quick path leaves off.
     const double u = k % 10 == 0 ? 39.0 : rng.uniform(0.0, 39.0);
     const double v = k % 10 == 1 ? 29.0 : rng.uniform(0.0, 29.0);
-    const double quick = SampleBilinear(f, u, v);
-    const Jet general = SampleBilinear(f, Jet(u, 0), Jet(v, 1));
+    const int x0 = std::min(static_cast<int>(u), 38), y0 = std::min(static_cast<int>(v), 28);
+    const double p00 = f.at<float>(y0, x0), p01 = f.at<float>(y0, x0 + 1);
+    const double p10 = f.at<float>(y0 + 1, x0), p11 = f.at<float>(y0 + 1, x0 + 1);
+    const double fx = u - x0, fy = v - y0;
+    const double top = p00 + fx * (p01 - p00), bottom = p10 + fx * (p11 - p10);
     INFO("at (" << u << ", " << v << ")");
-    REQUIRE(quick == general.a);
+    REQUIRE(SampleBilinear(f, u, v) == top + fy * (bottom - top));
+    const Jet j = SampleBilinear(f, Jet(u, 0), Jet(v, 1));
+    REQUIRE(j.a == top + fy * (bottom - top));
+    REQUIRE(j.v[0] == Approx((1.0 - fy) * (p01 - p00) + fy * (p11 - p10)));
+    REQUIRE(j.v[1] == Approx(bottom - top));
   }
 }
