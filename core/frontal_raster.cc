@@ -85,8 +85,8 @@ SurfaceGrid MakeSurfaceGrid(const FrontalRaster& raster, const Eigen::Vector2d& 
   grid.rows = rows;
   grid.index.assign(static_cast<size_t>(cols) * rows, -1);
   // At most a cell per grid point: reserved once, so that no push_back below
-  // reallocates (growing it took six times the intersections' own time on the
-  // 100 x 60 mouth, docs/performance.md).
+  // reallocates (growing it, with its page faults, took about three times the
+  // intersections' own time on the 100 x 60 mouth, docs/performance.md).
   grid.cells.reserve(static_cast<size_t>(cols) * rows);
   const double step_x = (rect_max_xy.x() - rect_min_xy.x()) / cols;  // eq. 38
   const double step_y = (rect_max_xy.y() - rect_min_xy.y()) / rows;

@@ -3,8 +3,8 @@
 #include <glog/logging.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -208,18 +208,13 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
                                   cv::Size(max_face, max_face));
     *face_found = *face_found || !faces.empty();
     std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
-    if (search.seen_face != nullptr) {
-      // The eyes are left to the next try, around the largest face.
-      if (!faces.empty()) {
-        const cv::Rect& f = faces.front();
-        *search.seen_face = cv::Rect(region.x + cvRound(f.x / reduce), region.y + cvRound(f.y / reduce),
-                                     cvRound(f.width / reduce), cvRound(f.height / reduce));
-      }
-      return std::nullopt;
-    }
     for (const cv::Rect& f_small : faces) {
       const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
                           cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));
+      if (search.seen_face != nullptr) {
+        *search.seen_face = face;  // The largest; its eyes are left to the next try.
+        return std::nullopt;
+      }
       // Eyes in the upper part of the face box.
       const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
                              cv::Rect(0, 0, gray.cols, gray.rows);
@@ -315,9 +310,9 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
   init->mouth_model_y = kModelLipLineY;
   init->mouth_shape = 0.0;
   if (!options_.locate_mouth) return;
-  // No mouth cascade ships with OpenCV 4: the lip line is the darkest row of
-  // the face's lower middle, sampled in model coordinates through the pose
-  // (docs/decisions.md).
+  // No mouth cascade ships with OpenCV 4: the lip line is found in the grey
+  // profile of the face's lower middle, sampled in model coordinates through
+  // the pose (docs/decisions.md).
   const PoseCamera<double> camera(init->pose.data());
   double darkest = 1e300;
   std::vector<double> profile;

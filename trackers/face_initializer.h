@@ -104,7 +104,7 @@ class FaceInitializer {
                                            int failed_tries = 0, cv::Rect* seen_face = nullptr,
                                            bool seen_before = false);
 
- // The placement at a pose given by the caller instead of detected: eq. 18's
+  // The placement at a pose given by the caller instead of detected: eq. 18's
   // mouth shape unit located in the 8-bit grey frame through that pose; no
   // face box or eyes.
   FaceInitialization PlaceAt(const cv::Mat& gray, const Pose& pose) const;

@@ -230,7 +230,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
-  Smooth(gray, SmoothRegion(ProjectedBox(shape_, pose_, options_.focal_px)));  // What the new models sample.
+  last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
+  Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
   // For a later re-detection's size (a given start has no box: kept as it was).
   if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
   start_pose_.reset();
@@ -248,7 +249,6 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   flow_outliers_.assign(model_.NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
-  last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
   const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
   flow_reference_mean_ = flow_reference_std_ = 0.0;
   if (face_roi.area() >= 64) {
