@@ -219,18 +219,6 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
                              cv::Rect(0, 0, gray.cols, gray.rows);
       if (upper.empty()) continue;
-      // On the face reduced to search.eye_face_px (0: full resolution); the
-      // positions are scaled back.
-      const double eye_reduce =
-          search.eye_face_px > 0 ? std::min(1.0, static_cast<double>(search.eye_face_px) / face.width) : 1.0;
-      cv::Mat eyes_roi;
-      if (eye_reduce < 1.0) {
-        cv::resize(gray(upper), eyes_roi, cv::Size(), eye_reduce, eye_reduce, cv::INTER_AREA);
-        cv::equalizeHist(eyes_roi, eyes_roi);
-      } else {
-        cv::equalizeHist(gray(upper), eyes_roi);
-      }
-      const double eye_face = face.width * eye_reduce;  // The face's width in eyes_roi.
       // The eyes: each cascade in turn until a pair is found. A first
       // detection, the reference of the whole track, takes each cascade's
       // pairs on the whole region. A re-detection, bounded in time, runs a
@@ -241,11 +229,34 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       const double mid = face.x + face.width / 2.0;
       std::vector<cv::Point2d> centres;  // Full-frame pixels.
       std::vector<double> areas;         // Full-frame square pixels.
-      const int eye_min = std::max(8, static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMin : 0.1)));
-      const int eye_max = static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMax : 0.5));
+      double eye_reduce = -1.0, eye_face = 0.0;
+      int eye_min = 0, eye_max = 0;
+      cv::Mat eyes_roi;
+      // The upper face reduced to face_px wide (0: full resolution), made
+      // when a cascade needs another size than the last; positions are
+      // scaled back by eye_reduce.
+      auto make_roi = [&](int face_px) {
+        const double r = face_px > 0 ? std::min(1.0, static_cast<double>(face_px) / face.width) : 1.0;
+        if (r == eye_reduce) return;
+        eye_reduce = r;
+        if (eye_reduce < 1.0) {
+          cv::resize(gray(upper), eyes_roi, cv::Size(), eye_reduce, eye_reduce, cv::INTER_AREA);
+          cv::equalizeHist(eyes_roi, eyes_roi);
+        } else {
+          cv::equalizeHist(gray(upper), eyes_roi);
+        }
+        eye_face = face.width * eye_reduce;
+        eye_min = std::max(8, static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMin : 0.1)));
+        eye_max = static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMax : 0.5));
+      };
       double best = -1.0;
       cv::Point2d best_r, best_l;
       for (size_t k = 0; k < eyes_.size() && best < 0.0; ++k) {
+        // search.eye_face_px for the first cascade. A re-detection's further
+        // cascades (the glasses' one, the slow one) stay at the quick
+        // tries' redetect_eye_face_px even in a thorough try: at 160 px it
+        // took 7 to 8 ms and found no more heads (docs/performance.md).
+        make_roi(search.redetection && k > 0 ? options_.redetect_eye_face_px : search.eye_face_px);
         if (!search.redetection) {
           centres.clear();
           areas.clear();

@@ -61,8 +61,9 @@ struct FaceInitializerOptions {
   int redetect_eye_face_px = 120;       // 0 or >= 80.
   int redetect_full_search_every = 15;  // >= 1.
   int redetect_full_eyes_every = 2;     // >= 1.
-  // The face's width for those tries' eye search: at full resolution a
-  // 200 px face's two eye cascades took 16 to 18 ms (docs/performance.md).
+  // The face's width for those tries' first eye cascade (the further ones
+  // stay at redetect_eye_face_px): at full resolution a 200 px face's two
+  // eye cascades took 16 to 18 ms (docs/performance.md).
   int redetect_full_eye_face_px = 160;  // 0 or >= redetect_eye_face_px.
   // Where the every-size search splits, full-frame pixels: 80 gives two
   // halves of 4 to 6 ms at 640x480 where the whole took 14. >= 24.

@@ -41,8 +41,8 @@ DEFINE_int32(redetect_full_search_every, 15,
              "in halves, on each try, for a face that comes back at another size; docs/performance.md).");
 DEFINE_double(redetect_split_face_px, 80.0, "Where the every-size search splits its two tries, face width in pixels.");
 DEFINE_int32(redetect_full_eye_face_px, 160,
-             "A re-detection's thorough eye search (every second try) on the face reduced to this width, pixels (0: "
-             "full resolution).");
+             "A re-detection's thorough eye search (every second try): its first eye cascade on the face reduced to "
+             "this width, pixels (0: full resolution); the further cascades stay at the quick tries' 120 px.");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
