@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Writes docs/head_tracking_results.md from the runs of scripts/evaluate.sh
 # (truth, truth_no_flow, truth_no_outliers, truth_summed, truth_pinhole640,
-# truth_mouth: each with --start_csv=build/synth; full, head_only, no_flow,
-# no_outliers, summed, cauchy, pinhole640, rigid, mouth; those present): the thesis's
+# truth_mouth, truth_weight1, truth_rigid: each with --start_csv=build/synth;
+# full, head_only, no_flow, no_outliers, summed, cauchy, pinhole640, weight1,
+# rigid, mouth; those present): the thesis's
 # tables 6 to 9 on the standard synthetic set, and the real videos.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -69,7 +70,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "  away, though: it is a misplacement of the model on the head, which turns and scales with the head. A"
   echo "  model origin 2 px off the true pivot gives translation errors of 2 px x 2 sin(theta / 2) under a roll of"
   echo "  theta. A model too large or shifted gives the template's points the depths of other parts of the face,"
-  echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.18 deg from the truth, 1.11 from Viola-Jones."
+  echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.20 deg from the truth, 1.19 from Viola-Jones."
   echo "- **Viola-Jones start, absolute**: the same run against the truth as rendered."
   echo
   echo "The placement itself, over the 42 first frames of the set: scale -0.1 % +- 4.1 %, roll -0.7 +- 0.7 deg,"
@@ -189,8 +190,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth truth_no_flow truth_no_outliers truth_summed truth_pinhole640 truth_mouth \
-    full head_only no_flow no_outliers summed cauchy pinhole640 rigid mouth; do
+  for run in truth truth_no_flow truth_no_outliers truth_summed truth_pinhole640 truth_mouth truth_weight1 \
+    truth_rigid full head_only no_flow no_outliers summed cauchy pinhole640 weight1 rigid mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")
     align=--first_frame

@@ -4,6 +4,7 @@
 
 #include <ceres/ceres.h>
 #include <Eigen/Core>
+#include <glog/logging.h>
 #include <opencv2/core.hpp>
 
 #include "core/image_sampling.h"
@@ -24,7 +25,9 @@ struct ZssdNormalization {
 // Template residuals of the head tracker (thesis eq. 24, 30): for each
 // template point x_i (a 3D point on the model), the zero-mean template
 // intensity minus the zero-mean image intensity at the projected point,
-// divided by sqrt(v) (eq. 28, 30). Parameter blocks: pose (6): [rx, ry, rz,
+// divided by sqrt(v) (eq. 28, 30), times the point's weight (1 when no
+// weights are given; docs/decisions.md, "Expression points weighted").
+// Parameter blocks: pose (6): [rx, ry, rz,
 // s, tx, ty]; depth gain (1): multiplies the points' z before projection,
 // unitless, 1 for the model as it is (lets a wrong initial scale, which
 // mis-states the model's depth relative to its width, be corrected; see
@@ -36,15 +39,19 @@ struct ZssdNormalization {
 class TemplateCost {
  public:
   // The image is held by reference (a cv::Mat header shares its pixels): it
-  // must outlive the solve. points and intensities have one entry per point.
+  // must outlive the solve. points and intensities have one entry per point,
+  // and so do weights unless empty.
   TemplateCost(const cv::Mat& image, std::vector<Eigen::Vector3d> points, std::vector<double> template_intensities,
-               const ZssdNormalization& normalization, double focal_px = 0.0)
+               const ZssdNormalization& normalization, double focal_px = 0.0, std::vector<double> weights = {})
       : image_(image),
         points_(std::move(points)),
         template_(std::move(template_intensities)),
+        weights_(std::move(weights)),
         norm_(normalization),
         inv_sqrt_v_(1.0 / std::sqrt(normalization.v)),
-        focal_px_(focal_px) {}
+        focal_px_(focal_px) {
+    LOG_IF(FATAL, !weights_.empty() && weights_.size() != points_.size()) << "one weight per template point";
+  }
 
   template <typename T>
   bool operator()(const T* const pose, const T* const depth_gain, T* residual) const {
@@ -57,6 +64,7 @@ class TemplateCost {
       residual[i] =
           (T(template_[i] - norm_.template_mean) - T(norm_.image_gain) * (intensity - T(norm_.image_mean))) *
           T(inv_sqrt_v_);
+      if (!weights_.empty()) residual[i] *= T(weights_[i]);
     }
     return true;
   }
@@ -66,16 +74,19 @@ class TemplateCost {
   // Ownership passes to the ceres::Problem.
   static ceres::CostFunction* Create(const cv::Mat& image, std::vector<Eigen::Vector3d> points,
                                      std::vector<double> template_intensities, const ZssdNormalization& normalization,
-                                     double focal_px = 0.0) {
+                                     double focal_px = 0.0, std::vector<double> weights = {}) {
     const int n = static_cast<int>(points.size());
     return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6, 1>(
-        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, focal_px), n);
+        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, focal_px,
+                         std::move(weights)),
+        n);
   }
 
  private:
   const cv::Mat image_;
   const std::vector<Eigen::Vector3d> points_;
   const std::vector<double> template_;
+  const std::vector<double> weights_;  // Empty: every point 1.
   const ZssdNormalization norm_;
   const double inv_sqrt_v_;
   const double focal_px_;  // PoseCamera's; 0: weak perspective.

@@ -23,8 +23,10 @@ bool HeadTemplateOptions::Check(std::string* error) const {
 
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
-                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable) {
+                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable,
+                                 double deformable_weight) {
   CHECK_EQ(image.type(), CV_32FC1);
+  CHECK(deformable_weight >= 0.0 && deformable_weight <= 1.0) << deformable_weight;
   const FrontalRaster raster(shape, triangles);
   // eq. 37, 38: the grid over the frontal view, its step grid_step_px at the pose's scale.
   const double step = options.grid_step_px / pose.scale();
@@ -37,10 +39,12 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
   HeadTemplate head;
   for (const SurfaceGrid::Cell& cell : grid.cells) {
     if (!front[cell.point.triangle]) continue;
+    double weight = 1.0;
     if (!deformable.empty()) {
       const Eigen::Vector3i& t = triangles[cell.point.triangle];
-      if (deformable[t[0]] || deformable[t[1]] || deformable[t[2]]) continue;
+      if (deformable[t[0]] || deformable[t[1]] || deformable[t[2]]) weight = deformable_weight;
     }
+    if (weight == 0.0) continue;
     // Inset: the model's outline runs along the face's silhouette, where the
     // background shows through; a point must have model surface around it.
     const Eigen::Vector3d p = cell.point.On(shape, triangles);
@@ -54,6 +58,7 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
     if (!InsideImage(uv.x(), uv.y(), image.cols, image.rows)) continue;
     head.points.push_back(cell.point);
     head.intensities.push_back(SampleBilinear(image, uv.x(), uv.y()));
+    head.weights.push_back(weight);
   }
   double sum = 0.0;
   for (double v : head.intensities) sum += v;

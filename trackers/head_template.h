@@ -17,6 +17,7 @@ namespace facetrack {
 struct HeadTemplate {
   std::vector<SurfacePoint> points;  // On the model surface; follow its deformation.
   std::vector<double> intensities;   // I_T, grey levels (of the smoothed frame).
+  std::vector<double> weights;       // Each point's weight in the pose fit (TemplateCost), in (0, 1].
   double mean = 0.0;                 // mean of I_T.
   double sum_sq = 0.0;               // sum (I_T - mean)^2.
   int size() const { return static_cast<int>(points.size()); }
@@ -30,12 +31,14 @@ struct HeadTemplateOptions {
 
 // Extracts the template from a frame (CV_32FC1) at a pose, on a model shape,
 // seen through PoseCamera(pose, focal_px). Points on back-facing triangles or
-// outside the image are left out, and so are points on triangles that use a
-// vertex marked in `deformable` (one flag per vertex, or empty for none): the
-// parts the expressions move, which would pull a rigid fit.
+// outside the image are left out. Points on triangles that use a vertex
+// marked in `deformable` (one flag per vertex, or empty for none), the parts
+// the tracked expressions move, get the weight `deformable_weight` (in
+// [0, 1]; 0 leaves them out), the others 1.
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
-                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable = {});
+                                 const HeadTemplateOptions& options, const std::vector<bool>& deformable = {},
+                                 double deformable_weight = 1.0);
 
 // The 3D positions of the template's points on a shape.
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,

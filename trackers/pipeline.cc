@@ -84,6 +84,10 @@ bool PipelineOptions::Check(std::string* error) const {
     *error = "focal_px must be 0 (weak perspective) or in 50..100000 pixels";
     return false;
   }
+  if (!(expression_point_weight >= 0.0 && expression_point_weight <= 1.0)) {
+    *error = "expression_point_weight must be in 0..1, got " + std::to_string(expression_point_weight);
+    return false;
+  }
   if (!(smooth_region_margin >= 0.25 && smooth_region_margin <= 10.0)) {
     *error = "smooth_region_margin must be in 0.25..10";
     return false;
@@ -236,7 +240,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
   start_pose_.reset();
   template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid,
-                                  options_.rigid_template ? deformable_ : std::vector<bool>());
+                                  deformable_, options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
   mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, options_.focal_px, options_.mouth)
                               : MouthModel();

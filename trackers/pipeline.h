@@ -40,11 +40,15 @@ struct PipelineOptions {
   // grown by this share of its size on every side (the template and the
   // feature trackers sample nowhere else). >= 0.25.
   double smooth_region_margin = 0.3;
-  // Leave the parts the tracked expressions move (the vertices of the mouth
-  // and eyebrow units in use) out of the head template, so the pose rests on
-  // the rigid face. Off by default: with a third fewer points the whole set
-  // is tracked less well, though expressions pull less (docs/decisions.md).
-  bool rigid_template = false;
+  // The weight in the head template's fit of the points the tracked
+  // expressions move (on triangles of the mouth's and eyebrows' unit
+  // vertices in use); they follow the units either way. 1 counts them as
+  // the others, 0 leaves them out. Below 1 the feature trackers' errors
+  // pull the pose less and the points still hold it: at 0.65, from the
+  // truth, the set's e_rot is 0.85 against 0.90 deg at 1, with the mouth
+  // 0.85 against 1.00 (docs/decisions.md, "Expression points weighted").
+  // In [0, 1].
+  double expression_point_weight = 0.65;
   // The camera every stage fits with (core/pose.h, PoseCamera): 0 for the
   // thesis's weak perspective, or a pinhole focal length in pixels (about
   // the frame width for a webcam). docs/decisions.md measures both. >= 0.
@@ -145,7 +149,7 @@ class Pipeline {
   const PipelineOptions options_;
   FaceInitializer initializer_;
   int mouth_shape_unit_ = -1;
-  std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for rigid_template).
+  std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for expression_point_weight).
 
   // Per-frame state.
   int frame_ = 0;

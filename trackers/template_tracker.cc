@@ -65,10 +65,14 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   std::vector<Eigen::Vector3d> used_points;
   std::vector<double> used_intensities;
   std::vector<int> used_index;
+  std::vector<double> used_weights;  // Left empty when every weight is 1.
+  const bool weighted =
+      std::any_of(head.weights.begin(), head.weights.end(), [](double w) { return w != 1.0; });
   for (int i = 0; i < head.size(); ++i) {
     if (options.remove_outliers && state.outliers[i]) continue;
     used_points.push_back(points[i]);
     used_intensities.push_back(head.intensities[i]);
+    if (weighted) used_weights.push_back(head.weights[i]);
     used_index.push_back(i);
   }
   TemplateResult result;
@@ -105,7 +109,8 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   result.pose = start;
   double depth_gain = state.depth_gain;
   ceres::Problem problem;
-  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, focal_px), nullptr,
+  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, focal_px, used_weights),
+                           nullptr,
                            result.pose.data(), &depth_gain);
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
   if (options.depth_gain_stddev > 0.0) {

@@ -1,5 +1,6 @@
 #include "test/catch.h"  // First: see the header.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -104,6 +105,65 @@ TEST_CASE("TemplateCost has the Jacobian of finite differences", "[trackers][cos
   const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, depth_gain}, &log);
   INFO(log);
   CHECK(agrees);
+}
+
+TEST_CASE("TemplateCost weights scale each residual and keep the Jacobian right", "[trackers][cost]") {
+  cv::Mat image(200, 200, CV_32FC1);
+  for (int y = 0; y < 200; ++y) {
+    for (int x = 0; x < 200; ++x) image.at<float>(y, x) = 100.0f + 50.0f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
+  }
+  const std::vector<Eigen::Vector3d> points = {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}};
+  const std::vector<double> intensities = {120.0, 80.0, 95.0};
+  const std::vector<double> weights = {1.0, 0.5, 0.25};
+  const facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
+  std::unique_ptr<ceres::CostFunction> plain(facetrack::TemplateCost::Create(image, points, intensities, norm));
+  std::unique_ptr<ceres::CostFunction> weighted(
+      facetrack::TemplateCost::Create(image, points, intensities, norm, 0.0, weights));
+  const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};
+  const double depth_gain[1] = {1.07};
+  const double* params[] = {pose, depth_gain};
+  double r_plain[3], r_weighted[3];
+  REQUIRE(plain->Evaluate(params, r_plain, nullptr));
+  REQUIRE(weighted->Evaluate(params, r_weighted, nullptr));
+  for (int i = 0; i < 3; ++i) {
+    CHECK(std::abs(r_plain[i]) > 1e-3);  // A residual that can show the weight.
+    CHECK(r_weighted[i] == Approx(weights[i] * r_plain[i]));
+  }
+  std::string log;
+  const bool agrees = facetrack::test::JacobiansAgree(weighted.get(), {pose, depth_gain}, &log);
+  INFO(log);
+  CHECK(agrees);
+}
+
+TEST_CASE("The head template weighs the points the expressions move, or leaves them out", "[trackers][template]") {
+  const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  const cv::Mat frame = facetrack::test::SmoothFloat(facetrack::test::RenderAt(pose));
+  // The jaw drop's vertices, as the pipeline marks a tracked unit's.
+  std::vector<bool> marked(Candide().NumVertices(), false);
+  const int jaw = Candide().FindAnimationUnit("jaw_drop");
+  REQUIRE(jaw >= 0);
+  for (const auto& [vertex, delta] : Candide().animation_units[jaw].displacements) marked[vertex] = true;
+  const auto on_marked = [&](const facetrack::SurfacePoint& p) {
+    const Eigen::Vector3i& t = Candide().triangles[p.triangle];
+    return marked[t[0]] || marked[t[1]] || marked[t[2]];
+  };
+  const facetrack::HeadTemplateOptions grid;
+  const facetrack::HeadTemplate all =
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 1.0);
+  const facetrack::HeadTemplate half =
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 0.5);
+  const facetrack::HeadTemplate rigid =
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 0.0);
+  const int n_marked = static_cast<int>(std::count_if(all.points.begin(), all.points.end(), on_marked));
+  CHECK(n_marked >= 10);
+  REQUIRE(half.size() == all.size());
+  CHECK(rigid.size() == all.size() - n_marked);
+  for (int i = 0; i < half.size(); ++i) {
+    CHECK(all.weights[i] == 1.0);
+    CHECK(half.weights[i] == (on_marked(half.points[i]) ? 0.5 : 1.0));
+  }
+  for (const facetrack::SurfacePoint& p : rigid.points) CHECK_FALSE(on_marked(p));
 }
 
 TEST_CASE("The initialiser places the model on a rendered frontal face", "[trackers][init]") {
@@ -601,4 +661,10 @@ TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]"
   options = facetrack::PipelineOptions();
   options.use_optical_flow = options.use_template = false;
   CHECK_FALSE(options.Check(&error));
+  for (double weight : {-0.1, 1.5}) {
+    options = facetrack::PipelineOptions();
+    options.expression_point_weight = weight;
+    CHECK_FALSE(options.Check(&error));
+    CHECK(error.find("expression_point_weight") != std::string::npos);
+  }
 }

@@ -12,9 +12,9 @@ DEFINE_bool(template_refinement, true, "Run the template refinement.");
 DEFINE_bool(eyebrows, true, "Track the eyebrows (the au_raise_* columns).");
 DEFINE_bool(mouth, false,
             "Track the mouth (the four mouth au_* columns). Experimental: docs/feature_tracking.md says how well.");
-DEFINE_bool(rigid_template, false,
-            "Leave the parts the tracked expressions move out of the head template (default: the whole face, "
-            "deformed by the tracked units).");
+DEFINE_double(expression_point_weight, 0.65,
+              "Weight in the head pose fit of the template points the tracked expressions move (0..1; 0 leaves "
+              "them out, 1 counts them as the rest).");
 DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
 DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
 DEFINE_string(template_normalization, "start",
@@ -55,7 +55,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->use_template = FLAGS_template_refinement;
   options->use_eyebrows = FLAGS_eyebrows;
   options->use_mouth = FLAGS_mouth;
-  options->rigid_template = FLAGS_rigid_template;
+  options->expression_point_weight = FLAGS_expression_point_weight;
   options->flow.remove_outliers = FLAGS_flow_outliers;
   options->templ.remove_outliers = FLAGS_template_outliers;
   if (FLAGS_flow_residual == "summed") {
