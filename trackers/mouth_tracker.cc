@@ -242,6 +242,55 @@ cv::Rect SearchArea(const MouthModel& mouth, int part, const MouthTrackerOptions
 
 }  // namespace
 
+namespace {
+
+// Step 4b for one part: the similarity map of eq. 42, 43 over its search
+// range in `rectified`, its minimum refined to a sub-pixel by a parabola
+// along each searched axis. Returns do - o in rectified pixels; *similarity
+// is eq. 42 at the best match.
+Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& rectified,
+                          const MouthTrackerOptions& options, double* similarity) {
+  const cv::Mat& templ = mouth.templates[part];
+  int sx, sy;
+  SearchRange(part, options, &sx, &sy);
+  const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
+  const int y0 = cvRound(mouth.origins[part].y() - templ.rows / 2.0);
+  // The search area A of eq. 42 (clipped to the image) and its spread.
+  const cv::Rect area = SearchArea(mouth, part, options);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(rectified(area), mean, stddev);
+  const double area_sum_sq = stddev[0] * stddev[0] * area.area();
+  // The map over the corners that keep the window in the image, and its minimum.
+  const int nx = 2 * sx + 1, ny = 2 * sy + 1;
+  std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
+  double best = 1e300;
+  int bi = sx, bj = sy;
+  const cv::Rect corners = cv::Rect(x0 - sx, y0 - sy, nx, ny) &
+                           cv::Rect(0, 0, rectified.cols - templ.cols + 1, rectified.rows - templ.rows + 1);
+  if (!corners.empty()) {
+    const cv::Mat values = MouthSimilarityMap(templ, rectified, corners, area_sum_sq, area.area());
+    for (int r = 0; r < corners.height; ++r) {
+      for (int c = 0; c < corners.width; ++c) {
+        const int i = corners.x + c - (x0 - sx), j = corners.y + r - (y0 - sy);
+        const double v = values.at<double>(r, c);
+        map[static_cast<size_t>(j) * nx + i] = v;
+        if (v < best) {
+          best = v;
+          bi = i;
+          bj = j;
+        }
+      }
+    }
+  }
+  *similarity = best;
+  double fx = 0.0, fy = 0.0;
+  if (bi > 0 && bi + 1 < nx) fx = Parabola(map[bj * nx + bi - 1], map[bj * nx + bi], map[bj * nx + bi + 1]);
+  if (bj > 0 && bj + 1 < ny) fy = Parabola(map[(bj - 1) * nx + bi], map[bj * nx + bi], map[(bj + 1) * nx + bi]);
+  return Eigen::Vector2d(bi - sx + fx, bj - sy + fy);
+}
+
+}  // namespace
+
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
                        Eigen::VectorXd* animation) {
@@ -252,51 +301,15 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // matching reads: only they are rendered.
   std::vector<cv::Rect> windows;
   for (int part = 0; part < MouthModel::kNumParts; ++part) windows.push_back(SearchArea(mouth, part, options));
+  // eq. 44's model units per rectified pixel (rows run down, model y up).
+  const Eigen::Vector2d r = mouth.region.step();
+  const auto model_dy = [&](const Eigen::Vector2d& d) { return -d.y() * r.y(); };
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified, &mask,
                         windows);  // Step 4a.
-    for (int part = 0; part < MouthModel::kNumParts; ++part) {
-      const cv::Mat& templ = mouth.templates[part];
-      int sx, sy;
-      SearchRange(part, options, &sx, &sy);
-      const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
-      const int y0 = cvRound(mouth.origins[part].y() - templ.rows / 2.0);
-      // The search area A of eq. 42 (clipped to the image) and its spread.
-      const cv::Rect area = SearchArea(mouth, part, options);
-      cv::Scalar mean, stddev;
-      cv::meanStdDev(result.rectified(area), mean, stddev);
-      const double area_sum_sq = stddev[0] * stddev[0] * area.area();
-      // Step 4b: the similarity map (over the corners that keep the window
-      // in the image) and its minimum.
-      const int nx = 2 * sx + 1, ny = 2 * sy + 1;
-      std::vector<double> map(static_cast<size_t>(nx) * ny, 1e300);
-      double best = 1e300;
-      int bi = sx, bj = sy;
-      const cv::Rect corners =
-          cv::Rect(x0 - sx, y0 - sy, nx, ny) &
-          cv::Rect(0, 0, result.rectified.cols - templ.cols + 1, result.rectified.rows - templ.rows + 1);
-      if (!corners.empty()) {
-        const cv::Mat values = MouthSimilarityMap(templ, result.rectified, corners, area_sum_sq, area.area());
-        for (int r = 0; r < corners.height; ++r) {
-          for (int c = 0; c < corners.width; ++c) {
-            const int i = corners.x + c - (x0 - sx), j = corners.y + r - (y0 - sy);
-            const double v = values.at<double>(r, c);
-            map[static_cast<size_t>(j) * nx + i] = v;
-            if (v < best) {
-              best = v;
-              bi = i;
-              bj = j;
-            }
-          }
-        }
-      }
-      result.similarity[part] = best;
-      // Sub-pixel refinement of the minimum along each searched axis.
-      double fx = 0.0, fy = 0.0;
-      if (bi > 0 && bi + 1 < nx) fx = Parabola(map[bj * nx + bi - 1], map[bj * nx + bi], map[bj * nx + bi + 1]);
-      if (bj > 0 && bj + 1 < ny) fy = Parabola(map[(bj - 1) * nx + bi], map[bj * nx + bi], map[(bj + 1) * nx + bi]);
-      result.displacement[part] = Eigen::Vector2d(bi - sx + fx, bj - sy + fy);  // do - o
+    for (int part = 0; part < MouthModel::kNumParts; ++part) {  // Step 4b.
+      result.displacement[part] = MatchPart(mouth, part, result.rectified, options, &result.similarity[part]);
     }
     // Step 4c: beyond the yaw threshold the hidden corner copies the visible
     // one (ry > 0 turns the nose to the image right: the subject's right
@@ -309,22 +322,49 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
           result.displacement[MouthModel::kLeftCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
     }
     // Step 4d, eq. 44: alpha_i += (do_j - o_j) r s_i, with r the model units
-    // per rectified pixel (rows run down, model y up) and s_i = 1 / rate.
-    const Eigen::Vector2d r = mouth.region.step();
-    auto model_dx = [&](int part) { return result.displacement[part].x() * r.x(); };
-    auto model_dy = [&](int part) { return -result.displacement[part].y() * r.y(); };
-    alpha[mouth.au_upper] = ClampUnit(alpha[mouth.au_upper] + model_dy(MouthModel::kUpperLip) / mouth.rate_upper,
+    // per rectified pixel and s_i = 1 / rate.
+    const Eigen::Vector2d* d = result.displacement;
+    alpha[mouth.au_upper] = ClampUnit(alpha[mouth.au_upper] + model_dy(d[MouthModel::kUpperLip]) / mouth.rate_upper,
                                       options.upper_lip_raiser_min, options.upper_lip_raiser_max);
-    alpha[mouth.au_jaw] = ClampUnit(alpha[mouth.au_jaw] + model_dy(MouthModel::kLowerLip) / mouth.rate_jaw,
+    alpha[mouth.au_jaw] = ClampUnit(alpha[mouth.au_jaw] + model_dy(d[MouthModel::kLowerLip]) / mouth.rate_jaw,
                                     options.jaw_drop_min, options.jaw_drop_max);
-    const double stretch = 0.5 * (model_dx(MouthModel::kLeftCorner) / mouth.rate_stretch_left +
-                                  model_dx(MouthModel::kRightCorner) / mouth.rate_stretch_right);
+    const double stretch = 0.5 * (d[MouthModel::kLeftCorner].x() * r.x() / mouth.rate_stretch_left +
+                                  d[MouthModel::kRightCorner].x() * r.x() / mouth.rate_stretch_right);
     alpha[mouth.au_stretch] =
         ClampUnit(alpha[mouth.au_stretch] + stretch, options.lip_stretcher_min, options.lip_stretcher_max);
     const double depress =
-        0.5 * (model_dy(MouthModel::kLeftCorner) + model_dy(MouthModel::kRightCorner)) / mouth.rate_depress;
+        0.5 * (model_dy(d[MouthModel::kLeftCorner]) + model_dy(d[MouthModel::kRightCorner])) / mouth.rate_depress;
     alpha[mouth.au_depress] = ClampUnit(alpha[mouth.au_depress] + depress, options.lip_corner_depressor_min,
                                         options.lip_corner_depressor_max);
+  }
+  // Not in the thesis: a lip estimated too far open can lose its lip for
+  // good. The rectified image samples the model's surface, and the gap
+  // between the parted model lips is none of it, so a lip that closes while
+  // its unit stays open lies in no rectified pixel. Both lips are searched
+  // again from the closed mouth, and a lip that matches better there takes
+  // that estimate (docs/decisions.md, "The mouth searched again from closed
+  // lips").
+  if (options.recheck_closed && (alpha[mouth.au_upper] != 0.0 || alpha[mouth.au_jaw] != 0.0)) {
+    Eigen::VectorXd closed = alpha;
+    closed[mouth.au_upper] = closed[mouth.au_jaw] = 0.0;
+    cv::Mat rectified, mask;
+    mouth.region.Render(image, model.Deform(identity, closed), model.triangles, pose, focal_px, &rectified, &mask,
+                        {windows[MouthModel::kUpperLip], windows[MouthModel::kLowerLip]});  // The lips' areas only.
+    const struct {
+      int part, unit;
+      double rate, lo, hi;
+    } lips[] = {{MouthModel::kUpperLip, mouth.au_upper, mouth.rate_upper, options.upper_lip_raiser_min,
+                 options.upper_lip_raiser_max},
+                {MouthModel::kLowerLip, mouth.au_jaw, mouth.rate_jaw, options.jaw_drop_min, options.jaw_drop_max}};
+    for (const auto& lip : lips) {
+      double similarity;
+      const Eigen::Vector2d d = MatchPart(mouth, lip.part, rectified, options, &similarity);
+      if (similarity < result.similarity[lip.part]) {
+        alpha[lip.unit] = ClampUnit(model_dy(d) / lip.rate, lip.lo, lip.hi);
+        result.similarity[lip.part] = similarity;
+        result.displacement[lip.part] = d;
+      }
+    }
   }
   return result;
 }

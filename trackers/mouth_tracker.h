@@ -27,6 +27,10 @@ struct MouthTrackerOptions {
   int harris_window_px = 4;     // Harris refinement of the corners at initialisation, +- rectified pixels. >= 0.
   double max_yaw_rad = 0.349;   // 4.3.2: beyond +-20 deg the hidden corner copies the visible one. > 0.
   int iterations = 2;           // Match-and-update rounds per frame (the thesis: 1). >= 1.
+  // Each frame, search both lips again from the closed mouth and keep the
+  // better match of each (TrackMouth): a lip estimated too far open can
+  // otherwise not come back.
+  bool recheck_closed = true;
   // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
   double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
   double jaw_drop_min = -0.2, jaw_drop_max = 1.2;

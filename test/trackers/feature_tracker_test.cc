@@ -219,6 +219,36 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
   CHECK(recovered_after <= 10);
 }
 
+TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trackers][mouth][pipeline]") {
+  const int jaw = Candide().FindAnimationUnit("jaw_drop");
+  const Eigen::VectorXd open = Animation({{"jaw_drop", 0.2}});
+  // One wrong frame: the mouth flashes wider open for a single frame and
+  // drags the estimate with it (the lip it followed then lies in the gap of
+  // the model's lips, which the rectified image does not show), or so wide
+  // that its lip leaves the search and the match goes astray.
+  for (double glitch : {0.5, 0.7, 1.2}) {
+    facetrack::PipelineOptions options;
+    options.use_mouth = true;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
+    for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, open)).success);
+    CHECK(pipeline.animation()[jaw] == Approx(0.2).margin(0.05));
+    pipeline.Track(RenderAt(kFrontal, 0.0, Animation({{"jaw_drop", glitch}})));
+    const double off = std::abs(pipeline.animation()[jaw] - 0.2);
+    int recovered_after = -1;
+    for (int f = 1; f <= 10 && recovered_after < 0; ++f) {
+      pipeline.Track(RenderAt(kFrontal, 0.0, open));
+      if (std::abs(pipeline.animation()[jaw] - 0.2) < 0.05) recovered_after = f;
+    }
+    INFO("glitch " << glitch << ": error after the wrong frame " << off << ", recovered after " << recovered_after);
+    CHECK(off > 0.05);            // The disturbance did throw it off...
+    CHECK(recovered_after >= 1);  // ...and it came back.
+    CHECK(recovered_after <= 10);
+  }
+}
+
 TEST_CASE("MouthSimilarityMap equals MouthSimilarity at every corner", "[trackers][mouth]") {
   cv::Mat image(60, 100, CV_32FC1);
   cv::randu(image, 0.0, 255.0);
