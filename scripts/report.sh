@@ -73,8 +73,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.20 deg from the truth, 1.19 from Viola-Jones."
   echo "- **Viola-Jones start, absolute**: the same run against the truth as rendered."
   echo
-  echo "The placement itself, over the 42 first frames of the set: scale -0.1 % +- 4.1 %, roll -0.7 +- 0.7 deg,"
-  echo "tx +0.2 +- 0.9 px, ty -0.6 +- 1.5 px (docs/decisions.md)."
+  echo "The placement itself, over the 42 first frames of the set: scale +1.3 % +- 3.0 %, roll -0.4 +- 0.6 deg,"
+  echo "tx +0.6 +- 0.9 px, ty -0.1 +- 1.0 px (docs/decisions.md)."
   echo
   echo "## Normal speed, each movement type (tables 4, 5)"
   echo

@@ -36,6 +36,7 @@ bool LoadCascade(const std::string& path, cv::CascadeClassifier* cascade, std::s
 // 99th percentile); the smallest sizes, the most costly to search, are left
 // out. A first detection searches 0.1 to 0.5.
 constexpr double kRedetectEyeMin = 0.15, kRedetectEyeMax = 0.42;
+constexpr double kPairAgreement = 0.1;  // Face widths: a first detection's eye pairs that are averaged.
 
 }  // namespace
 
@@ -251,7 +252,27 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       };
       double best = -1.0;
       cv::Point2d best_r, best_l;
-      for (size_t k = 0; k < eyes_.size() && best < 0.0; ++k) {
+      // A first detection runs every eye cascade and averages the pairs that
+      // agree with the first cascade's (each eye within kPairAgreement face
+      // widths): over the set's first frames the scale's spread fell from
+      // 4.3 to 2.6 % where two pairs were found (docs/decisions.md).
+      int pairs = 0;
+      cv::Point2d sum_r, sum_l;
+      const auto add_pair = [&]() {
+        if (best < 0.0) return;
+        const double tol = kPairAgreement * face.width;
+        if (pairs == 0 || (std::hypot(best_r.x - sum_r.x / pairs, best_r.y - sum_r.y / pairs) < tol &&
+                           std::hypot(best_l.x - sum_l.x / pairs, best_l.y - sum_l.y / pairs) < tol)) {
+          sum_r += best_r;
+          sum_l += best_l;
+          ++pairs;
+        }
+      };
+      for (size_t k = 0; k < eyes_.size() && (best < 0.0 || !search.redetection); ++k) {
+        if (!search.redetection) {
+          add_pair();  // The previous cascade's, if it found one.
+          best = -1.0;
+        }
         // search.eye_face_px for the first cascade. A re-detection's further
         // cascades (the glasses' one, the slow one) stay at the quick
         // tries' redetect_eye_face_px even in a thorough try: at 160 px it
@@ -298,6 +319,13 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
             }
           }
         }
+      }
+      if (!search.redetection) {
+        add_pair();
+        if (pairs == 0) continue;
+        best = 1.0;
+        best_r = sum_r / pairs;
+        best_l = sum_l / pairs;
       }
       if (best < 0.0) continue;
       FaceInitialization init;
