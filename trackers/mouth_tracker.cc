@@ -240,10 +240,6 @@ cv::Rect SearchArea(const MouthModel& mouth, int part, const MouthTrackerOptions
          cv::Rect(0, 0, mouth.region.cols(), mouth.region.rows());
 }
 
-}  // namespace
-
-namespace {
-
 // Step 4b for one part: the similarity map of eq. 42, 43 over its search
 // range in `rectified`, its minimum refined to a sub-pixel by a parabola
 // along each searched axis. Returns do - o in rectified pixels; *similarity
