@@ -320,14 +320,14 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
           }
         }
       }
-      if (!search.redetection) {
+      if (search.redetection) {
+        if (best < 0.0) continue;
+      } else {
         add_pair();
         if (pairs == 0) continue;
-        best = 1.0;
         best_r = sum_r / pairs;
         best_l = sum_l / pairs;
       }
-      if (best < 0.0) continue;
       FaceInitialization init;
       init.face = face;
       // The cascade's bias taken away (options: eye_box_offset).

@@ -53,8 +53,9 @@ struct FaceInitializerOptions {
   //   second (on an image where that size is the cascade's 24 px window);
   //   the eyes on the reduced face (1: the halves in turn on every try).
   // A first detection searches every size with every cascade in
-  // face_cascades, the eyes at full resolution (docs/decisions.md,
-  // "Re-detection").
+  // face_cascades, the eyes at full resolution with every eye cascade, their
+  // agreeing pairs averaged (docs/decisions.md, "Re-detection" and "A first
+  // detection averages its eye cascades' pairs").
   double redetect_size_range = 1.6;     // > 1.
   int redetect_face_px = 80;            // >= 40.
   int redetect_wide_face_px = 40;       // >= 40.

@@ -179,8 +179,8 @@ class Pipeline {
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
   std::optional<Pose> start_pose_;  // StartAt()'s pose, until the frame that places the model there.
-  int failed_detections_ = 0;
-  cv::Rect seen_face_;  // A face the last (every-size) try found, its eyes not yet searched for.  // Detector frames without a face since the last placement (the search schedule).
+  int failed_detections_ = 0;  // Detector frames without a face since the last placement (the search schedule).
+  cv::Rect seen_face_;         // A face the last (every-size) try found, its eyes not yet searched for.
   cv::Rect last_face_;
   // The Viola-Jones box's width per unit of pose scale when the model was
   // last placed: the face's expected box at the current scale.

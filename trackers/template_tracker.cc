@@ -65,14 +65,12 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   std::vector<Eigen::Vector3d> used_points;
   std::vector<double> used_intensities;
   std::vector<int> used_index;
-  std::vector<double> used_weights;  // Left empty when every weight is 1.
-  const bool weighted =
-      std::any_of(head.weights.begin(), head.weights.end(), [](double w) { return w != 1.0; });
+  std::vector<double> used_weights;  // The points' weights (ExtractHeadTemplate's; none: every point 1).
   for (int i = 0; i < head.size(); ++i) {
     if (options.remove_outliers && state.outliers[i]) continue;
     used_points.push_back(points[i]);
     used_intensities.push_back(head.intensities[i]);
-    if (weighted) used_weights.push_back(head.weights[i]);
+    if (!head.weights.empty()) used_weights.push_back(head.weights[i]);
     used_index.push_back(i);
   }
   TemplateResult result;
