@@ -31,8 +31,9 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
              std::to_string(static_cast<int>(2.0 * margin + 1.0)) + " px";
     return false;
   }
-  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max)) {
-    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0 and raise_min < raise_max";
+  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max) ||
+      !(outer_inset >= 0.0 && outer_inset <= 0.5)) {
+    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0, raise_min < raise_max and outer_inset 0..0.5";
     return false;
   }
   return solve.Check(error);
@@ -47,13 +48,18 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
                           left ? "raise_l_m_eyebrow" : "raise_r_m_eyebrow",
                           left ? "raise_l_i_eyebrow" : "raise_r_i_eyebrow"};
   const int vertices[3] = {outer, mid_top, inner};
-  const Eigen::Vector2d parts[3] = {shape.col(outer).head<2>(),
-                                    0.5 * (shape.col(mid_top).head<2>() + shape.col(mid_bottom).head<2>()),
-                                    shape.col(inner).head<2>()};
+  Eigen::Vector2d parts[3] = {shape.col(outer).head<2>(),
+                              0.5 * (shape.col(mid_top).head<2>() + shape.col(mid_bottom).head<2>()),
+                              shape.col(inner).head<2>()};
   // A square region around the brow, a little wider than it.
   const double x_lo = std::min(parts[0].x(), parts[2].x()), x_hi = std::max(parts[0].x(), parts[2].x());
   const double half = 0.5 * (x_hi - x_lo) * kBrowRegionWidening;
   const Eigen::Vector2d centre(0.5 * (x_lo + x_hi), parts[1].y());
+  // A brow thins and fades towards its outer end, where vertex 15 / 48 sits:
+  // a template centred there holds half skin, and a model placed a few per
+  // cent too large puts it past the brow (docs/decisions.md, "The outer
+  // eyebrow part moved inwards"). Its rate stays the vertex's.
+  parts[0] += options.outer_inset * (parts[1] - parts[0]);
   brow.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half, half),
                                 centre + Eigen::Vector2d(half, half), options.size_px, options.size_px);
   cv::Mat rectified, mask;

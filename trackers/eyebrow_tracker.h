@@ -19,6 +19,7 @@ struct EyebrowTrackerOptions {
   int template_h_px = 9;       // >= 3.
   double shape_weight = 4.0;   // eq. 46: c. >= 0.
   double max_step_px = 6.0;    // A part moves at most this far per frame (rectified pixels). > 0.
+  double outer_inset = 0.15;   // The outer part's centre this share of the way to the middle part's. 0..0.5.
   double raise_min = -0.15;    // The eyebrow units are clamped to this range, model units. < raise_max.
   double raise_max = 0.15;
   SolveOptions solve{10};

@@ -17,6 +17,10 @@ namespace {
 constexpr double kModelLipLineY = -0.461;  // Vertices 81-84, 87, 40: where the lips meet.
 constexpr double kSmallestFacePx = 24.0;   // The LBP face cascade's window.
 constexpr double kLipEdgeSearch = 0.05;    // Model units below the darkest row searched for the lower lip's brightest.
+constexpr double kOutside = 1e300;        // A profile row outside the image.
+constexpr double kTeethDipSearch = 0.04;   // Model units below that brightest row searched for a dark line under the teeth.
+constexpr double kTeethDipSide = 0.025;    // Model units each side of that line over which it must rise again.
+constexpr double kTeethDipShare = 0.3;     // Its depth, both sides, as a share of the upper edge's contrast.
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
   if (std::filesystem::path(name).is_absolute()) return name;
@@ -353,7 +357,7 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
   // profile of the face's lower middle, sampled in model coordinates through
   // the pose (docs/decisions.md).
   const PoseCamera<double> camera(init->pose.data());
-  double darkest = 1e300;
+  double darkest = kOutside;
   std::vector<double> profile;
   const double y_from = -0.33, y_to = -0.62, step = 0.005;
   for (double y = y_from; y >= y_to; y -= step) {
@@ -365,7 +369,7 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
       sum += SampleBilinear(gray, uv.x(), uv.y());
       ++n;
     }
-    profile.push_back(n > 0 ? sum / n : 1e300);
+    profile.push_back(n > 0 ? sum / n : kOutside);
   }
   // Smoothed over three rows. The darkest row is the upper lip, the darker
   // of the two lips in grey; the lips meet at its lower edge: where the
@@ -373,7 +377,7 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
   // within kLipEdgeSearch below it (the lower lip). Taking the darkest row
   // itself put the lip line 0.02 to 0.04 model units high on both faces of
   // the synthetic set (docs/decisions.md).
-  std::vector<double> smooth(profile.size(), 1e300);
+  std::vector<double> smooth(profile.size(), kOutside);
   size_t k_min = 0;
   for (size_t k = 1; k + 1 < profile.size(); ++k) {
     smooth[k] = (profile[k - 1] + profile[k] + profile[k + 1]) / 3.0;
@@ -383,19 +387,44 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
     }
   }
   if (k_min == 0) return;  // No row inside the image.
-  double edge_k = static_cast<double>(k_min);
-  const size_t k_end = std::min(profile.size() - 1, k_min + static_cast<size_t>(kLipEdgeSearch / step + 0.5));
+  // The fractional row between k_from and k_to where the profile crosses level.
+  const auto crossing = [&smooth](size_t k_from, size_t k_to, double level) {
+    const bool rising = smooth[k_to] > smooth[k_from];
+    for (size_t k = k_from + 1; k <= k_to; ++k) {
+      if (rising ? smooth[k] >= level : smooth[k] <= level) {
+        return (k - 1) + (level - smooth[k - 1]) / (smooth[k] - smooth[k - 1]);
+      }
+    }
+    return static_cast<double>(k_to);
+  };
+  const auto rows = [step](double model_units) { return static_cast<size_t>(model_units / step + 0.5); };
+  const size_t k_end = std::min(profile.size() - 1, k_min + rows(kLipEdgeSearch));
   size_t k_max = k_min;
   for (size_t k = k_min + 1; k < k_end; ++k) {
-    if (smooth[k] < 1e300 && smooth[k] > smooth[k_max]) k_max = k;
+    if (smooth[k] < kOutside && smooth[k] > smooth[k_max]) k_max = k;
   }
+  double edge_k = static_cast<double>(k_min);
   if (k_max > k_min) {
-    const double half = 0.5 * (darkest + smooth[k_max]);
-    for (size_t k = k_min + 1; k <= k_max; ++k) {
-      if (smooth[k] >= half) {
-        edge_k = (k - 1) + (half - smooth[k - 1]) / (smooth[k] - smooth[k - 1]);
-        break;
-      }
+    edge_k = crossing(k_min, k_max, 0.5 * (darkest + smooth[k_max]));
+    // Parted lips: the bright band below the upper lip is the teeth when a
+    // dark line (the lower lip's inner edge) follows it closely and the
+    // profile rises again on both sides of that line by kTeethDipShare of the
+    // upper edge's contrast. The closed model's lips then meet at the lower
+    // lip's upper edge, half-way down from the band to that line, where a fit
+    // to the face's landmarks puts them (docs/decisions.md, "Parted lips").
+    const size_t side = rows(kTeethDipSide);
+    const size_t k_dip_end = std::min(profile.size() - 1 - side, k_max + rows(kTeethDipSearch));
+    size_t k_dip = k_max;
+    for (size_t k = k_max + 1; k <= k_dip_end; ++k) {
+      if (smooth[k] < smooth[k_dip]) k_dip = k;
+    }
+    double left = smooth[k_dip], right = smooth[k_dip];
+    for (size_t k = std::max<size_t>(1, k_dip - std::min(side, k_dip)); k < k_dip; ++k) left = std::max(left, smooth[k]);
+    for (size_t k = k_dip + 1; k <= k_dip + side; ++k) {
+      if (smooth[k] < kOutside) right = std::max(right, smooth[k]);
+    }
+    if (k_dip > k_max && std::min(left, right) - smooth[k_dip] >= kTeethDipShare * (smooth[k_max] - darkest)) {
+      edge_k = crossing(k_max, k_dip, 0.5 * (smooth[k_max] + smooth[k_dip]));
     }
   }
   init->mouth_model_y = y_from - edge_k * step;

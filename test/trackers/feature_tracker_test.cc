@@ -152,6 +152,18 @@ TEST_CASE("The eyebrow options refuse corner templates that cannot fit, and no m
   }
 }
 
+TEST_CASE("The eyebrow options refuse an outer inset outside 0 to 0.5", "[trackers][eyebrows]") {
+  for (const double inset : {-0.1, 0.0, 0.5, 0.6}) {
+    facetrack::EyebrowTrackerOptions options;
+    options.outer_inset = inset;
+    std::string error;
+    const bool ok = options.Check(&error);
+    INFO("inset " << inset << ": " << error);
+    CHECK(ok == (inset >= 0.0 && inset <= 0.5));
+    if (!ok) CHECK(error.find("outer_inset") != std::string::npos);
+  }
+}
+
 TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers][eyebrows]") {
   const facetrack::EyebrowTrackerOptions options;
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
@@ -181,6 +193,37 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
       CHECK(alpha[unit] == Approx(truth[unit]).margin(0.01));
     }
   }
+}
+
+TEST_CASE("The outer eyebrow parts follow their brows under a model placed 4.5 % too large", "[trackers][eyebrows]") {
+  // Where the Viola-Jones detection placed takeo_eyebrows_still's first
+  // frame: 4.5 % too large, 1.3 px right; the outer vertex then lies past
+  // the thinning end of his left brow.
+  const Pose placed(0.0, 0.0, -0.0061, 135.84, 321.33, 240.52);
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const Eigen::VectorXd truth = Animation({{"raise_l_o_eyebrow", 0.05}, {"raise_r_o_eyebrow", 0.05}});
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  const auto outer_error = [&](double inset) {
+    facetrack::EyebrowTrackerOptions options;
+    options.outer_inset = inset;
+    double worst = 0.0;
+    for (bool left : {true, false}) {
+      const facetrack::EyebrowModel brow =
+          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, placed, 0.0, options);
+      REQUIRE(brow.valid);
+      Eigen::VectorXd alpha = Animation({});
+      for (int f = 0; f < 10; ++f) {
+        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, placed, 0.0, options, &alpha);
+      }
+      worst = std::max(worst, std::abs(alpha[brow.units[0]] - truth[brow.units[0]]));
+    }
+    return worst;
+  };
+  const double at_default = outer_error(facetrack::EyebrowTrackerOptions().outer_inset);
+  const double at_vertex = outer_error(0.0);
+  INFO("outer part's error: " << at_default << " moved in, " << at_vertex << " at the vertex");
+  CHECK(at_default < 0.01);
+  CHECK(at_default < at_vertex);
 }
 
 TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[trackers][eyebrows][pipeline]") {

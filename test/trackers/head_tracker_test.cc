@@ -187,7 +187,7 @@ TEST_CASE("The initialiser places the model on a rendered frontal face", "[track
   CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide()).has_value());
 }
 
-TEST_CASE("A given placement locates the lip line (eq. 18) at the upper lip's lower edge", "[trackers][init]") {
+TEST_CASE("A given placement locates the lip line (eq. 18) of parted lips", "[trackers][init]") {
   facetrack::FaceInitializer init;
   std::string error;
   REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
@@ -197,13 +197,46 @@ TEST_CASE("A given placement locates the lip line (eq. 18) at the upper lip's lo
   CHECK(placed.pose.params == truth.params);
   // Where the rendered model's lips meet (its mouth shape unit moves them 0.1
   // model units a step), in pixels at this scale. Takeo's lips are parted on
-  // the photo, the teeth showing: the upper lip's lower edge, which the search
-  // finds, lies 3 px above the fitted lip line (the darkest row, the rule
-  // before, 5 px).
+  // the photo, the teeth showing, and the fit to his landmarks put the seam
+  // at the lower lip's upper edge, below the teeth. The upper lip's lower
+  // edge lies 3 px above it, the darkest row 5 px.
   const double rendered_y = -0.461 + 0.1 * facetrack::test::Face().identity[10];
   const double error_px = (placed.mouth_model_y - rendered_y) * truth.scale();
   INFO("lip line " << placed.mouth_model_y << " against " << rendered_y << ": " << error_px << " px");
-  CHECK(std::abs(error_px) < 4.0);
+  CHECK(std::abs(error_px) < 1.0);
+}
+
+TEST_CASE("The lip line of closed lips is the upper lip's lower edge, of parted lips the lower lip's upper edge",
+          "[trackers][init]") {
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  // Horizontal bands of grey, (lower model y, grey) from the top; at 400 px a
+  // model unit the profile's step of 0.005 is 2 px.
+  const Pose pose(0.0, 0.0, 0.0, 400.0, 320.0, 60.0);
+  const auto place = [&](const std::vector<std::pair<double, int>>& bands) {
+    cv::Mat gray(480, 640, CV_8UC1, cv::Scalar(bands.back().second));
+    int row = 0;
+    for (const auto& [y, grey] : bands) {
+      const int end = std::min(480, static_cast<int>(std::lround(pose.ty() - pose.scale() * y)));
+      gray.rowRange(row, end).setTo(grey);
+      row = end;
+    }
+    cv::GaussianBlur(gray, gray, cv::Size(0, 0), 1.5);
+    return init.PlaceAt(gray, pose).mouth_model_y;
+  };
+  // Closed (as Lenna): skin, the upper lip, the lower lip's highlight, its
+  // shaded lower half, skin. The line: the upper lip's lower edge.
+  CHECK(place({{-0.40, 180}, {-0.425, 110}, {-0.46, 170}, {-0.50, 135}, {-0.7, 160}}) ==
+        Approx(-0.425).margin(0.004));
+  // Parted (as Takeo): the teeth between the upper lip and a dark line on
+  // the lower lip's inner edge. The line: below the teeth.
+  CHECK(place({{-0.40, 120}, {-0.425, 67}, {-0.455, 113}, {-0.47, 88}, {-0.51, 124}, {-0.7, 86}}) ==
+        Approx(-0.455).margin(0.004));
+  // The same band with a dark line too faint to be the lower lip's edge
+  // (a fifth of the upper edge's contrast): closed.
+  CHECK(place({{-0.40, 120}, {-0.425, 67}, {-0.455, 113}, {-0.47, 104}, {-0.51, 124}, {-0.7, 86}}) ==
+        Approx(-0.425).margin(0.004));
 }
 
 TEST_CASE("A re-detection searches the known size, and every size on its n-th try", "[trackers][init]") {

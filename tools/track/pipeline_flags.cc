@@ -43,6 +43,9 @@ DEFINE_double(redetect_split_face_px, 80.0, "Where the every-size search splits 
 DEFINE_int32(redetect_full_eye_face_px, 160,
              "A re-detection's thorough eye search (every second try): its first eye cascade on the face reduced to "
              "this width, pixels (0: full resolution); the further cascades stay at the quick tries' 120 px.");
+DEFINE_double(eyebrow_outer_inset, 0.15,
+              "The outer eyebrow part's centre this share of the way from the brow's outer vertex to its middle "
+              "(0..0.5; 0 is the thesis's corner).");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
@@ -91,6 +94,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;
   options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
+  options->eyebrows.outer_inset = FLAGS_eyebrow_outer_inset;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->focal_px = FLAGS_focal_px;
   return options->Check(error);
