@@ -20,7 +20,8 @@ constexpr double kLipEdgeSearch = 0.05;    // Model units below the darkest row 
 constexpr double kOutside = 1e300;        // A profile row outside the image.
 constexpr double kTeethDipSearch = 0.04;   // Model units below that brightest row searched for a dark line under the teeth.
 constexpr double kTeethDipSide = 0.025;    // Model units each side of that line over which it must rise again.
-constexpr double kTeethDipShare = 0.3;     // Its depth, both sides, as a share of the upper edge's contrast.
+constexpr double kTeethDipShare = 0.3;     // Its depth, both sides, as a share of the upper edge's contrast,
+constexpr double kTeethEdgeShare = 0.5;    // ... looked for only where that contrast is this share of the profile's range.
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
   if (std::filesystem::path(name).is_absolute()) return name;
@@ -412,6 +413,8 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
     // upper edge's contrast. The closed model's lips then meet at the lower
     // lip's upper edge, half-way down from the band to that line, where a fit
     // to the face's landmarks puts them (docs/decisions.md, "Parted lips").
+    // Only where the upper edge is clear: a blurred frame's few grey levels
+    // of contrast make any ripple such a line.
     const size_t side = rows(kTeethDipSide);
     const size_t k_dip_end = std::min(profile.size() - 1 - side, k_max + rows(kTeethDipSearch));
     size_t k_dip = k_max;
@@ -423,7 +426,13 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
     for (size_t k = k_dip + 1; k <= k_dip + side; ++k) {
       if (smooth[k] < kOutside) right = std::max(right, smooth[k]);
     }
-    if (k_dip > k_max && std::min(left, right) - smooth[k_dip] >= kTeethDipShare * (smooth[k_max] - darkest)) {
+    double brightest = darkest;
+    for (double v : smooth) {
+      if (v < kOutside) brightest = std::max(brightest, v);
+    }
+    const double contrast = smooth[k_max] - darkest;
+    if (k_dip > k_max && contrast >= kTeethEdgeShare * (brightest - darkest) &&
+        std::min(left, right) - smooth[k_dip] >= kTeethDipShare * contrast) {
       edge_k = crossing(k_max, k_dip, 0.5 * (smooth[k_max] + smooth[k_dip]));
     }
   }

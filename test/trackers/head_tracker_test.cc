@@ -237,6 +237,11 @@ TEST_CASE("The lip line of closed lips is the upper lip's lower edge, of parted 
   // (a fifth of the upper edge's contrast): closed.
   CHECK(place({{-0.40, 120}, {-0.425, 67}, {-0.455, 113}, {-0.47, 104}, {-0.51, 124}, {-0.7, 86}}) ==
         Approx(-0.425).margin(0.004));
+  // A frame blurred by fast motion (as lenna_vertical_fast's first): 7 grey
+  // levels of upper edge in a profile of 35, and a ripple below of half of
+  // them: closed.
+  CHECK(place({{-0.40, 172}, {-0.425, 137}, {-0.465, 144}, {-0.49, 140}, {-0.51, 145}, {-0.7, 160}}) ==
+        Approx(-0.425).margin(0.004));
 }
 
 TEST_CASE("A re-detection searches the known size, and every size on its n-th try", "[trackers][init]") {
