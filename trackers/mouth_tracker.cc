@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
@@ -58,6 +60,10 @@ bool MouthTrackerOptions::Check(std::string* error) const {
   }
   if (!(max_yaw_rad > 0.0)) {
     *error = "mouth max_yaw_rad must be > 0";
+    return false;
+  }
+  if (!(hold_ratio >= 0.0) || !(hold_floor >= 0.0) || hold_history < 1 || hold_history > 100000) {
+    *error = "mouth hold_ratio and hold_floor must be >= 0 and hold_history 1..100000";
     return false;
   }
   // The corners' centres sit this far inside the region's sides, and the
@@ -287,11 +293,27 @@ Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& rect
 
 }  // namespace
 
+double MouthMatchHistory::HoldAbove(int part, const MouthTrackerOptions& options) const {
+  const std::deque<double>& recent = recent_[part];
+  if (options.hold_ratio <= 0.0 || recent.empty()) return std::numeric_limits<double>::infinity();
+  std::vector<double> sorted(recent.begin(), recent.end());
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  return std::max(options.hold_floor, options.hold_ratio * sorted[sorted.size() / 2]);
+}
+
+void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options) {
+  for (int part = 0; part < MouthModel::kNumParts; ++part) {
+    recent_[part].push_back(similarity[part]);
+    while (static_cast<int>(recent_[part].size()) > options.hold_history) recent_[part].pop_front();
+  }
+}
+
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
-                       Eigen::VectorXd* animation) {
+                       Eigen::VectorXd* animation, MouthMatchHistory* history) {
   CHECK(mouth.valid);
   MouthResult result;
+  const Eigen::VectorXd before = *animation;
   Eigen::VectorXd& alpha = *animation;
   // The search areas of the four parts (eq. 42's A), the only pixels the
   // matching reads: only they are rendered.
@@ -361,6 +383,25 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
         result.displacement[lip.part] = d;
       }
     }
+  }
+  // Not in the thesis: a part that still matches far worse than it has been
+  // matching is taken for hidden (an occluder), and its units keep their
+  // values from before this frame (MouthMatchHistory). Judged after the
+  // rounds, not in them: a lip that moved past its search in one frame is
+  // found by the second round.
+  if (history) {
+    const auto hidden = [&](int part) { return result.similarity[part] > history->HoldAbove(part, options); };
+    for (int part = 0; part < MouthModel::kNumParts; ++part) result.held[part] = hidden(part);
+    const bool left_seen = pose.ry() <= options.max_yaw_rad, right_seen = pose.ry() >= -options.max_yaw_rad;
+    const bool corners_held = (left_seen && result.held[MouthModel::kLeftCorner]) ||
+                              (right_seen && result.held[MouthModel::kRightCorner]);
+    if (result.held[MouthModel::kUpperLip]) alpha[mouth.au_upper] = before[mouth.au_upper];
+    if (result.held[MouthModel::kLowerLip]) alpha[mouth.au_jaw] = before[mouth.au_jaw];
+    if (corners_held) {
+      alpha[mouth.au_stretch] = before[mouth.au_stretch];
+      alpha[mouth.au_depress] = before[mouth.au_depress];
+    }
+    history->Add(result.similarity, options);
   }
   return result;
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,14 @@ struct MouthTrackerOptions {
   // better match of each (TrackMouth): a lip estimated too far open can
   // otherwise not come back.
   bool recheck_closed = true;
+  // A part whose best match (ZSSD-N, eq. 42) is worse than hold_ratio times
+  // its median over the last hold_history frames, and than hold_floor, is
+  // not seen (an occluder) and does not move its units (MouthMatchHistory;
+  // not in the thesis). hold_ratio 0: never. >= 0; hold_floor >= 0;
+  // hold_history >= 1.
+  double hold_ratio = 6.0;
+  double hold_floor = 0.3;
+  int hold_history = 50;
   // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
   double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
   double jaw_drop_min = -0.2, jaw_drop_max = 1.2;
@@ -63,16 +72,37 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
 struct MouthResult {
   Eigen::Vector2d displacement[MouthModel::kNumParts];      // do - o of the last round, rectified pixels.
   double similarity[MouthModel::kNumParts] = {0, 0, 0, 0};  // eq. 42 at the best match.
+  bool held[MouthModel::kNumParts] = {false, false, false, false};  // Taken for hidden: its units as before.
   cv::Mat rectified;                                        // The last round's rectified image (for pictures).
+};
+
+// How well each part matched over the recent frames, frame-loop state kept
+// by the Pipeline: a part that matches far worse than it has been matching
+// is taken for hidden and holds its units (MouthTrackerOptions::hold_ratio).
+// The median follows the footage: a webcam's blurred mouth matches at 0.2
+// where a sharp one matches at 0.02.
+class MouthMatchHistory {
+ public:
+  // The ZSSD-N above which a part is not seen in this frame.
+  double HoldAbove(int part, const MouthTrackerOptions& options) const;
+  // A frame's final matches.
+  void Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options);
+
+ private:
+  std::deque<double> recent_[MouthModel::kNumParts];
 };
 
 // Algorithm 1, step 4, for one frame: the rectified image with the current
 // animation (eq. 41), a similarity map per part (eq. 42, 43), the best
 // matches, the y-rotation rule, and the units updated by eq. 44 and clamped.
 // `animation` (alpha of eq. 5) is read and updated; `identity` is sigma.
+// With a `history`, a part whose final match it takes for hidden leaves its
+// units as they were before the frame (the corners: the stretcher and the
+// depressor, when a corner in view is hidden), and the frame's matches are
+// added to it.
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
-                       Eigen::VectorXd* animation);
+                       Eigen::VectorXd* animation, MouthMatchHistory* history = nullptr);
 
 // eq. 42, 43: the ZSSD-N of a template against the window of `image` whose
 // top-left corner is (x, y), normalised over the whole search area `area`.

@@ -244,6 +244,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   template_state_ = InitialTemplateState(template_);
   mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, options_.focal_px, options_.mouth)
                               : MouthModel();
+  mouth_history_ = MouthMatchHistory();
   for (int side = 0; side < 2; ++side) {
     eyebrows_[side] = options_.use_eyebrows ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_,
                                                                options_.focal_px, options_.eyebrows)
@@ -280,7 +281,8 @@ cv::Mat Pipeline::NeutralMouthImage() const {
 void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {
-    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, options_.focal_px, options_.mouth, &animation_params_);
+    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, options_.focal_px, options_.mouth, &animation_params_,
+               &mouth_history_);
   }
   result->timings.mouth_ms = MsSince(t0);
   t0 = Clock::now();

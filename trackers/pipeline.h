@@ -175,6 +175,7 @@ class Pipeline {
   std::vector<bool> flow_outliers_;
   HeadTemplate template_;
   MouthModel mouth_;
+  MouthMatchHistory mouth_history_;  // How well the mouth's parts matched lately (since initialisation).
   EyebrowModel eyebrows_[2];  // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;

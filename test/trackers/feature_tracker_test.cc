@@ -272,6 +272,9 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
   for (double glitch : {0.5, 0.7, 1.2}) {
     facetrack::PipelineOptions options;
     options.use_mouth = true;
+    // Without the hold of a part taken for hidden: with it, the 1.2 flash
+    // does not throw the estimate off at all (next test).
+    options.mouth.hold_ratio = 0.0;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
@@ -290,6 +293,67 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
     CHECK(recovered_after >= 1);  // ...and it came back.
     CHECK(recovered_after <= 10);
   }
+}
+
+TEST_CASE("The mouth options refuse a negative hold or an empty history", "[trackers][mouth]") {
+  const auto refusal = [](double ratio, double floor, int history) {
+    facetrack::MouthTrackerOptions options;
+    options.hold_ratio = ratio;
+    options.hold_floor = floor;
+    options.hold_history = history;
+    std::string error;
+    return options.Check(&error) ? std::string() : error;
+  };
+  CHECK(refusal(0.0, 0.0, 1).empty());
+  CHECK(refusal(6.0, 0.3, 50).empty());
+  for (const std::string& error : {refusal(-1.0, 0.3, 50), refusal(6.0, -0.1, 50), refusal(6.0, 0.3, 0)}) {
+    CHECK(error.find("hold_") != std::string::npos);
+  }
+}
+
+TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again after it", "[trackers][mouth][pipeline]") {
+  const Eigen::VectorXd truth = Animation({{"jaw_drop", 0.2}, {"lip_stretcher", 0.15}});
+  const cv::Mat visible = RenderAt(kFrontal, 0.0, truth);
+  // A textured patch (the background's) over the mouth and chin.
+  cv::Mat hidden = visible.clone();
+  cv::Mat texture;
+  facetrack::test::Face().background(cv::Rect(40, 300, 120, 60)).convertTo(texture, CV_8UC3);
+  texture.copyTo(hidden(cv::Rect(260, 270, 120, 60)));
+  const auto worst_error = [&](double hold_ratio, double* after) {
+    facetrack::PipelineOptions options;
+    options.use_mouth = true;
+    options.mouth.hold_ratio = hold_ratio;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
+    for (int f = 0; f < 20; ++f) REQUIRE(pipeline.Track(visible).success);
+    const auto unit_error = [&] {
+      double e = 0.0;
+      for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+        const int unit = Candide().FindAnimationUnit(name);
+        e = std::max(e, std::abs(pipeline.animation()[unit] - truth[unit]));
+      }
+      return e;
+    };
+    REQUIRE(unit_error() < 0.05);
+    double worst = 0.0;
+    for (int f = 0; f < 10; ++f) {
+      pipeline.Track(hidden);
+      worst = std::max(worst, unit_error());
+    }
+    for (int f = 0; f < 5; ++f) pipeline.Track(visible);
+    *after = unit_error();
+    return worst;
+  };
+  double after_held = 0.0, after_free = 0.0;
+  const double held = worst_error(facetrack::MouthTrackerOptions().hold_ratio, &after_held);
+  const double free = worst_error(0.0, &after_free);
+  INFO("worst unit error while hidden: " << held << " held, " << free << " without the hold; after: " << after_held
+                                         << ", " << after_free);
+  CHECK(held < 0.05);
+  CHECK(free > 0.1);  // What the hold prevents.
+  CHECK(after_held < 0.05);
 }
 
 TEST_CASE("MouthSimilarityMap equals MouthSimilarity at every corner", "[trackers][mouth]") {

@@ -47,6 +47,9 @@ DEFINE_double(eyebrow_outer_inset, 0.15,
               "The outer eyebrow part's centre this share of the way from the brow's outer vertex to its middle "
               "(0..0.5; 0 is the thesis's corner).");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
+DEFINE_double(mouth_hold_ratio, 6.0,
+              "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
+              "units (--mouth; 0: never).");
 DEFINE_double(focal_px, 0.0,
               "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
               "width for a webcam).");
@@ -96,6 +99,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
   options->eyebrows.outer_inset = FLAGS_eyebrow_outer_inset;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
+  options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->focal_px = FLAGS_focal_px;
   return options->Check(error);
 }
