@@ -17,11 +17,16 @@ namespace {
 constexpr double kModelLipLineY = -0.461;  // Vertices 81-84, 87, 40: where the lips meet.
 constexpr double kSmallestFacePx = 24.0;   // The LBP face cascade's window.
 constexpr double kLipEdgeSearch = 0.05;    // Model units below the darkest row searched for the lower lip's brightest.
-constexpr double kOutside = 1e300;        // A profile row outside the image.
-constexpr double kTeethDipSearch = 0.04;   // Model units below that brightest row searched for a dark line under the teeth.
-constexpr double kTeethDipSide = 0.025;    // Model units each side of that line over which it must rise again.
-constexpr double kTeethDipShare = 0.3;     // Its depth, both sides, as a share of the upper edge's contrast,
-constexpr double kTeethEdgeShare = 0.5;    // ... looked for only where that contrast is this share of the profile's range.
+constexpr double kOutside = 1e300;         // A profile row outside the image.
+// Parted lips (LocateMouth): a dark line under the teeth is looked for this
+// far (model units) below the band under the upper lip, must rise again
+// within kTeethDipSide on both sides by kTeethDipShare of the upper edge's
+// contrast, and is looked for only where that contrast is kTeethEdgeShare
+// of the profile's range.
+constexpr double kTeethDipSearch = 0.04;
+constexpr double kTeethDipSide = 0.025;
+constexpr double kTeethDipShare = 0.3;
+constexpr double kTeethEdgeShare = 0.5;
 
 std::string CascadePath(const std::string& dir, const std::string& name) {
   if (std::filesystem::path(name).is_absolute()) return name;
@@ -422,7 +427,9 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
       if (smooth[k] < smooth[k_dip]) k_dip = k;
     }
     double left = smooth[k_dip], right = smooth[k_dip];
-    for (size_t k = std::max<size_t>(1, k_dip - std::min(side, k_dip)); k < k_dip; ++k) left = std::max(left, smooth[k]);
+    for (size_t k = std::max<size_t>(1, k_dip - std::min(side, k_dip)); k < k_dip; ++k) {
+      if (smooth[k] < kOutside) left = std::max(left, smooth[k]);
+    }
     for (size_t k = k_dip + 1; k <= k_dip + side; ++k) {
       if (smooth[k] < kOutside) right = std::max(right, smooth[k]);
     }

@@ -390,8 +390,9 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // rounds, not in them: a lip that moved past its search in one frame is
   // found by the second round.
   if (history) {
-    const auto hidden = [&](int part) { return result.similarity[part] > history->HoldAbove(part, options); };
-    for (int part = 0; part < MouthModel::kNumParts; ++part) result.held[part] = hidden(part);
+    for (int part = 0; part < MouthModel::kNumParts; ++part) {
+      result.held[part] = result.similarity[part] > history->HoldAbove(part, options);
+    }
     const bool left_seen = pose.ry() <= options.max_yaw_rad, right_seen = pose.ry() >= -options.max_yaw_rad;
     const bool corners_held = (left_seen && result.held[MouthModel::kLeftCorner]) ||
                               (right_seen && result.held[MouthModel::kRightCorner]);

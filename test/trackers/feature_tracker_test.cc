@@ -269,12 +269,15 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
   // drags the estimate with it (the lip it followed then lies in the gap of
   // the model's lips, which the rectified image does not show), or so wide
   // that its lip leaves the search and the match goes astray.
-  for (double glitch : {0.5, 0.7, 1.2}) {
+  // With the hold of a part taken for hidden (the default) and without it:
+  // with it, the 1.2 flash, whose lip no round finds, does not throw the
+  // estimate off at all.
+  const std::pair<bool, double> cases[] = {{true, 0.5}, {true, 0.7}, {true, 1.2}, {false, 0.5}, {false, 0.7},
+                                           {false, 1.2}};
+  for (const auto& [hold, glitch] : cases) {
     facetrack::PipelineOptions options;
     options.use_mouth = true;
-    // Without the hold of a part taken for hidden: with it, the 1.2 flash
-    // does not throw the estimate off at all (next test).
-    options.mouth.hold_ratio = 0.0;
+    if (!hold) options.mouth.hold_ratio = 0.0;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
@@ -288,7 +291,12 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
       pipeline.Track(RenderAt(kFrontal, 0.0, open));
       if (std::abs(pipeline.animation()[jaw] - 0.2) < 0.05) recovered_after = f;
     }
-    INFO("glitch " << glitch << ": error after the wrong frame " << off << ", recovered after " << recovered_after);
+    INFO((hold ? "held" : "not held") << ", glitch " << glitch << ": error after the wrong frame " << off
+                                       << ", recovered after " << recovered_after);
+    if (hold && glitch > 1.0) {
+      CHECK(off < 0.05);  // Taken for hidden: the estimate stayed.
+      continue;
+    }
     CHECK(off > 0.05);            // The disturbance did throw it off...
     CHECK(recovered_after >= 1);  // ...and it came back.
     CHECK(recovered_after <= 10);
