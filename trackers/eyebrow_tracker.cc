@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <glog/logging.h>
 
@@ -13,6 +14,33 @@ namespace {
 
 // The rectified region spans the eyebrow's corners widened this much.
 constexpr double kBrowRegionWidening = 1.3;
+// A unit beyond this share of its bound (0.1 of 0.15: past a real raise, 0.05
+// to 0.1) has the brow fitted again from neutral (TrackEyebrow).
+constexpr double kFarOut = 2.0 / 3.0;
+
+// One fit of eq. 48 in the brow rectified with `animation`: the parts'
+// displacements (clamped to the step) and each part's mean squared residual.
+SolveSummary FitBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
+                     const cv::Mat& image, const Pose& pose, double focal_px, const EyebrowTrackerOptions& options,
+                     const Eigen::VectorXd& animation, cv::Mat* rectified, double displacement[3], double error[3]) {
+  cv::Mat mask;
+  brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, focal_px, rectified, &mask);
+  // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
+  // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
+  const EyebrowCost cost(*rectified, brow.centres, brow.templates, options.shape_weight);
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  const SolveSummary summary = SolveTiny<3>(options.solve, cost, &x);
+  std::vector<double> residuals(cost.num_residuals());
+  cost(x.data(), residuals.data());
+  const int n = cost.num_residuals() / EyebrowCost::kParts;
+  for (int i = 0; i < 3; ++i) {
+    displacement[i] = std::clamp(x[i], -options.max_step_px, options.max_step_px);
+    error[i] = 0.0;
+    for (int k = 0; k < n; ++k) error[i] += residuals[i * n + k] * residuals[i * n + k];
+    error[i] /= n;
+  }
+  return summary;
+}
 
 }  // namespace
 
@@ -32,8 +60,9 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max) ||
-      !(outer_inset >= 0.0 && outer_inset <= 0.5)) {
-    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0, raise_min < raise_max and outer_inset 0..0.5";
+      !(outer_inset >= 0.0 && outer_inset <= 0.5) || !(neutral_recheck >= 0.0 && neutral_recheck <= 1.0)) {
+    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0, raise_min < raise_max, outer_inset 0..0.5 and "
+             "neutral_recheck 0..1";
     return false;
   }
   return solve.Check(error);
@@ -93,24 +122,37 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
   CHECK(brow.valid);
   EyebrowResult result;
-  cv::Mat mask;
-  brow.region.Render(image, model.Deform(identity, *animation), model.triangles, pose, focal_px, &result.rectified,
-                     &mask);
-  // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
-  // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
-  const EyebrowCost cost(result.rectified, brow.centres, brow.templates, options.shape_weight);
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  result.summary = SolveTiny<3>(options.solve, cost, &x);
+  double displacement[3], error[3];
+  result.summary = FitBrow(brow, model, identity, image, pose, focal_px, options, *animation, &result.rectified,
+                           displacement, error);
   if (!result.summary.usable) return result;
-  double displacement[3];
-  for (int i = 0; i < 3; ++i) displacement[i] = std::clamp(x[i], -options.max_step_px, options.max_step_px);
   const double r = brow.region.step().y();
+  // Rows run down, model y up; as eq. 44: alpha += dy_model / rate.
+  const auto update = [&](int i, double from, double d) {
+    return std::clamp(from - d * r / brow.rates[i], options.raise_min, options.raise_max);
+  };
+  bool far_out = false;
   for (int i = 0; i < 3; ++i) {
     result.displacement_px[i] = displacement[i];
-    // Rows run down, model y up; as eq. 44: alpha += dy_model / rate.
-    const double dy_model = -displacement[i] * r;
     double& alpha = (*animation)[brow.units[i]];
-    alpha = std::clamp(alpha + dy_model / brow.rates[i], options.raise_min, options.raise_max);
+    alpha = update(i, alpha, displacement[i]);
+    far_out = far_out || alpha <= kFarOut * options.raise_min || alpha >= kFarOut * options.raise_max;
+  }
+  // Not in the thesis: a unit near its bound has likely lost its brow (a
+  // part lifted onto the forehead finds no texture to come back by). The
+  // brow is fitted once more from neutral, and a part that matches there
+  // with under neutral_recheck of its error takes that fit (docs/decisions.md,
+  // "An eyebrow unit near its bound fitted again from neutral").
+  if (options.neutral_recheck > 0.0 && far_out) {
+    Eigen::VectorXd neutral = *animation;
+    for (int unit : brow.units) neutral[unit] = 0.0;
+    cv::Mat rectified;
+    double d0[3], e0[3];
+    if (FitBrow(brow, model, identity, image, pose, focal_px, options, neutral, &rectified, d0, e0).usable) {
+      for (int i = 0; i < 3; ++i) {
+        if (e0[i] < options.neutral_recheck * error[i]) (*animation)[brow.units[i]] = update(i, 0.0, d0[i]);
+      }
+    }
   }
   return result;
 }

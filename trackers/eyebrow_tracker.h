@@ -22,6 +22,10 @@ struct EyebrowTrackerOptions {
   double outer_inset = 0.15;   // The outer part's centre this share of the way to the middle part's. 0..0.5.
   double raise_min = -0.15;    // The eyebrow units are clamped to this range, model units. < raise_max.
   double raise_max = 0.15;
+  // A unit near its bound: the brow fitted again from neutral, and a part whose
+  // error there is under this share of its error at the estimate takes that
+  // fit (TrackEyebrow; not in the thesis). 0: never. 0..1.
+  double neutral_recheck = 0.5;
   SolveOptions solve{10};
   bool Check(std::string* error) const;
 };
@@ -52,7 +56,9 @@ struct EyebrowResult {
 
 // One frame: the rectified eyebrow with the current animation (eq. 41), the
 // fit of eq. 48 of one EyebrowCost (with ceres::TinySolver), and the units updated
-// with the parts' displacements in model units (as eq. 44) and clamped.
+// with the parts' displacements in model units (as eq. 44) and clamped; when a
+// unit ends near its bound, a second fit from the neutral brow
+// (EyebrowTrackerOptions::neutral_recheck).
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
                            const cv::Mat& image, const Pose& pose, double focal_px,
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation);

@@ -26,6 +26,33 @@ Eigen::Matrix3Xd Identity() {
   return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
 }
 
+// Where the Viola-Jones detection placed takeo_eyebrows_still's first frame:
+// 4.5 % too large, 1.3 px right; the outer vertex then lies past the
+// thinning end of his left brow.
+const Pose kTakeoPlaced(0.0, 0.0, -0.0061, 135.84, 321.33, 240.52);
+
+// Both eyebrows, their models made on `neutral` at `pose`, tracked over
+// `frames` copies of `frame` with each outer unit starting at `outer_start`:
+// the worst error against `truth` of the outer units, or of all (all_units).
+double WorstBrowError(const facetrack::EyebrowTrackerOptions& options, const cv::Mat& neutral, const cv::Mat& frame,
+                      const Pose& pose, const Eigen::VectorXd& truth, double outer_start, int frames, bool all_units) {
+  double worst = 0.0;
+  for (bool left : {true, false}) {
+    const facetrack::EyebrowModel brow =
+        facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, pose, 0.0, options);
+    REQUIRE(brow.valid);
+    Eigen::VectorXd alpha = Animation({});
+    alpha[brow.units[0]] = outer_start;
+    for (int f = 0; f < frames; ++f) {
+      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, 0.0, options, &alpha);
+    }
+    for (int i = 0; i < (all_units ? 3 : 1); ++i) {
+      worst = std::max(worst, std::abs(alpha[brow.units[i]] - truth[brow.units[i]]));
+    }
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][mouth]") {
@@ -152,15 +179,26 @@ TEST_CASE("The eyebrow options refuse corner templates that cannot fit, and no m
   }
 }
 
-TEST_CASE("The eyebrow options refuse an outer inset outside 0 to 0.5", "[trackers][eyebrows]") {
-  for (const double inset : {-0.1, 0.0, 0.5, 0.6}) {
+TEST_CASE("The eyebrow options refuse an outer inset outside 0 to 0.5 and a neutral recheck outside 0 to 1",
+          "[trackers][eyebrows]") {
+  const struct {
+    double inset, recheck;
+    const char* refused;  // The option the message names, or nullptr.
+  } cases[] = {{0.0, 0.0, nullptr},
+               {0.5, 1.0, nullptr},
+               {-0.1, 0.5, "outer_inset"},
+               {0.6, 0.5, "outer_inset"},
+               {0.15, -0.1, "neutral_recheck"},
+               {0.15, 1.5, "neutral_recheck"}};
+  for (const auto& c : cases) {
     facetrack::EyebrowTrackerOptions options;
-    options.outer_inset = inset;
+    options.outer_inset = c.inset;
+    options.neutral_recheck = c.recheck;
     std::string error;
     const bool ok = options.Check(&error);
-    INFO("inset " << inset << ": " << error);
-    CHECK(ok == (inset >= 0.0 && inset <= 0.5));
-    if (!ok) CHECK(error.find("outer_inset") != std::string::npos);
+    INFO("inset " << c.inset << ", recheck " << c.recheck << ": " << error);
+    CHECK(ok == (c.refused == nullptr));
+    if (c.refused) CHECK(error.find(c.refused) != std::string::npos);
   }
 }
 
@@ -196,34 +234,35 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
 }
 
 TEST_CASE("The outer eyebrow parts follow their brows under a model placed 4.5 % too large", "[trackers][eyebrows]") {
-  // Where the Viola-Jones detection placed takeo_eyebrows_still's first
-  // frame: 4.5 % too large, 1.3 px right; the outer vertex then lies past
-  // the thinning end of his left brow.
-  const Pose placed(0.0, 0.0, -0.0061, 135.84, 321.33, 240.52);
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
   const Eigen::VectorXd truth = Animation({{"raise_l_o_eyebrow", 0.05}, {"raise_r_o_eyebrow", 0.05}});
   const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
   const auto outer_error = [&](double inset) {
     facetrack::EyebrowTrackerOptions options;
     options.outer_inset = inset;
-    double worst = 0.0;
-    for (bool left : {true, false}) {
-      const facetrack::EyebrowModel brow =
-          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, placed, 0.0, options);
-      REQUIRE(brow.valid);
-      Eigen::VectorXd alpha = Animation({});
-      for (int f = 0; f < 10; ++f) {
-        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, placed, 0.0, options, &alpha);
-      }
-      worst = std::max(worst, std::abs(alpha[brow.units[0]] - truth[brow.units[0]]));
-    }
-    return worst;
+    return WorstBrowError(options, neutral, frame, kTakeoPlaced, truth, 0.0, 10, false);
   };
   const double at_default = outer_error(facetrack::EyebrowTrackerOptions().outer_inset);
   const double at_vertex = outer_error(0.0);
   INFO("outer part's error: " << at_default << " moved in, " << at_vertex << " at the vertex");
   CHECK(at_default < 0.01);
   CHECK(at_default < at_vertex);
+}
+
+TEST_CASE("An eyebrow part lifted to its bound comes back through the fit from neutral", "[trackers][eyebrows]") {
+  // The outer parts raised to the bound (as an occluder dragged Takeo's left
+  // one) in front of neutral brows, under the Viola-Jones placement.
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal));
+  const auto after_frames = [&](double recheck) {
+    facetrack::EyebrowTrackerOptions options;
+    options.neutral_recheck = recheck;
+    return WorstBrowError(options, frame, frame, kTakeoPlaced, Animation({}), options.raise_max, 5, true);
+  };
+  const double with = after_frames(facetrack::EyebrowTrackerOptions().neutral_recheck);
+  const double without = after_frames(0.0);
+  INFO("worst unit after five frames: " << with << " with the fit from neutral, " << without << " without");
+  CHECK(with < 0.01);
+  CHECK(without > 0.05);  // Stuck: what the second fit is for.
 }
 
 TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[trackers][eyebrows][pipeline]") {

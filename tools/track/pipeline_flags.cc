@@ -46,6 +46,9 @@ DEFINE_int32(redetect_full_eye_face_px, 160,
 DEFINE_double(eyebrow_outer_inset, 0.15,
               "The outer eyebrow part's centre this share of the way from the brow's outer vertex to its middle "
               "(0..0.5; 0 is the thesis's corner).");
+DEFINE_double(eyebrow_neutral_recheck, 0.5,
+              "An eyebrow unit near its bound has the brow fitted again from neutral; a part whose error there is "
+              "under this share of its error takes that fit (0..1; 0: never).");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
@@ -98,6 +101,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;
   options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
   options->eyebrows.outer_inset = FLAGS_eyebrow_outer_inset;
+  options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->focal_px = FLAGS_focal_px;
