@@ -59,10 +59,16 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
              std::to_string(static_cast<int>(2.0 * margin + 1.0)) + " px";
     return false;
   }
-  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max) ||
-      !(outer_inset >= 0.0 && outer_inset <= 0.5) || !(neutral_recheck >= 0.0 && neutral_recheck <= 1.0)) {
-    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0, raise_min < raise_max, outer_inset 0..0.5 and "
-             "neutral_recheck 0..1";
+  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max)) {
+    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0 and raise_min < raise_max";
+    return false;
+  }
+  if (!(outer_inset >= 0.0 && outer_inset <= 0.5)) {
+    *error = "eyebrow outer_inset must be in 0..0.5, got " + std::to_string(outer_inset);
+    return false;
+  }
+  if (!(neutral_recheck >= 0.0 && neutral_recheck <= 1.0)) {
+    *error = "eyebrow neutral_recheck must be in 0..1, got " + std::to_string(neutral_recheck);
     return false;
   }
   return solve.Check(error);

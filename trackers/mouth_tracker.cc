@@ -63,7 +63,8 @@ bool MouthTrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (!(hold_ratio >= 0.0) || !(hold_floor >= 0.0) || hold_history < 1 || hold_history > 100000) {
-    *error = "mouth hold_ratio and hold_floor must be >= 0 and hold_history 1..100000";
+    *error = "mouth hold_ratio and hold_floor must be >= 0 and hold_history in 1..100000, got " +
+             std::to_string(hold_ratio) + ", " + std::to_string(hold_floor) + " and " + std::to_string(hold_history);
     return false;
   }
   // The corners' centres sit this far inside the region's sides, and the
