@@ -18,28 +18,32 @@ constexpr double kBrowRegionWidening = 1.3;
 // to 0.1) has the brow fitted again from neutral (TrackEyebrow).
 constexpr double kFarOut = 2.0 / 3.0;
 
-// One fit of eq. 48 in the brow rectified with `animation`: the parts'
-// displacements (clamped to the step) and each part's mean squared residual.
+// One fit of eq. 48 in the brow rectified with `animation` (into
+// *rectified), from zero: the parts' displacements in *x, not yet clamped.
 SolveSummary FitBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
                      const cv::Mat& image, const Pose& pose, double focal_px, const EyebrowTrackerOptions& options,
-                     const Eigen::VectorXd& animation, cv::Mat* rectified, double displacement[3], double error[3]) {
+                     const Eigen::VectorXd& animation, cv::Mat* rectified, Eigen::Vector3d* x) {
   cv::Mat mask;
   brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, focal_px, rectified, &mask);
   // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
   // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
   const EyebrowCost cost(*rectified, brow.centres, brow.templates, options.shape_weight);
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  const SolveSummary summary = SolveTiny<3>(options.solve, cost, &x);
+  *x = Eigen::Vector3d::Zero();
+  return SolveTiny<3>(options.solve, cost, x);
+}
+
+// Each part's mean squared residual of that fit at x.
+Eigen::Vector3d PartErrors(const EyebrowModel& brow, const cv::Mat& rectified, const EyebrowTrackerOptions& options,
+                           const Eigen::Vector3d& x) {
+  const EyebrowCost cost(rectified, brow.centres, brow.templates, options.shape_weight);
   std::vector<double> residuals(cost.num_residuals());
   cost(x.data(), residuals.data());
   const int n = cost.num_residuals() / EyebrowCost::kParts;
-  for (int i = 0; i < 3; ++i) {
-    displacement[i] = std::clamp(x[i], -options.max_step_px, options.max_step_px);
-    error[i] = 0.0;
-    for (int k = 0; k < n; ++k) error[i] += residuals[i * n + k] * residuals[i * n + k];
-    error[i] /= n;
+  Eigen::Vector3d error;
+  for (int i = 0; i < EyebrowCost::kParts; ++i) {
+    error[i] = Eigen::Map<const Eigen::VectorXd>(residuals.data() + i * n, n).squaredNorm() / n;
   }
-  return summary;
+  return error;
 }
 
 }  // namespace
@@ -128,20 +132,21 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
   CHECK(brow.valid);
   EyebrowResult result;
-  double displacement[3], error[3];
-  result.summary = FitBrow(brow, model, identity, image, pose, focal_px, options, *animation, &result.rectified,
-                           displacement, error);
+  Eigen::Vector3d x;
+  result.summary = FitBrow(brow, model, identity, image, pose, focal_px, options, *animation, &result.rectified, &x);
   if (!result.summary.usable) return result;
   const double r = brow.region.step().y();
-  // Rows run down, model y up; as eq. 44: alpha += dy_model / rate.
+  // Rows run down, model y up; as eq. 44: alpha += dy_model / rate, the
+  // step clamped.
   const auto update = [&](int i, double from, double d) {
+    d = std::clamp(d, -options.max_step_px, options.max_step_px);
     return std::clamp(from - d * r / brow.rates[i], options.raise_min, options.raise_max);
   };
   bool far_out = false;
   for (int i = 0; i < 3; ++i) {
-    result.displacement_px[i] = displacement[i];
+    result.displacement_px[i] = std::clamp(x[i], -options.max_step_px, options.max_step_px);
     double& alpha = (*animation)[brow.units[i]];
-    alpha = update(i, alpha, displacement[i]);
+    alpha = update(i, alpha, x[i]);
     far_out = far_out || alpha <= kFarOut * options.raise_min || alpha >= kFarOut * options.raise_max;
   }
   // Not in the thesis: a unit near its bound has likely lost its brow (a
@@ -153,10 +158,12 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
     Eigen::VectorXd neutral = *animation;
     for (int unit : brow.units) neutral[unit] = 0.0;
     cv::Mat rectified;
-    double d0[3], e0[3];
-    if (FitBrow(brow, model, identity, image, pose, focal_px, options, neutral, &rectified, d0, e0).usable) {
+    Eigen::Vector3d x0;
+    if (FitBrow(brow, model, identity, image, pose, focal_px, options, neutral, &rectified, &x0).usable) {
+      const Eigen::Vector3d error = PartErrors(brow, result.rectified, options, x);
+      const Eigen::Vector3d error0 = PartErrors(brow, rectified, options, x0);
       for (int i = 0; i < 3; ++i) {
-        if (e0[i] < options.neutral_recheck * error[i]) (*animation)[brow.units[i]] = update(i, 0.0, d0[i]);
+        if (error0[i] < options.neutral_recheck * error[i]) (*animation)[brow.units[i]] = update(i, 0.0, x0[i]);
       }
     }
   }

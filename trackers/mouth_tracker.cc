@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -294,18 +293,15 @@ Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& rect
 
 }  // namespace
 
-double MouthMatchHistory::HoldAbove(int part, const MouthTrackerOptions& options) const {
-  const std::deque<double>& recent = recent_[part];
-  if (options.hold_ratio <= 0.0 || recent.empty()) return std::numeric_limits<double>::infinity();
-  std::vector<double> sorted(recent.begin(), recent.end());
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  return std::max(options.hold_floor, options.hold_ratio * sorted[sorted.size() / 2]);
-}
-
 void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options) {
   for (int part = 0; part < MouthModel::kNumParts; ++part) {
-    recent_[part].push_back(similarity[part]);
-    while (static_cast<int>(recent_[part].size()) > options.hold_history) recent_[part].pop_front();
+    std::deque<double>& recent = recent_[part];
+    recent.push_back(similarity[part]);
+    while (static_cast<int>(recent.size()) > options.hold_history) recent.pop_front();
+    if (options.hold_ratio <= 0.0) continue;
+    sorted_.assign(recent.begin(), recent.end());
+    std::nth_element(sorted_.begin(), sorted_.begin() + sorted_.size() / 2, sorted_.end());
+    hold_above_[part] = std::max(options.hold_floor, options.hold_ratio * sorted_[sorted_.size() / 2]);
   }
 }
 
@@ -314,8 +310,10 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
                        Eigen::VectorXd* animation, MouthMatchHistory* history) {
   CHECK(mouth.valid);
   MouthResult result;
-  const Eigen::VectorXd before = *animation;
   Eigen::VectorXd& alpha = *animation;
+  // The units before this frame, for a part taken for hidden.
+  const double before_upper = alpha[mouth.au_upper], before_jaw = alpha[mouth.au_jaw];
+  const double before_stretch = alpha[mouth.au_stretch], before_depress = alpha[mouth.au_depress];
   // The search areas of the four parts (eq. 42's A), the only pixels the
   // matching reads: only they are rendered.
   std::vector<cv::Rect> windows;
@@ -391,17 +389,13 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // rounds, not in them: a lip that moved past its search in one frame is
   // found by the second round.
   if (history) {
-    for (int part = 0; part < MouthModel::kNumParts; ++part) {
-      result.held[part] = result.similarity[part] > history->HoldAbove(part, options);
-    }
+    const auto hidden = [&](int part) { return result.similarity[part] > history->HoldAbove(part); };
     const bool left_seen = pose.ry() <= options.max_yaw_rad, right_seen = pose.ry() >= -options.max_yaw_rad;
-    const bool corners_held = (left_seen && result.held[MouthModel::kLeftCorner]) ||
-                              (right_seen && result.held[MouthModel::kRightCorner]);
-    if (result.held[MouthModel::kUpperLip]) alpha[mouth.au_upper] = before[mouth.au_upper];
-    if (result.held[MouthModel::kLowerLip]) alpha[mouth.au_jaw] = before[mouth.au_jaw];
-    if (corners_held) {
-      alpha[mouth.au_stretch] = before[mouth.au_stretch];
-      alpha[mouth.au_depress] = before[mouth.au_depress];
+    if (hidden(MouthModel::kUpperLip)) alpha[mouth.au_upper] = before_upper;
+    if (hidden(MouthModel::kLowerLip)) alpha[mouth.au_jaw] = before_jaw;
+    if ((left_seen && hidden(MouthModel::kLeftCorner)) || (right_seen && hidden(MouthModel::kRightCorner))) {
+      alpha[mouth.au_stretch] = before_stretch;
+      alpha[mouth.au_depress] = before_depress;
     }
     history->Add(result.similarity, options);
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,6 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
 struct MouthResult {
   Eigen::Vector2d displacement[MouthModel::kNumParts];      // do - o of the last round, rectified pixels.
   double similarity[MouthModel::kNumParts] = {0, 0, 0, 0};  // eq. 42 at the best match.
-  bool held[MouthModel::kNumParts] = {false, false, false, false};  // Taken for hidden: its units as before.
   cv::Mat rectified;                                        // The last round's rectified image (for pictures).
 };
 
@@ -83,13 +83,17 @@ struct MouthResult {
 // where a sharp one matches at 0.02.
 class MouthMatchHistory {
  public:
-  // The ZSSD-N above which a part is not seen in this frame.
-  double HoldAbove(int part, const MouthTrackerOptions& options) const;
-  // A frame's final matches.
+  // The ZSSD-N above which a part is not seen in this frame (infinite before
+  // the first frame is added, or with hold_ratio 0).
+  double HoldAbove(int part) const { return hold_above_[part]; }
+  // A frame's final matches; the thresholds for the next frame follow.
   void Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options);
 
  private:
+  static constexpr double kNever = std::numeric_limits<double>::infinity();
   std::deque<double> recent_[MouthModel::kNumParts];
+  double hold_above_[MouthModel::kNumParts] = {kNever, kNever, kNever, kNever};
+  std::vector<double> sorted_;  // Reused for the medians.
 };
 
 // Algorithm 1, step 4, for one frame: the rectified image with the current

@@ -45,8 +45,8 @@ struct PipelineOptions {
   // vertices in use); they follow the units either way. 1 counts them as
   // the others, 0 leaves them out. Below 1 the feature trackers' errors
   // pull the pose less and the points still hold it: at 0.65, from the
-  // truth, the set's e_rot is 0.85 against 0.90 deg at 1, with the mouth
-  // 0.85 against 1.00 (docs/decisions.md, "Expression points weighted").
+  // truth, the set's e_rot is 0.84 against 0.88 deg at 1 (2026-12-18;
+  // docs/decisions.md, "Expression points weighted").
   // In [0, 1].
   double expression_point_weight = 0.65;
   // The camera every stage fits with (core/pose.h, PoseCamera): 0 for the
