@@ -104,7 +104,7 @@ SurfaceGrid MakeSurfaceGrid(const FrontalRaster& raster, const Eigen::Vector2d& 
 }
 
 std::vector<bool> FrontFacingTriangles(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
-                                       const Eigen::Matrix3d& rotation) {
+                                       const Eigen::Matrix3d& rotation, const Eigen::Vector4d& viewer) {
   std::vector<bool> front(triangles.size(), false);
   for (size_t t = 0; t < triangles.size(); ++t) {
     const Eigen::Vector3d a = shape.col(triangles[t][0]);
@@ -113,7 +113,9 @@ std::vector<bool> FrontFacingTriangles(const Eigen::Matrix3Xd& shape, const std:
     const Eigen::Vector3d normal = ab.cross(ac);
     // The side of the triangle that faces the viewer in the frontal view is
     // its outside (the model is a face mask), whatever its winding.
-    front[t] = rotation.row(2).dot(normal) * normal.z() > 0.0;
+    const Eigen::Vector3d centre = rotation * (a + (ab + ac) / 3.0);
+    const Eigen::Vector3d to_viewer = viewer.head<3>() - viewer.w() * centre;
+    front[t] = (rotation * normal).dot(to_viewer) * normal.z() > 0.0;
   }
   return front;
 }

@@ -72,12 +72,17 @@ SurfaceGrid MakeSurfaceGrid(const FrontalRaster& raster, const Eigen::Vector2d& 
 // Per-triangle visibility under a rotation (back-face culling): a triangle is
 // front-facing when the side of it that faces the viewer in the frontal view
 // (the outside, since CANDIDE-3 is a face mask) is turned toward the camera,
-// i.e. (R n).z and n.z have the same sign for its normal n. This does not
+// i.e. (R n) . (viewer - R c) and n.z have the same sign for its normal n and
+// centre c. viewer is PoseCamera::Viewer(), homogeneous in the rotated frame:
+// the default (0, 0, 1, 0) is weak perspective's direction, so the test is
+// then (R n).z against n.z; a pinhole's centre makes it the test of the ray
+// from the camera (a head beside the optical axis shows more of one side). This does not
 // depend on the triangles' winding, which CANDIDE-3 does not keep consistent
 // (148 of its triangles wind clockwise seen from the front, 36 the other way).
 // Self-occlusion (the nose hiding a cheek) is not tested here.
 std::vector<bool> FrontFacingTriangles(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
-                                       const Eigen::Matrix3d& rotation);
+                                       const Eigen::Matrix3d& rotation,
+                                       const Eigen::Vector4d& viewer = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0));
 
 // Per-vertex visibility: a vertex is visible when at least one front-facing
 // triangle uses it.

@@ -63,43 +63,15 @@ inline Eigen::Vector3d EulerAnglesFromRotation(const Eigen::Matrix3d& r) {
   return Eigen::Vector3d(std::atan2(-r(1, 2), r(2, 2)), ry, std::atan2(-r(0, 1), r(0, 0)));
 }
 
-// The camera of a pose, with the rotation computed once, for projecting many
-// points. focal_px == 0: the weak perspective of docs/conventions.md (eq. 4,
-// 6, 19): X = R * g, u = tx + s * X.x, v = ty - s * X.y. focal_px > 0: a
-// pinhole camera of that focal length whose distance to the model origin is
-// implied by the scale, D = focal_px / s model units, so that the six pose
-// numbers keep their meaning (the origin lands on (tx, ty), s pixels per model
-// unit at the origin's depth): u = tx + s * X.x / (1 - X.z / D), likewise v.
-template <typename T>
-struct PoseCamera {
-  Eigen::Matrix<T, 3, 3> rotation;
-  T scale;
-  T tx;
-  T ty;
-  T inverse_distance;  // 1 / D = s / focal_px, model units^-1; 0 for weak perspective.
-
-  explicit PoseCamera(const T* pose, double focal_px = 0.0)
-      : rotation(RotationMatrix(pose[Pose::kRx], pose[Pose::kRy], pose[Pose::kRz])),
-        scale(pose[Pose::kScale]),
-        tx(pose[Pose::kTx]),
-        ty(pose[Pose::kTy]),
-        inverse_distance(focal_px > 0.0 ? pose[Pose::kScale] * T(1.0 / focal_px) : T(0.0)) {}
-
-  // The model point g rotated into the camera frame (x right, y up, z toward the camera), model units.
-  Eigen::Matrix<T, 3, 1> Rotate(const Eigen::Matrix<T, 3, 1>& g) const { return rotation * g; }
-
-  // Pixel (u, v) of the model point g.
-  Eigen::Matrix<T, 2, 1> Project(const Eigen::Matrix<T, 3, 1>& g) const {
-    const Eigen::Matrix<T, 3, 1> x = rotation * g;
-    const T k = scale / (T(1.0) - x.z() * inverse_distance);  // s for weak perspective.
-    return Eigen::Matrix<T, 2, 1>(tx + k * x.x(), ty - k * x.y());
-  }
-};
-
-// Pixel (u, v) of model point g under pose (a 6-array as Pose::params).
+// Pixel (u, v) of model point g under pose (a 6-array as Pose::params)
+// through the weak perspective of docs/conventions.md (eq. 4, 6, 19):
+// X = R * g, u = tx + s * X.x, v = ty - s * X.y. core/camera.h has the
+// pinhole camera beside it.
 template <typename T>
 Eigen::Matrix<T, 2, 1> ProjectWeakPerspective(const T* pose, const Eigen::Matrix<T, 3, 1>& g) {
-  return PoseCamera<T>(pose).Project(g);
+  const Eigen::Matrix<T, 3, 1> x = RotationMatrix(pose[Pose::kRx], pose[Pose::kRy], pose[Pose::kRz]) * g;
+  return Eigen::Matrix<T, 2, 1>(pose[Pose::kTx] + pose[Pose::kScale] * x.x(),
+                                pose[Pose::kTy] - pose[Pose::kScale] * x.y());
 }
 
 inline Eigen::Vector2d ProjectWeakPerspective(const Pose& pose, const Eigen::Vector3d& g) {

@@ -2,25 +2,54 @@
 # Renders the standard synthetic set (once), tracks every sequence with the
 # given tracker flags, and scores the run against the ground truth.
 #   scripts/evaluate.sh NAME [facetrack-track flags...]
-#   scripts/evaluate.sh full
+#   scripts/evaluate.sh full                      # as a user would: no intrinsics given
+#   scripts/evaluate.sh full_k --true_camera      # each sequence's own camera given (<name>.camera.txt)
 #   scripts/evaluate.sh no_flow --optical_flow=false
 # Results: build/runs/NAME/ (CSVs, errors.md, errors.csv, plots/; the batch's
 # summary.csv and logs). Uses every core: facetrack-track's batch mode.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-name=${1:?usage: scripts/evaluate.sh NAME [tracker flags]}
+name=${1:?usage: scripts/evaluate.sh NAME [--true_camera] [tracker flags]}
 shift
+true_camera=0
+flags=()
+for a in "$@"; do
+  if [ "$a" = --true_camera ]; then true_camera=1; else flags+=("$a"); fi
+done
 bin=build/bin
 synth=build/synth
-if [ ! -f "$synth/.complete" ]; then
+# The set is rendered again when its list of sequences changes.
+stamp=$("$bin/facetrack-synth" --list | md5sum | cut -d' ' -f1)
+if [ "$(cat "$synth/.complete" 2>/dev/null)" != "$stamp" ]; then
+  rm -rf "$synth"
   "$bin/facetrack-synth" --out_dir="$synth" --contact_sheet="$synth/contact_sheet.jpg"
-  touch "$synth/.complete"
+  echo "$stamp" > "$synth/.complete"
 fi
 out=build/runs/$name
 mkdir -p "$out"
 echo "$*" > "$out/flags"
-"$bin/facetrack-track" --input_dir="$synth" --out_dir="$out" --jobs="$(nproc)" --progress=false "$@" \
-  > "$out/batch.log" 2>&1 || true
+track() {  # facetrack-track's batch over the inputs of list $1, with more flags after it
+  local list=$1
+  shift
+  "$bin/facetrack-track" --input_list="$list" --out_dir="$out" --jobs="$(nproc)" --progress=false \
+    ${flags[@]+"${flags[@]}"} "$@" >> "$out/batch.log" 2>&1 || true
+}
+: > "$out/batch.log"
+mkdir -p "$out/lists"
+if [ "$true_camera" = 1 ]; then
+  # One batch per camera: the sequences whose <name>.camera.txt says the same.
+  sort -u "$synth"/*.camera.txt | while read -r camera; do
+    list=$out/lists/$(echo "$camera" | md5sum | cut -c1-8).txt
+    for f in "$synth"/*.camera.txt; do
+      [ "$(cat "$f")" = "$camera" ] && echo "$(realpath "${f%.camera.txt}.avi")"
+    done > "$list"
+    # shellcheck disable=SC2086  # the camera line is flags, split on purpose
+    track "$list" $camera
+  done
+else
+  ls "$synth"/*.avi | xargs -n1 realpath > "$out/lists/all.txt"
+  track "$out/lists/all.txt"
+fi
 "$bin/facetrack-eval" --tracked="$out" --truth="$synth" --out_md="$out/errors.md" --out_csv="$out/errors.csv" \
   --plots_dir="$out/plots" > /dev/null
 echo "evaluate: $out/errors.md"

@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Core>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "core/scalar.h"
 
@@ -14,17 +15,17 @@ namespace facetrack {
 // Optical-flow registration residual for one tracked vertex (thesis eq. 20,
 // per point). Parameter block pose (6): [rx, ry, rz, s, tx, ty], see
 // docs/conventions.md. Residuals (2): projected model vertex minus the point
-// that optical flow tracked, pixels (u, v). focal_px: the camera of
-// PoseCamera (0: weak perspective).
+// that optical flow tracked, pixels (u, v). camera: the one
+// the pose projects through (core/camera.h).
 class PointRegistrationCost {
  public:
-  PointRegistrationCost(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px, double focal_px = 0.0)
-      : vertex_(vertex), tracked_px_(tracked_px), focal_px_(focal_px) {}
+  PointRegistrationCost(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px, const Camera& camera)
+      : vertex_(vertex), tracked_px_(tracked_px), camera_(camera) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
     const Eigen::Matrix<T, 2, 1> projected =
-        PoseCamera<T>(pose, focal_px_).Project(Eigen::Matrix<T, 3, 1>(vertex_.cast<T>()));
+        PoseCamera<T>(pose, camera_).Project(Eigen::Matrix<T, 3, 1>(vertex_.cast<T>()));
     residual[0] = projected.x() - T(tracked_px_.x());
     residual[1] = projected.y() - T(tracked_px_.y());
     return true;
@@ -32,15 +33,15 @@ class PointRegistrationCost {
 
   // Ownership passes to the ceres::Problem.
   static ceres::CostFunction* Create(const Eigen::Vector3d& vertex, const Eigen::Vector2d& tracked_px,
-                                     double focal_px = 0.0) {
+                                     const Camera& camera) {
     return new ceres::AutoDiffCostFunction<PointRegistrationCost, 2, 6>(
-        new PointRegistrationCost(vertex, tracked_px, focal_px));
+        new PointRegistrationCost(vertex, tracked_px, camera));
   }
 
  private:
   const Eigen::Vector3d vertex_;  // By value, never a reference into caller data.
   const Eigen::Vector2d tracked_px_;
-  const double focal_px_;
+  const Camera camera_;
 };
 
 // The per-point residuals of PointRegistrationCost for a whole set of
@@ -51,14 +52,14 @@ class PointRegistrationCost {
 class PointSetRegistrationCost {
  public:
   PointSetRegistrationCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                           double focal_px = 0.0)
-      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), focal_px_(focal_px) {}
+                           const Camera& camera)
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), camera_(camera) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
-    const PoseCamera<T> camera(pose, focal_px_);
+    const PoseCamera<T> view(pose, camera_);
     for (size_t i = 0; i < vertices_.size(); ++i) {
-      const Eigen::Matrix<T, 2, 1> projected = camera.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>()));
+      const Eigen::Matrix<T, 2, 1> projected = view.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>()));
       residual[2 * i] = projected.x() - T(tracked_px_[i].x());  // eq. 20, per point
       residual[2 * i + 1] = projected.y() - T(tracked_px_[i].y());
     }
@@ -66,16 +67,16 @@ class PointSetRegistrationCost {
   }
 
   static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                                     double focal_px = 0.0) {
+                                     const Camera& camera) {
     const int residuals = 2 * static_cast<int>(vertices.size());
     return new ceres::AutoDiffCostFunction<PointSetRegistrationCost, ceres::DYNAMIC, 6>(
-        new PointSetRegistrationCost(std::move(vertices), std::move(tracked_px), focal_px), residuals);
+        new PointSetRegistrationCost(std::move(vertices), std::move(tracked_px), camera), residuals);
   }
 
  private:
   const std::vector<Eigen::Vector3d> vertices_;
   const std::vector<Eigen::Vector2d> tracked_px_;
-  const double focal_px_;
+  const Camera camera_;
 };
 
 // The thesis's own form of the registration (eq. 20, 21): one residual, the
@@ -89,16 +90,16 @@ class PointSetRegistrationCost {
 class SummedDistanceCost {
  public:
   SummedDistanceCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                     double focal_px = 0.0)
-      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), focal_px_(focal_px) {}
+                     const Camera& camera)
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), camera_(camera) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
-    const PoseCamera<T> camera(pose, focal_px_);
+    const PoseCamera<T> view(pose, camera_);
     T sum(0.0);
     for (size_t i = 0; i < vertices_.size(); ++i) {
       const Eigen::Matrix<T, 2, 1> d =
-          camera.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>())) - tracked_px_[i].cast<T>();
+          view.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>())) - tracked_px_[i].cast<T>();
       const T squared = d.squaredNorm();
       if (ScalarValue(squared) > 1e-24) {
         using std::sqrt;
@@ -110,15 +111,15 @@ class SummedDistanceCost {
   }
 
   static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                                     double focal_px = 0.0) {
+                                     const Camera& camera) {
     return new ceres::AutoDiffCostFunction<SummedDistanceCost, 1, 6>(
-        new SummedDistanceCost(std::move(vertices), std::move(tracked_px), focal_px));
+        new SummedDistanceCost(std::move(vertices), std::move(tracked_px), camera));
   }
 
  private:
   const std::vector<Eigen::Vector3d> vertices_;
   const std::vector<Eigen::Vector2d> tracked_px_;
-  const double focal_px_;
+  const Camera camera_;
 };
 
 }  // namespace facetrack

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/image_sampling.h"
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -42,23 +43,23 @@ class TemplateCost {
   // must outlive the solve. points and intensities have one entry per point,
   // and so do weights unless empty.
   TemplateCost(const cv::Mat& image, std::vector<Eigen::Vector3d> points, std::vector<double> template_intensities,
-               const ZssdNormalization& normalization, double focal_px = 0.0, std::vector<double> weights = {})
+               const ZssdNormalization& normalization, const Camera& camera, std::vector<double> weights = {})
       : image_(image),
         points_(std::move(points)),
         template_(std::move(template_intensities)),
         weights_(std::move(weights)),
         norm_(normalization),
         inv_sqrt_v_(1.0 / std::sqrt(normalization.v)),
-        focal_px_(focal_px) {
+        camera_(camera) {
     LOG_IF(FATAL, !weights_.empty() && weights_.size() != points_.size()) << "one weight per template point";
   }
 
   template <typename T>
   bool operator()(const T* const pose, const T* const depth_gain, T* residual) const {
-    const PoseCamera<T> camera(pose, focal_px_);
+    const PoseCamera<T> view(pose, camera_);
     for (size_t i = 0; i < points_.size(); ++i) {
       const Eigen::Matrix<T, 3, 1> g(T(points_[i].x()), T(points_[i].y()), T(points_[i].z()) * depth_gain[0]);
-      const Eigen::Matrix<T, 2, 1> uv = camera.Project(g);
+      const Eigen::Matrix<T, 2, 1> uv = view.Project(g);
       const T intensity = SampleBilinear(image_, uv.x(), uv.y());
       // eq. 30: [(I_T(x) - mean I_T) - g (I(W(x, a)) - mean I_{t-1})] / sqrt(v_{t-1}), g = image_gain.
       residual[i] =
@@ -74,10 +75,10 @@ class TemplateCost {
   // Ownership passes to the ceres::Problem.
   static ceres::CostFunction* Create(const cv::Mat& image, std::vector<Eigen::Vector3d> points,
                                      std::vector<double> template_intensities, const ZssdNormalization& normalization,
-                                     double focal_px = 0.0, std::vector<double> weights = {}) {
+                                     const Camera& camera, std::vector<double> weights = {}) {
     const int n = static_cast<int>(points.size());
     return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6, 1>(
-        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, focal_px,
+        new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, camera,
                          std::move(weights)),
         n);
   }
@@ -89,7 +90,7 @@ class TemplateCost {
   const std::vector<double> weights_;  // Empty: every point 1.
   const ZssdNormalization norm_;
   const double inv_sqrt_v_;
-  const double focal_px_;  // PoseCamera's; 0: weak perspective.
+  const Camera camera_;
 };
 
 }  // namespace facetrack

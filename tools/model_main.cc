@@ -79,14 +79,14 @@ int main(int argc, char** argv) {
 
   cv::Mat canvas = facetrack::ToBgr8(photo);
   const Eigen::Matrix3Xd shape = model.Deform(fit.shape, fit.animation);
-  facetrack::DrawWireframe(shape, model.triangles, fit.pose, 0.0, cv::Scalar(60, 230, 255), true, &canvas);
+  facetrack::DrawWireframe(shape, model.triangles, fit.pose, facetrack::Camera::WeakPerspective(), cv::Scalar(60, 230, 255), true, &canvas);
   for (const facetrack::LandmarkCorrespondence& c : facetrack::Ibug68ToCandide()) {
     const Eigen::Vector2d l = facetrack::CorrespondencePoint(c, landmarks);
     const Eigen::Vector2d v = facetrack::ProjectWeakPerspective(fit.pose, Eigen::Vector3d(shape.col(c.vertex)));
     cv::line(canvas, cv::Point2d(l.x(), l.y()), cv::Point2d(v.x(), v.y()), cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
     cv::circle(canvas, cv::Point2d(l.x(), l.y()), 2, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
   }
-  facetrack::DrawPoseAxes(fit.pose, 0.0, 0.4, &canvas);
+  facetrack::DrawPoseAxes(fit.pose, facetrack::Camera::WeakPerspective(), 0.4, &canvas);
 
   if (FLAGS_crop) {
     cv::Rect2d box(landmarks[0].x(), landmarks[0].y(), 0, 0);

@@ -40,6 +40,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "core/wfm_parser.h"
 #include "solvers/eyebrow_cost.h"
@@ -65,6 +66,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
+// The thesis's camera: the benchmark compares solvers, not cameras.
+const facetrack::Camera kWeak = facetrack::Camera::WeakPerspective();
 
 // What one solve gave.
 struct Outcome {
@@ -183,10 +186,10 @@ std::vector<RegistrationProblem> MakeRegistrationProblems(const facetrack::Candi
   for (int k = 0; k < count; ++k) {
     RegistrationProblem p;
     p.truth = facetrack::Pose(rot(rng), rot(rng), rot(rng), scale(rng), tx(rng), ty(rng));
-    const facetrack::PoseCamera<double> camera(p.truth.data(), 0.0);
+    const facetrack::PoseCamera<double> view(p.truth.data(), facetrack::Camera::WeakPerspective());
     for (int i = 0; i < model.NumVertices(); ++i) {
       const Eigen::Vector3d v = model.vertices.col(i);
-      Eigen::Vector2d uv = camera.Project(v) + Eigen::Vector2d(noise(rng), noise(rng));
+      Eigen::Vector2d uv = view.Project(v) + Eigen::Vector2d(noise(rng), noise(rng));
       if (unit(rng) < 0.1) {
         const double angle = 2 * kPi * unit(rng), length = 5.0 + 10.0 * unit(rng);
         uv += length * Eigen::Vector2d(std::cos(angle), std::sin(angle));
@@ -211,7 +214,7 @@ struct AllPoints {
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
     for (size_t i = 0; i < p->vertices.size(); ++i) {
-      facetrack::PointRegistrationCost(p->vertices[i], p->tracked[i])(pose, residual + 2 * i);
+      facetrack::PointRegistrationCost(p->vertices[i], p->tracked[i], kWeak)(pose, residual + 2 * i);
     }
     return true;
   }
@@ -224,7 +227,7 @@ struct SharedPointCost {
   const Eigen::Vector2d* tracked;
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
-    return facetrack::PointRegistrationCost(*vertex, *tracked)(pose, residual);
+    return facetrack::PointRegistrationCost(*vertex, *tracked, kWeak)(pose, residual);
   }
 };
 
@@ -245,21 +248,21 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
   };
   ceres_variant("per point, a block per point, autodiff", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
     for (size_t k = 0; k < p.vertices.size(); ++k) {
-      problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k]), nullptr, pose);
+      problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k], kWeak), nullptr, pose);
     }
   });
   ceres_variant("per point, a block per point, numeric (central)", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
     for (size_t k = 0; k < p.vertices.size(); ++k) {
       problem->AddResidualBlock(
           new ceres::NumericDiffCostFunction<facetrack::PointRegistrationCost, ceres::CENTRAL, 2, 6>(
-              new facetrack::PointRegistrationCost(p.vertices[k], p.tracked[k])),
+              new facetrack::PointRegistrationCost(p.vertices[k], p.tracked[k], kWeak)),
           nullptr, pose);
     }
   });
   ceres_variant("per point, a block per point, Cauchy loss (2 px), autodiff",
                 [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
                   for (size_t k = 0; k < p.vertices.size(); ++k) {
-                    problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k]),
+                    problem->AddResidualBlock(facetrack::PointRegistrationCost::Create(p.vertices[k], p.tracked[k], kWeak),
                                               new ceres::CauchyLoss(2.0), pose);
                   }
                 });
@@ -271,13 +274,13 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
                       nullptr, pose);
                 });
   ceres_variant("summed distance (eq. 20), autodiff", [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
-    problem->AddResidualBlock(facetrack::SummedDistanceCost::Create(p.vertices, p.tracked), nullptr, pose);
+    problem->AddResidualBlock(facetrack::SummedDistanceCost::Create(p.vertices, p.tracked, kWeak), nullptr, pose);
   });
   ceres_variant("summed distance (eq. 20), numeric (central)",
                 [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
                   problem->AddResidualBlock(
                       new ceres::NumericDiffCostFunction<facetrack::SummedDistanceCost, ceres::CENTRAL, 1, 6>(
-                          new facetrack::SummedDistanceCost(p.vertices, p.tracked)),
+                          new facetrack::SummedDistanceCost(p.vertices, p.tracked, kWeak)),
                       nullptr, pose);
                 });
   variants.emplace_back("per point, TinySolver, autodiff", [&](int i) {
@@ -345,7 +348,7 @@ bool MakeTemplateProblems(const facetrack::CandideModel& model, const facetrack:
     const facetrack::Pose pose(0.6 / kDeg * phase, 0.6 / kDeg * phase * 0.8, 0.6 / kDeg * phase * 0.5, 130.0,
                                320.0 + phase, 240.0 + 0.5 * phase);
     cv::Mat grey, smooth;
-    cv::Mat bgr = head->Render(shape, pose, 0.0, background).bgr;
+    cv::Mat bgr = head->Render(shape, pose, kWeak, background).bgr;
     bgr.convertTo(bgr, CV_8UC3);
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
     grey.convertTo(smooth, CV_32F);
@@ -354,11 +357,11 @@ bool MakeTemplateProblems(const facetrack::CandideModel& model, const facetrack:
     out->truth.push_back(pose);
   }
   const facetrack::HeadTemplate templ = facetrack::ExtractHeadTemplate(out->frames[0], shape, model.triangles,
-                                                                       out->truth[0], 0.0, facetrack::HeadTemplateOptions());
+                                                                       out->truth[0], kWeak, facetrack::HeadTemplateOptions());
   out->points = facetrack::TemplatePoints(templ, shape, model.triangles);
   out->intensities = templ.intensities;
   // eq. 27 at the first frame (the normalisation is held for all frames here).
-  const std::vector<double> sampled = facetrack::SampleAtPoints(out->frames[0], out->points, out->truth[0], 0.0);
+  const std::vector<double> sampled = facetrack::SampleAtPoints(out->frames[0], out->points, out->truth[0], kWeak);
   double mean = 0.0;
   for (double v : sampled) mean += v;
   mean /= static_cast<double>(sampled.size());
@@ -380,7 +383,7 @@ std::vector<VariantStats> BenchTemplate(const TemplateProblems& tp) {
       facetrack::Pose pose = tp.truth[i];
       double gain = 1.0;
       ceres::Problem problem;
-      auto* functor = new facetrack::TemplateCost(tp.frames[i + 1], tp.points, tp.intensities, tp.norm);
+      auto* functor = new facetrack::TemplateCost(tp.frames[i + 1], tp.points, tp.intensities, tp.norm, kWeak);
       const int residuals = functor->num_points();
       ceres::CostFunction* cost =
           numeric ? static_cast<ceres::CostFunction*>(
@@ -395,7 +398,7 @@ std::vector<VariantStats> BenchTemplate(const TemplateProblems& tp) {
   ceres_variant("autodiff (default)", false);
   ceres_variant("numeric (central)", true);
   variants.emplace_back("TinySolver, autodiff", [&](int i) {
-    const facetrack::TemplateCost cost(tp.frames[i + 1], tp.points, tp.intensities, tp.norm);
+    const facetrack::TemplateCost cost(tp.frames[i + 1], tp.points, tp.intensities, tp.norm, kWeak);
     // The pose alone, the depth gain held at 1 as in the Ceres variants.
     const auto functor = MakeTinyFunctor(
         [&cost](const auto* x, auto* r) {
@@ -416,7 +419,7 @@ std::vector<VariantStats> BenchTemplate(const TemplateProblems& tp) {
     facetrack::Pose pose;
     double gain = 1.0;
     ceres::Problem problem;
-    problem.AddResidualBlock(facetrack::TemplateCost::Create(buffer, tp.points, tp.intensities, tp.norm), nullptr,
+    problem.AddResidualBlock(facetrack::TemplateCost::Create(buffer, tp.points, tp.intensities, tp.norm, kWeak), nullptr,
                              pose.data(), &gain);
     problem.SetParameterBlockConstant(&gain);
     variants.emplace_back("autodiff, one Problem reused", [&](int i) {

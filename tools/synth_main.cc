@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -39,8 +40,9 @@ DEFINE_bool(list, false, "List the set's sequences and exit.");
 DEFINE_int32(frames, 0, "Override every sequence's frame count (0: as specified). For quick runs.");
 DEFINE_string(format, "avi", "avi (MJPG), mp4 (MPEG-4 part 2, lossy as a webcam's) or png (a folder of frames).");
 DEFINE_double(focal_px, -1.0,
-              "Override the camera: 0 weak perspective, else a pinhole of this focal length in pixels (the head's "
-              "distance is then focal_px / scale model units). < 0: as specified.");
+              "Override the camera: 0 weak perspective, else a pinhole of this focal length in pixels, principal "
+              "point at the centre (the head's distance is then focal_px / scale model units). < 0: as specified "
+              "(0.6 to 1.4 frame widths).");
 DEFINE_double(noise, -1.0, "Override the sensor noise, grey levels (< 0: as specified).");
 DEFINE_int32(blur_samples, 0, "Override the motion-blur sub-frames (0: as specified; 1: no blur).");
 DEFINE_double(scale, 0.0, "Override the head's base scale, pixels per model unit (0: as specified).");
@@ -60,6 +62,28 @@ struct PreparedFace {
   std::unique_ptr<facetrack::TexturedHead> head;
   Eigen::VectorXd shape;
 };
+
+}  // namespace
+
+namespace {
+
+// The sequence's camera as facetrack-track's flags, one line, beside its
+// video: what a user with a calibrated camera would pass
+// (scripts/evaluate.sh --true_camera reads it).
+bool WriteCameraFlags(const facetrack::SequenceSpec& spec, const std::string& path, std::string* error) {
+  const facetrack::Camera camera = spec.MakeCamera();
+  std::ofstream out(path);
+  if (camera.pinhole()) {
+    out << "--fx=" << camera.fx << " --fy=" << camera.fy << " --cx=" << camera.cx << " --cy=" << camera.cy << "\n";
+  } else {
+    out << "--camera_model=weak\n";
+  }
+  if (!out) {
+    *error = path + ": cannot write";
+    return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -146,7 +170,7 @@ int main(int argc, char** argv) {
       }
     }
     facetrack::TrackingCsvWriter csv((out_dir / (spec.name + ".csv")).string(), facetrack::TrackedAnimationUnits(),
-                                     /*with_occluded=*/true);
+                                     /*with_occluded=*/true, /*with_camera_pose=*/false);
     if (!csv.Open(&error)) return Fail(kExitBadInput, error);
     for (int f = 0; f < spec.frames; ++f) {
       facetrack::TrackingRow truth;
@@ -175,6 +199,9 @@ int main(int argc, char** argv) {
     if (FLAGS_format == "png") std::filesystem::remove_all(video_path, ec);
     if (!facetrack::RenameIntoPlace(temp_video, video_path, &error)) return Fail(kExitBadInput, error);
     if (!csv.Close(&error)) return Fail(kExitBadInput, error);
+    if (!WriteCameraFlags(spec, (out_dir / (spec.name + ".camera.txt")).string(), &error)) {
+      return Fail(kExitBadInput, error);
+    }
     total_frames += spec.frames;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("[%zu/%zu] %-28s %4d frames  (%.0f frames/s so far)\n", si + 1, specs.size(), spec.name.c_str(),

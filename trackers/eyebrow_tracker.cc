@@ -21,10 +21,10 @@ constexpr double kFarOut = 2.0 / 3.0;
 // One fit of eq. 48 in the brow rectified with `animation` (into
 // *rectified), from zero: the parts' displacements in *x, not yet clamped.
 SolveSummary FitBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                     const cv::Mat& image, const Pose& pose, double focal_px, const EyebrowTrackerOptions& options,
+                     const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
                      const Eigen::VectorXd& animation, cv::Mat* rectified, Eigen::Vector3d* x) {
   cv::Mat mask;
-  brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, focal_px, rectified, &mask);
+  brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, camera, rectified, &mask);
   // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
   // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
   const EyebrowCost cost(*rectified, brow.centres, brow.templates, options.shape_weight);
@@ -79,7 +79,7 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
 }
 
 EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left, const cv::Mat& image,
-                              const Pose& pose, double focal_px, const EyebrowTrackerOptions& options) {
+                              const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options) {
   EyebrowModel brow;
   // Outer, middle (top and bottom), inner vertices and the units that raise them.
   const int outer = left ? 15 : 48, mid_top = left ? 16 : 49, mid_bottom = left ? 18 : 51, inner = left ? 17 : 50;
@@ -102,7 +102,7 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
   brow.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half, half),
                                 centre + Eigen::Vector2d(half, half), options.size_px, options.size_px);
   cv::Mat rectified, mask;
-  brow.region.Render(image, shape, model.triangles, pose, focal_px, &rectified, &mask);
+  brow.region.Render(image, shape, model.triangles, pose, camera, &rectified, &mask);
   brow.valid = true;
   for (int i = 0; i < 3; ++i) {
     brow.centres.push_back(brow.region.ToPixel(parts[i]));
@@ -128,12 +128,12 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
 }
 
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                           const cv::Mat& image, const Pose& pose, double focal_px,
+                           const cv::Mat& image, const Pose& pose, const Camera& camera,
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
   CHECK(brow.valid);
   EyebrowResult result;
   Eigen::Vector3d x;
-  result.summary = FitBrow(brow, model, identity, image, pose, focal_px, options, *animation, &result.rectified, &x);
+  result.summary = FitBrow(brow, model, identity, image, pose, camera, options, *animation, &result.rectified, &x);
   if (!result.summary.usable) return result;
   const double r = brow.region.step().y();
   // Rows run down, model y up; as eq. 44: alpha += dy_model / rate, the
@@ -159,7 +159,7 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
     for (int unit : brow.units) neutral[unit] = 0.0;
     cv::Mat rectified;
     Eigen::Vector3d x0;
-    if (FitBrow(brow, model, identity, image, pose, focal_px, options, neutral, &rectified, &x0).usable) {
+    if (FitBrow(brow, model, identity, image, pose, camera, options, neutral, &rectified, &x0).usable) {
       const Eigen::Vector3d error = PartErrors(brow, result.rectified, options, x);
       const Eigen::Vector3d error0 = PartErrors(brow, rectified, options, x0);
       for (int i = 0; i < 3; ++i) {

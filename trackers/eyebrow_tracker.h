@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 #include "trackers/rectified_image.h"
@@ -45,7 +46,7 @@ struct EyebrowModel {
 // left: the subject's left eyebrow (model x > 0, vertices 15, 16, 17), else
 // the right one (48, 49, 50). image: CV_32FC1; shape: the identity shape.
 EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left,
-                              const cv::Mat& image, const Pose& pose, double focal_px,
+                              const cv::Mat& image, const Pose& pose, const Camera& camera,
                               const EyebrowTrackerOptions& options);
 
 struct EyebrowResult {
@@ -60,7 +61,7 @@ struct EyebrowResult {
 // unit ends near its bound, a second fit from the neutral brow
 // (EyebrowTrackerOptions::neutral_recheck).
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                           const cv::Mat& image, const Pose& pose, double focal_px,
+                           const cv::Mat& image, const Pose& pose, const Camera& camera,
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation);
 
 }  // namespace facetrack

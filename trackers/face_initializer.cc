@@ -100,7 +100,8 @@ Eigen::Vector3d ModelLeftEye(const CandideModel& model) {
   return 0.5 * (model.vertices.col(23) + model.vertices.col(20));
 }
 
-Pose PoseFromEyes(const CandideModel& model, const cv::Point2d& right_eye, const cv::Point2d& left_eye) {
+Pose PoseFromEyes(const CandideModel& model, const Camera& camera, const cv::Point2d& right_eye,
+                  const cv::Point2d& left_eye) {
   const Eigen::Vector2d r(right_eye.x, right_eye.y), l(left_eye.x, left_eye.y);
   // eq. 14 with image v pointing down: e = (right - left) / |right - left|,
   // rz = -(acos(e_y) - pi/2), positive counter-clockwise in the image.
@@ -111,8 +112,10 @@ Pose PoseFromEyes(const CandideModel& model, const cv::Point2d& right_eye, const
   // eq. 16, 17: the translation that puts the model's eye midpoint on the
   // detected one (the mean of the two eyes' corrections).
   Pose pose(0.0, 0.0, rz, s, 0.0, 0.0);
-  const Eigen::Vector2d projected =
-      0.5 * (ProjectWeakPerspective(pose, ModelRightEye(model)) + ProjectWeakPerspective(pose, ModelLeftEye(model)));
+  // Through the pipeline's camera: under a pinhole the eyes, in front of the
+  // model origin, land a little further from the principal point than it.
+  const PoseCamera<double> view(pose.data(), camera);
+  const Eigen::Vector2d projected = 0.5 * (view.Project(ModelRightEye(model)) + view.Project(ModelLeftEye(model)));
   const Eigen::Vector2d correction = projected - 0.5 * (r + l);
   pose.params[Pose::kTx] = -correction.x();
   pose.params[Pose::kTy] = -correction.y();
@@ -135,7 +138,7 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
-                                                          const cv::Rect& roi, double expected_face_px,
+                                                          const Camera& camera, const cv::Rect& roi, double expected_face_px,
                                                           int failed_tries, cv::Rect* seen_face,
                                                           bool seen_before) {
   CHECK_EQ(gray.type(), CV_8UC1);
@@ -164,7 +167,7 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
       }
       every_size.seen_face = seen_face;
       if (small_half && options_.min_face_px >= split) return std::nullopt;  // Nothing that small is searched for.
-      return DetectIn(gray, model, every_size, &face_found);
+      return DetectIn(gray, model, camera, every_size, &face_found);
     }
     // The eyes on the face reduced to redetect_eye_face_px, but reduced only
     // to redetect_full_eye_face_px on every redetect_full_eyes_every-th try.
@@ -173,7 +176,7 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
                                 : options_.redetect_eye_face_px;
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
+      if (auto found = DetectIn(gray, model, camera, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
                                 &face_found)) {
         return found;
       }
@@ -181,14 +184,14 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
     // A face where it was, its eyes not showing in this frame: the next
     // frame's try costs less than the rest of this frame.
     if (face_found) return std::nullopt;
-    return DetectIn(gray, model, {frame, expected_face_px, options_.redetect_wide_face_px, true, eye_face_px},
+    return DetectIn(gray, model, camera, {frame, expected_face_px, options_.redetect_wide_face_px, true, eye_face_px},
                     &face_found);
   }
-  return DetectIn(gray, model, {frame, 0.0, 0, false, 0}, &face_found);
+  return DetectIn(gray, model, camera, {frame, 0.0, 0, false, 0}, &face_found);
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
-                                                            const Search& search, bool* face_found) {
+                                                            const Camera& camera, const Search& search, bool* face_found) {
   // Faces on a reduced image: the cascade's cost grows with the pixel count
   // and with the number of sizes searched. A face of known size is searched
   // at that size only, on an image where it is search.reduced_face_px wide.
@@ -347,22 +350,22 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
       best_l -= bias;
       init.right_eye = best_r;
       init.left_eye = best_l;
-      init.pose = PoseFromEyes(model, best_r, best_l);
-      LocateMouth(gray, &init);
+      init.pose = PoseFromEyes(model, camera, best_r, best_l);
+      LocateMouth(gray, camera, &init);
       return init;
     }
   }
   return std::nullopt;
 }
 
-void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init) const {
+void FaceInitializer::LocateMouth(const cv::Mat& gray, const Camera& camera, FaceInitialization* init) const {
   init->mouth_model_y = kModelLipLineY;
   init->mouth_shape = 0.0;
   if (!options_.locate_mouth) return;
   // No mouth cascade ships with OpenCV 4: the lip line is found in the grey
   // profile of the face's lower middle, sampled in model coordinates through
   // the pose (docs/decisions.md).
-  const PoseCamera<double> camera(init->pose.data());
+  const PoseCamera<double> view(init->pose.data(), camera);
   double darkest = kOutside;
   std::vector<double> profile;
   const double y_from = -0.33, y_to = -0.62, step = 0.005;
@@ -370,7 +373,7 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
     double sum = 0.0;
     int n = 0;
     for (double x = -0.12; x <= 0.12; x += 0.02) {
-      const Eigen::Vector2d uv = camera.Project(Eigen::Vector3d(x, y, 0.1));
+      const Eigen::Vector2d uv = view.Project(Eigen::Vector3d(x, y, 0.1));
       if (!InsideImage(uv.x(), uv.y(), gray.cols, gray.rows)) continue;
       sum += SampleBilinear(gray, uv.x(), uv.y());
       ++n;
@@ -448,10 +451,10 @@ void FaceInitializer::LocateMouth(const cv::Mat& gray, FaceInitialization* init)
   init->mouth_shape = std::clamp(options_.mouth_shape_factor * (init->mouth_model_y - kModelLipLineY), -1.5, 1.5);
 }
 
-FaceInitialization FaceInitializer::PlaceAt(const cv::Mat& gray, const Pose& pose) const {
+FaceInitialization FaceInitializer::PlaceAt(const cv::Mat& gray, const Camera& camera, const Pose& pose) const {
   FaceInitialization init;
   init.pose = pose;
-  LocateMouth(gray, &init);
+  LocateMouth(gray, camera, &init);
   return init;
 }
 

@@ -8,6 +8,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -101,7 +102,7 @@ class FaceInitializer {
   // try, given that box as roi, its width as expected_face_px and
   // seen_before, searches it for its eyes at that size (the Pipeline does
   // this: no frame pays for both searches).
-  std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model,
+  std::optional<FaceInitialization> Detect(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
                                            const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
                                            int failed_tries = 0, cv::Rect* seen_face = nullptr,
                                            bool seen_before = false);
@@ -109,12 +110,12 @@ class FaceInitializer {
   // The placement at a pose given by the caller instead of detected: eq. 18's
   // mouth shape unit located in the 8-bit grey frame through that pose; no
   // face box or eyes.
-  FaceInitialization PlaceAt(const cv::Mat& gray, const Pose& pose) const;
+  FaceInitialization PlaceAt(const cv::Mat& gray, const Camera& camera, const Pose& pose) const;
 
  private:
   // eq. 18: init->mouth_shape (and mouth_model_y) from the lip line found in
   // gray through init->pose (options: locate_mouth).
-  void LocateMouth(const cv::Mat& gray, FaceInitialization* init) const;
+  void LocateMouth(const cv::Mat& gray, const Camera& camera, FaceInitialization* init) const;
   // One search: a region; the face's expected width there (0: every size)
   // and the width it is reduced to for the face cascade; a re-detection (its
   // face cascade, and its eye search bounded in time) or a first detection;
@@ -131,7 +132,8 @@ class FaceInitializer {
     double min_face_px = 0.0, max_face_px = 0.0, reduce = 0.0;
   };
   // *face_found tells whether any face was found, with or without eyes.
-  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const Search& search,
+  std::optional<FaceInitialization> DetectIn(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
+                                             const Search& search,
                                              bool* face_found);
   FaceInitializerOptions options_;
   std::vector<cv::CascadeClassifier> faces_;

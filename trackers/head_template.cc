@@ -22,7 +22,7 @@ bool HeadTemplateOptions::Check(std::string* error) const {
 }
 
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
-                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                                  const HeadTemplateOptions& options, const std::vector<bool>& deformable,
                                  double deformable_weight) {
   CHECK_EQ(image.type(), CV_32FC1);
@@ -34,8 +34,8 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
   const int cols = std::max(1, static_cast<int>((hi.x() - lo.x()) / step));
   const int rows = std::max(1, static_cast<int>((hi.y() - lo.y()) / step));
   const SurfaceGrid grid = MakeSurfaceGrid(raster, lo, hi, cols, rows);
-  const PoseCamera<double> camera(pose.data(), focal_px);
-  const std::vector<bool> front = FrontFacingTriangles(shape, triangles, camera.rotation);
+  const PoseCamera<double> view(pose.data(), camera);
+  const std::vector<bool> front = FrontFacingTriangles(shape, triangles, view.rotation, view.Viewer());
   HeadTemplate head;
   for (const SurfaceGrid::Cell& cell : grid.cells) {
     if (!front[cell.point.triangle]) continue;
@@ -54,7 +54,7 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
       if (!raster.Intersect(p.head<2>() + options.inset * d)) inside = false;
     }
     if (!inside) continue;
-    const Eigen::Vector2d uv = camera.Project(p);
+    const Eigen::Vector2d uv = view.Project(p);
     if (!InsideImage(uv.x(), uv.y(), image.cols, image.rows)) continue;
     head.points.push_back(cell.point);
     head.intensities.push_back(SampleBilinear(image, uv.x(), uv.y()));
@@ -76,12 +76,12 @@ std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eige
 }
 
 std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose,
-                                   double focal_px) {
-  const PoseCamera<double> camera(pose.data(), focal_px);
+                                   const Camera& camera) {
+  const PoseCamera<double> view(pose.data(), camera);
   std::vector<double> values;
   values.reserve(points.size());
   for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector2d uv = camera.Project(p);
+    const Eigen::Vector2d uv = view.Project(p);
     values.push_back(SampleBilinear(image, uv.x(), uv.y()));
   }
   return values;

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/frontal_raster.h"
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/template_cost.h"
 
@@ -30,13 +31,13 @@ struct HeadTemplateOptions {
 };
 
 // Extracts the template from a frame (CV_32FC1) at a pose, on a model shape,
-// seen through PoseCamera(pose, focal_px). Points on back-facing triangles or
+// seen through `camera` (core/camera.h). Points on back-facing triangles or
 // outside the image are left out. Points on triangles that use a vertex
 // marked in `deformable` (one flag per vertex, or empty for none), the parts
 // the tracked expressions move, get the weight `deformable_weight` (in
 // [0, 1]; 0 leaves them out), the others 1.
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
-                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
+                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                                  const HeadTemplateOptions& options, const std::vector<bool>& deformable = {},
                                  double deformable_weight = 1.0);
 
@@ -46,6 +47,6 @@ std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eige
 
 // The image intensities at the template's points under a pose and camera.
 std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose,
-                                   double focal_px);
+                                   const Camera& camera);
 
 }  // namespace facetrack

@@ -150,7 +150,7 @@ cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv:
 }
 
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
-                          const Pose& pose, double focal_px, const MouthTrackerOptions& options) {
+                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options) {
   MouthModel mouth;
   // The region: the mouth corners' span widened 1.45 times, centred on the lip line.
   const Eigen::Vector2d left = shape.col(31).head<2>(), right = shape.col(64).head<2>();
@@ -160,7 +160,7 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   mouth.region = RectifiedRegion(shape, model.triangles, centre - Eigen::Vector2d(half_w, half_h),
                                  centre + Eigen::Vector2d(half_w, half_h), options.width_px, options.height_px);
   cv::Mat rectified, mask;
-  mouth.region.Render(image, shape, model.triangles, pose, focal_px, &rectified, &mask);  // Algorithm 1, step 1.
+  mouth.region.Render(image, shape, model.triangles, pose, camera, &rectified, &mask);  // Algorithm 1, step 1.
 
   // Step 2: the parts' locations, projected from the model; the corners refined with Harris.
   // The lip templates lie on either side of the line where the lips meet
@@ -306,7 +306,7 @@ void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], cons
 }
 
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
-                       const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
+                       const cv::Mat& image, const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
                        Eigen::VectorXd* animation, MouthMatchHistory* history) {
   CHECK(mouth.valid);
   MouthResult result;
@@ -323,7 +323,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   const auto model_dy = [&](const Eigen::Vector2d& d) { return -d.y() * r.y(); };
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
-    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, focal_px, &result.rectified, &mask,
+    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, camera, &result.rectified, &mask,
                         windows);  // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {  // Step 4b.
       result.displacement[part] = MatchPart(mouth, part, result.rectified, options, &result.similarity[part]);
@@ -365,7 +365,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
     Eigen::VectorXd closed = alpha;
     closed[mouth.au_upper] = closed[mouth.au_jaw] = 0.0;
     cv::Mat rectified, mask;
-    mouth.region.Render(image, model.Deform(identity, closed), model.triangles, pose, focal_px, &rectified, &mask,
+    mouth.region.Render(image, model.Deform(identity, closed), model.triangles, pose, camera, &rectified, &mask,
                         {windows[MouthModel::kUpperLip], windows[MouthModel::kLowerLip]});  // The lips' areas only.
     const struct {
       int part, unit;

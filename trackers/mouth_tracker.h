@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 #include "trackers/rectified_image.h"
 
@@ -68,7 +69,7 @@ struct MouthModel {
 // Algorithm 1, steps 1 to 3, on the frame of initialisation (CV_32FC1) with
 // the model at its identity shape (no animation).
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
-                          const Pose& pose, double focal_px, const MouthTrackerOptions& options);
+                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options);
 
 struct MouthResult {
   Eigen::Vector2d displacement[MouthModel::kNumParts];      // do - o of the last round, rectified pixels.
@@ -105,7 +106,7 @@ class MouthMatchHistory {
 // depressor, when a corner in view is hidden), and the frame's matches are
 // added to it.
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
-                       const cv::Mat& image, const Pose& pose, double focal_px, const MouthTrackerOptions& options,
+                       const cv::Mat& image, const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
                        Eigen::VectorXd* animation, MouthMatchHistory* history = nullptr);
 
 // eq. 42, 43: the ZSSD-N of a template against the window of `image` whose

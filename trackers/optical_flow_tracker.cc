@@ -60,7 +60,7 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
-                                   const Pose& start, double focal_px, const OpticalFlowOptions& options,
+                                   const Pose& start, const Camera& camera, const OpticalFlowOptions& options,
                                    const cv::Point& previous_origin, const cv::Point& origin) {
   const size_t n = points.size();
   CHECK_EQ(active.size(), n);
@@ -117,16 +117,16 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   ceres::Problem problem;
   switch (options.residual) {
     case RegistrationResidual::kSummedDistance:
-      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points, focal_px), nullptr,
+      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points, camera), nullptr,
                                result.pose.data());
       break;
     case RegistrationResidual::kPerPoint:
-      problem.AddResidualBlock(PointSetRegistrationCost::Create(fit_vertices, fit_points, focal_px), nullptr,
+      problem.AddResidualBlock(PointSetRegistrationCost::Create(fit_vertices, fit_points, camera), nullptr,
                                result.pose.data());
       break;
     case RegistrationResidual::kPerPointCauchy:
       for (size_t k = 0; k < fit_points.size(); ++k) {
-        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], focal_px),
+        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], camera),
                                  new ceres::CauchyLoss(options.robust_scale_px), result.pose.data());
       }
       break;
@@ -137,11 +137,11 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
 
   // Distances at the fit, for the next frame's outliers (eq. 23) and the
   // switching rule's sigma_optflow (section 4.2.4).
-  const PoseCamera<double> camera(result.pose.data(), focal_px);
+  const PoseCamera<double> view(result.pose.data(), camera);
   std::vector<double> sq;
   for (size_t i = 0; i < n; ++i) {
     if (!result.tracked_ok[i]) continue;
-    result.distances[i] = (camera.Project(vertices.col(i)) - result.tracked[i]).norm();
+    result.distances[i] = (view.Project(vertices.col(i)) - result.tracked[i]).norm();
     sq.push_back(result.distances[i] * result.distances[i]);
   }
   double mean = 0.0, var = 0.0;

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 
@@ -49,15 +50,15 @@ struct OpticalFlowResult {
 // from the previous to the current frame with pyramidal Lucas-Kanade, and
 // fits the pose to them from `start` (eq. 20, 21), leaving out the previous
 // frame's outliers. Pyramids come from cv::buildOpticalFlowPyramid with the
-// same window and levels. vertices: the model's current shape. focal_px: the
-// camera of PoseCamera (0: weak perspective). A pyramid may be of a region of
+// same window and levels. vertices: the model's current shape. camera: the
+// one the pose projects through (core/camera.h). A pyramid may be of a region of
 // its frame only (the two of the same size): previous_origin and origin are
 // their regions' top-left corners in the frame; points and results stay in
 // frame pixels.
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
-                                   const Pose& start, double focal_px, const OpticalFlowOptions& options,
+                                   const Pose& start, const Camera& camera, const OpticalFlowOptions& options,
                                    const cv::Point& previous_origin = cv::Point(), const cv::Point& origin = cv::Point());
 
 // eq. 23 on a set of distances: |(x^2 - M) / sigma| > c, with M the median and

@@ -44,11 +44,11 @@ cv::Mat ToGray8(const cv::Mat& frame, cv::Mat* buffer) {
 }
 
 // The box of the projected model, for the re-detection's region of interest.
-cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, double focal_px) {
-  const PoseCamera<double> camera(pose.data(), focal_px);
+cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, const Camera& camera) {
+  const PoseCamera<double> view(pose.data(), camera);
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (Eigen::Index i = 0; i < shape.cols(); ++i) {
-    const Eigen::Vector2d p = camera.Project(shape.col(i));
+    const Eigen::Vector2d p = view.Project(shape.col(i));
     x0 = std::min(x0, p.x());
     y0 = std::min(y0, p.y());
     x1 = std::max(x1, p.x());
@@ -80,10 +80,7 @@ bool PipelineOptions::Check(std::string* error) const {
     *error = "max_bad_frames must be >= 0";
     return false;
   }
-  if (!(focal_px == 0.0 || (focal_px >= 50.0 && focal_px <= 1e5))) {
-    *error = "focal_px must be 0 (weak perspective) or in 50..100000 pixels";
-    return false;
-  }
+  if (!camera.Check(error) || !focal.Check(error)) return false;
   if (!(expression_point_weight >= 0.0 && expression_point_weight <= 1.0)) {
     *error = "expression_point_weight must be in 0..1, got " + std::to_string(expression_point_weight);
     return false;
@@ -134,13 +131,13 @@ bool Pipeline::Init(std::string* error) {
 }
 
 void Pipeline::ResetFlowPoints(const Pose& pose) {
-  const PoseCamera<double> camera(pose.data(), options_.focal_px);
-  const std::vector<bool> visible = VisibleVertices(model_.NumVertices(), model_.triangles,
-                                                    FrontFacingTriangles(shape_, model_.triangles, camera.rotation));
+  const PoseCamera<double> view(pose.data(), camera_);
+  const std::vector<bool> visible = VisibleVertices(
+      model_.NumVertices(), model_.triangles, FrontFacingTriangles(shape_, model_.triangles, view.rotation, view.Viewer()));
   flow_points_.resize(model_.NumVertices());
   flow_active_.assign(model_.NumVertices(), false);
   for (int i = 0; i < model_.NumVertices(); ++i) {
-    flow_points_[i] = camera.Project(shape_.col(i));
+    flow_points_[i] = view.Project(shape_.col(i));
     flow_active_[i] =
         visible[i] && InsideImage(flow_points_[i].x(), flow_points_[i].y(), frame_size_.width, frame_size_.height);
   }
@@ -219,8 +216,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
     expected_face_px = seen_before ? seen_face_.width : face_box_per_scale_ * pose_.scale();
   }
   const std::optional<FaceInitialization> found =
-      start_pose_ ? initializer_.PlaceAt(gray, *start_pose_)
-                  : initializer_.Detect(gray, model_, roi, expected_face_px, failed_detections_, &seen_face_,
+      start_pose_ ? initializer_.PlaceAt(gray, camera_, *start_pose_)
+                  : initializer_.Detect(gray, model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
                                         seen_before);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
@@ -234,20 +231,20 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
   pose_ = found->pose;
-  last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
+  last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
   // For a later re-detection's size (a given start has no box: kept as it was).
   if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
   start_pose_.reset();
-  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, options_.focal_px, options_.templ.grid,
+  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, camera_, options_.templ.grid,
                                   deformable_, options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
-  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, options_.focal_px, options_.mouth)
+  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, camera_, options_.mouth)
                               : MouthModel();
   mouth_history_ = MouthMatchHistory();
   for (int side = 0; side < 2; ++side) {
     eyebrows_[side] = options_.use_eyebrows ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_,
-                                                               options_.focal_px, options_.eyebrows)
+                                                               camera_, options_.eyebrows)
                                             : EyebrowModel();
   }
   ResetFlowPoints(pose_);
@@ -270,25 +267,51 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   return tracking_;
 }
 
+void Pipeline::UpdateFocalEstimate(const OpticalFlowResult& flow, FrameResult* result) {
+  if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
+  FocalKeyFrame key;
+  key.pose = pose_;
+  for (int i = 0; i < model_.NumVertices(); ++i) {
+    if (!flow.tracked_ok[i] || flow.outliers_next[i]) continue;
+    key.points.push_back(shape_.col(i));
+    key.observed_px.push_back(flow.tracked[i]);
+  }
+  if (static_cast<int>(key.points.size()) < options_.focal.min_points) return;
+  focal_key_frames_.push_back(std::move(key));
+  const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, camera_, frame_size_.width, options_.focal);
+  if (!estimate.solved) return;
+  focal_estimate_ = estimate;
+  if (!estimate.trusted) return;
+  // The focal length from now on; this frame (the last key frame) at its
+  // pose in the solution, the key frames at theirs for the next estimate.
+  const double aspect = camera_.fy / camera_.fx;
+  camera_.fx = estimate.fx;
+  camera_.fy = estimate.fx * aspect;
+  for (size_t k = 0; k < focal_key_frames_.size(); ++k) focal_key_frames_[k].pose = estimate.poses[k];
+  pose_ = estimate.poses.back();
+  result->pose = pose_;
+  result->focal_updated = true;
+}
+
 cv::Mat Pipeline::NeutralMouthImage() const {
   if (!mouth_.valid || !tracking_ || smooth_.empty()) return cv::Mat();
   cv::Mat rectified, mask;
   mouth_.region.Render(smooth_, model_.Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size())),
-                       model_.triangles, pose_, options_.focal_px, &rectified, &mask);
+                       model_.triangles, pose_, camera_, &rectified, &mask);
   return rectified;
 }
 
 void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {
-    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, options_.focal_px, options_.mouth, &animation_params_,
+    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, camera_, options_.mouth, &animation_params_,
                &mouth_history_);
   }
   result->timings.mouth_ms = MsSince(t0);
   t0 = Clock::now();
   for (const EyebrowModel& brow : eyebrows_) {
     if (brow.valid) {
-      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, options_.focal_px, options_.eyebrows,
+      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, camera_, options_.eyebrows,
                    &animation_params_);
     }
   }
@@ -338,6 +361,11 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     seen_face_ = cv::Rect();
     failed_detections_ = 0;
     frame_size_ = frame.size();
+    camera_ = options_.camera.Resolve(frame_size_.width, frame_size_.height);
+    estimating_focal_ = options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 &&
+                        options_.use_optical_flow;
+    focal_key_frames_.clear();
+    focal_estimate_ = FocalEstimate();
   }
   auto t0 = Clock::now();
   const cv::Mat gray = ToGray8(frame, &gray_);
@@ -365,7 +393,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     // 1. Optical-flow pre-estimation (4.2.2).
     if (options_.use_optical_flow) {
       flow = TrackOpticalFlow(previous_pyramid_, pyramid_, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
-                              options_.focal_px, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
+                              camera_, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
       result.timings.flow_lk_ms = flow.flow_ms;
       result.timings.flow_fit_ms = flow.fit_ms;
       result.flow_summary = flow.summary;
@@ -381,7 +409,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     }
     // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
     {
-      const PoseCamera<double> a(estimate.data(), options_.focal_px), b(previous.data(), options_.focal_px);
+      const PoseCamera<double> a(estimate.data(), camera_), b(previous.data(), camera_);
       double sum = 0.0;
       for (int i = 0; i < model_.NumVertices(); ++i)
         sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
@@ -394,7 +422,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     if (options_.use_template) {
       t0 = Clock::now();
       templ = RefinePose(smooth, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
-                         estimate, options_.focal_px, options_.templ);
+                         estimate, camera_, options_.templ);
       result.timings.template_ms = MsSince(t0);
       result.template_summary = templ.summary;
       result.template_error = templ.zssd;
@@ -445,13 +473,14 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       result.pose = pose_;
       result.confidence =
           acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
-      last_face_ = ProjectedBox(shape_, pose_, options_.focal_px);
+      last_face_ = ProjectedBox(shape_, pose_, camera_);
       // The next pair's pyramids need a region of another size: this
       // frame's pyramid made anew at it.
       if (options_.use_optical_flow) {
         const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
         if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
       }
+      if (acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(flow, &result);
       // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {

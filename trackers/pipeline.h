@@ -8,10 +8,12 @@
 #include <opencv2/core.hpp>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 #include "trackers/eyebrow_tracker.h"
 #include "trackers/face_initializer.h"
+#include "trackers/focal_estimator.h"
 #include "trackers/head_template.h"
 #include "trackers/mouth_tracker.h"
 #include "trackers/optical_flow_tracker.h"
@@ -49,10 +51,15 @@ struct PipelineOptions {
   // docs/decisions.md, "Expression points weighted").
   // In [0, 1].
   double expression_point_weight = 0.65;
-  // The camera every stage fits with (core/pose.h, PoseCamera): 0 for the
-  // thesis's weak perspective, or a pinhole focal length in pixels (about
-  // the frame width for a webcam). docs/decisions.md measures both. >= 0.
-  double focal_px = 0.0;
+  // The camera every stage fits with, resolved at the first frame of each
+  // size (core/camera.h): a pinhole by default, weak perspective for the
+  // thesis's ablation rows. docs/camera.md.
+  CameraOptions camera;
+  // A pinhole's focal length estimated from the video itself when none is
+  // given (camera.fx == 0): from the key frames of the tracked head, once
+  // they span enough rotation, and used when it is trusted (docs/camera.md).
+  bool estimate_focal = true;
+  FocalEstimatorOptions focal;
   bool Check(std::string* error) const;
 };
 
@@ -68,6 +75,7 @@ struct FrameResult {
   double template_error = 0.0;  // ZSSD-N (eq. 26) of the refined pose.
   double motion_px = 0.0;       // d_optflow (eq. 36).
   bool reprojected = false;     // The flow points were re-projected from the refined pose.
+  bool focal_updated = false;   // This frame's focal estimate was trusted: camera() has its focal length from now on.
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
@@ -120,11 +128,19 @@ class Pipeline {
   // trackers set the ten of TrackedAnimationUnits in tools/common/csv.h.
   const Eigen::VectorXd& animation() const { return animation_params_; }
   const CandideModel& model() const { return model_; }
-  double focal_px() const { return options_.focal_px; }  // The camera of the poses (core/pose.h, PoseCamera).
+  // The camera of the poses (core/camera.h), valid once a frame was tracked.
+  const Camera& camera() const { return camera_; }
+  // The last focal estimate (not solved until the head has turned enough,
+  // and none without a pinhole whose focal length is to be estimated).
+  const FocalEstimate& focal_estimate() const { return focal_estimate_; }
+  bool estimates_focal() const { return estimating_focal_; }  // The focal length is estimated (not given).
   bool tracking() const { return tracking_; }
 
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  // Takes this tracked frame as a key frame of the focal estimate when it
+  // has turned far enough, estimates again and, when trusted, uses it.
+  void UpdateFocalEstimate(const OpticalFlowResult& flow, FrameResult* result);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   // The gain and offset that bring the face's region to the reference
   // light (flow_reference_*), measured where the face was last seen.
@@ -155,6 +171,10 @@ class Pipeline {
   int frame_ = 0;
   bool tracking_ = false;
   cv::Size frame_size_;
+  Camera camera_;  // options_.camera resolved for frame_size_, its focal length estimated later when not given.
+  bool estimating_focal_ = false;  // camera_'s focal length is still to be estimated.
+  std::vector<FocalKeyFrame> focal_key_frames_;
+  FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;
   Eigen::Matrix3Xd shape_;

@@ -27,22 +27,22 @@ Eigen::Vector2d RectifiedRegion::ToModel(const Eigen::Vector2d& pixel) const {
 }
 
 void RectifiedRegion::Render(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
-                             const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, double focal_px,
+                             const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                              cv::Mat* rectified, cv::Mat* mask, const std::vector<cv::Rect>& windows) const {
   CHECK_EQ(image.type(), CV_32FC1);
   rectified->create(grid_.rows, grid_.cols, CV_32FC1);
   mask->create(grid_.rows, grid_.cols, CV_8UC1);
   rectified->setTo(0.0);
   mask->setTo(0);
-  const PoseCamera<double> camera(pose.data(), focal_px);
-  const std::vector<bool> front = FrontFacingTriangles(shape, triangles, camera.rotation);
+  const PoseCamera<double> view(pose.data(), camera);
+  const std::vector<bool> front = FrontFacingTriangles(shape, triangles, view.rotation, view.Viewer());
   for (const SurfaceGrid::Cell& cell : grid_.cells) {
     if (!windows.empty() && std::none_of(windows.begin(), windows.end(), [&](const cv::Rect& w) {
           return w.contains(cv::Point(cell.col, cell.row));
         })) {
       continue;
     }
-    const Eigen::Vector2d uv = camera.Project(cell.point.On(shape, triangles));
+    const Eigen::Vector2d uv = view.Project(cell.point.On(shape, triangles));
     rectified->at<float>(cell.row, cell.col) = static_cast<float>(SampleBilinear(image, uv.x(), uv.y()));  // eq. 41
     const bool seen = front[cell.point.triangle] && InsideImage(uv.x(), uv.y(), image.cols, image.rows);
     mask->at<uint8_t>(cell.row, cell.col) = seen ? 255 : 0;

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/frontal_raster.h"
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -29,7 +30,7 @@ class RectifiedRegion {
   // `windows` (rectified pixels) limit the cells rendered to those inside
   // one of them; the others are 0 in both.
   void Render(const cv::Mat& image, const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
-              const Pose& pose, double focal_px, cv::Mat* rectified, cv::Mat* mask,
+              const Pose& pose, const Camera& camera, cv::Mat* rectified, cv::Mat* mask,
               const std::vector<cv::Rect>& windows = {}) const;
 
   // Rectified pixel (column, row) of a model point in the frontal view, and back.

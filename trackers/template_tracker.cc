@@ -57,7 +57,7 @@ TemplateTrackState InitialTemplateState(const HeadTemplate& head) {
 }
 
 TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                          const TemplateTrackState& state, const Pose& start, double focal_px,
+                          const TemplateTrackState& state, const Pose& start, const Camera& camera,
                           const TemplateTrackerOptions& options) {
   CHECK_EQ(image.type(), CV_32FC1);
   CHECK_EQ(static_cast<int>(points.size()), head.size());
@@ -80,7 +80,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
     // eq. 27 over this frame at the starting pose and the points used.
     const std::vector<double> at_start =
-        SampleAtPoints(image, WithDepthGain(used_points, state.depth_gain), start, focal_px);
+        SampleAtPoints(image, WithDepthGain(used_points, state.depth_gain), start, camera);
     double mean = 0.0, t_mean = 0.0;
     for (size_t i = 0; i < at_start.size(); ++i) {
       mean += at_start[i];
@@ -107,7 +107,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   result.pose = start;
   double depth_gain = state.depth_gain;
   ceres::Problem problem;
-  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, focal_px, used_weights),
+  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, camera, used_weights),
                            nullptr,
                            result.pose.data(), &depth_gain);
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
@@ -130,7 +130,7 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   // The result measured over every template point: ZSSD-N (eq. 26) over the
   // points used, the next frame's normalisation (eq. 27 at the result) and
   // outliers (eq. 33-35).
-  const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(points, depth_gain), result.pose, focal_px);
+  const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(points, depth_gain), result.pose, camera);
   double image_mean = 0.0;
   for (double v : sampled) image_mean += v;
   image_mean /= std::max<size_t>(1, sampled.size());

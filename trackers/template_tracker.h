@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 #include "solvers/template_cost.h"
@@ -56,9 +57,9 @@ struct TemplateResult {
 // builds one ceres::Problem of a TemplateCost over the inlier points, solves
 // it from `start`, then measures the result and the next frame's outliers.
 // image: the frame as CV_32FC1 (smoothed as the template was).
-// focal_px: the camera of PoseCamera (0: weak perspective).
+// camera: the one the pose projects through (core/camera.h).
 TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                          const TemplateTrackState& state, const Pose& start, double focal_px,
+                          const TemplateTrackState& state, const Pose& start, const Camera& camera,
                           const TemplateTrackerOptions& options);
 
 // The state at the frame the template was taken from.

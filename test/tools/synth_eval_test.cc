@@ -78,25 +78,16 @@ TEST_CASE("A vertex rendered at a known pose lands where the projection says, bo
   const facetrack::TexturedHead head(Model(), dot.photo, Model().vertices, dot.photo_pose);
   const cv::Mat background(480, 640, CV_32FC3, cv::Scalar::all(255));
   const facetrack::Pose pose(10 * kDeg, -20 * kDeg, 5 * kDeg, 150.0, 330.0, 250.0);
-  for (double focal : {0.0, 650.0}) {
-    const facetrack::TexturedHead::Frame frame = head.Render(Model().vertices, pose, focal, background);
+  for (const facetrack::Camera& camera :
+       {facetrack::Camera::WeakPerspective(), facetrack::Camera::Pinhole(650.0, 650.0, 319.5, 239.5),
+        facetrack::Camera::Pinhole(500.0, 520.0, 250.0, 300.0)}) {
+    const facetrack::TexturedHead::Frame frame = head.Render(Model().vertices, pose, camera, background);
     const Eigen::Vector2d expected =
-        facetrack::PoseCamera<double>(pose.data(), focal).Project(Model().vertices.col(vertex));
+        facetrack::PoseCamera<double>(pose.data(), camera).Project(Model().vertices.col(vertex));
     const Eigen::Vector2d found = DarkCentroid(frame.bgr);
-    INFO("focal " << focal << " expected " << expected.transpose() << " found " << found.transpose());
+    INFO(camera.Describe() << " expected " << expected.transpose() << " found " << found.transpose());
     CHECK((found - expected).norm() < 1.0);
   }
-}
-
-TEST_CASE("The pinhole camera keeps the origin and the scale at it", "[tools][synth]") {
-  const facetrack::Pose pose(0.2, -0.3, 0.1, 150.0, 330.0, 250.0);
-  const facetrack::PoseCamera<double> pinhole(pose.data(), 750.0);  // 5 model units away.
-  CHECK(pinhole.Project(Eigen::Vector3d::Zero()).isApprox(Eigen::Vector2d(330, 250)));
-  // A point nearer the camera than the origin spreads out more than weak perspective.
-  const Eigen::Vector3d g = pinhole.rotation.transpose() * Eigen::Vector3d(0.3, 0.0, 0.5);
-  CHECK(pinhole.Project(g).x() == Approx(330.0 + 150.0 * 0.3 * 5.0 / 4.5));
-  // focal 0 is the conventions' weak perspective.
-  CHECK(facetrack::PoseCamera<double>(pose.data(), 0.0).Project(g).isApprox(facetrack::ProjectWeakPerspective(pose, g)));
 }
 
 TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips the CSV", "[tools][synth]") {
@@ -116,7 +107,7 @@ TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips
   const cv::Mat background(100, 100, CV_8UC3, cv::Scalar(10, 20, 30));
   facetrack::SequenceRenderer a(spec, Model(), head, shape, background), b(spec, Model(), head, shape, background);
   const std::string path = "/tmp/facetrack_test_truth.csv";
-  facetrack::TrackingCsvWriter csv(path, facetrack::TrackedAnimationUnits(), true);
+  facetrack::TrackingCsvWriter csv(path, facetrack::TrackedAnimationUnits(), true, false);
   REQUIRE(csv.Open(&error));
   std::vector<facetrack::TrackingRow> written;
   for (int f = 0; f < spec.frames; ++f) {

@@ -14,6 +14,7 @@
 using facetrack::Pose;
 using facetrack::test::Animation;
 using facetrack::test::Candide;
+using facetrack::test::kWeak;
 using facetrack::test::RenderAt;
 using facetrack::test::SmoothFloat;
 
@@ -39,12 +40,12 @@ double WorstBrowError(const facetrack::EyebrowTrackerOptions& options, const cv:
   double worst = 0.0;
   for (bool left : {true, false}) {
     const facetrack::EyebrowModel brow =
-        facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, pose, 0.0, options);
+        facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, pose, kWeak, options);
     REQUIRE(brow.valid);
     Eigen::VectorXd alpha = Animation({});
     alpha[brow.units[0]] = outer_start;
     for (int f = 0; f < frames; ++f) {
-      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, 0.0, options, &alpha);
+      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, kWeak, options, &alpha);
     }
     for (int i = 0; i < (all_units ? 3 : 1); ++i) {
       worst = std::max(worst, std::abs(alpha[brow.units[i]] - truth[brow.units[i]]));
@@ -58,13 +59,13 @@ double WorstBrowError(const facetrack::EyebrowTrackerOptions& options, const cv:
 TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][mouth]") {
   const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =
-      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options);
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak, options);
   REQUIRE(mouth.valid);
   for (double truth : {0.15, 0.3}) {
-    const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, Animation({{"jaw_drop", truth}})));
+    const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", truth}})));
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 8; ++f) {
-      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options, &alpha);
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options, &alpha);
     }
     CHECK(alpha[mouth.au_jaw] == Approx(truth).margin(0.03));
   }
@@ -81,7 +82,7 @@ TEST_CASE("The mouth options refuse corner templates that may not fit", "[tracke
     INFO("corner template " << size << ": " << error);
     CHECK(ok == (size == 23));
     if (ok) {
-      CHECK(facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options)
+      CHECK(facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak, options)
                 .valid);
     } else {
       CHECK(error.find("corner_template_px 24") != std::string::npos);
@@ -105,13 +106,13 @@ TEST_CASE("The mouth options refuse lip templates that leave their half of the m
 TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth]") {
   const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =
-      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, 0.0, options);
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak, options);
   const Eigen::VectorXd truth =
       Animation({{"jaw_drop", 0.3}, {"lip_stretcher", 0.2}, {"lip_corner_depressor", 0.2}, {"upper_lip_raiser", 0.1}});
-  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 8; ++f) {
-    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options, &alpha);
+    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options, &alpha);
   }
   for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
     INFO(Candide().animation_units[unit].column_name);
@@ -124,12 +125,12 @@ TEST_CASE("The rectified mouth of a turned face matches its frontal view", "[tra
   const facetrack::RectifiedRegion region(shape, Candide().triangles, Eigen::Vector2d(-0.35, -0.66),
                                           Eigen::Vector2d(0.35, -0.26), 100, 60);
   cv::Mat frontal, frontal_mask;
-  region.Render(SmoothFloat(RenderAt(kFrontal)), shape, Candide().triangles, kFrontal, 0.0, &frontal, &frontal_mask);
+  region.Render(SmoothFloat(RenderAt(kFrontal)), shape, Candide().triangles, kFrontal, kWeak, &frontal, &frontal_mask);
   CHECK(cv::countNonZero(frontal_mask) > 0.9 * 100 * 60);
   for (const Pose& pose : {Pose(10 * kDeg, 0, 0, 120, 300, 250), Pose(0, 15 * kDeg, 5 * kDeg, 140, 330, 230),
                            Pose(-8 * kDeg, -15 * kDeg, -10 * kDeg, 130, 320, 240)}) {
     cv::Mat rectified, mask;
-    region.Render(SmoothFloat(RenderAt(pose)), shape, Candide().triangles, pose, 0.0, &rectified, &mask);
+    region.Render(SmoothFloat(RenderAt(pose)), shape, Candide().triangles, pose, kWeak, &rectified, &mask);
     cv::Mat both = mask & frontal_mask;
     cv::Mat diff;
     cv::absdiff(rectified, frontal, diff);
@@ -174,7 +175,7 @@ TEST_CASE("The eyebrow options refuse corner templates that cannot fit, and no m
     CHECK(ok == (width == 14));
     if (!ok) CHECK(error.find("template_w_px 15") != std::string::npos);
     for (const bool left : {true, false}) {
-      CHECK(facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, 0.0, options).valid == ok);
+      CHECK(facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, options).valid == ok);
     }
   }
 }
@@ -206,9 +207,9 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
   const facetrack::EyebrowTrackerOptions options;
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
   const facetrack::EyebrowModel left =
-      facetrack::MakeEyebrowModel(Candide(), Identity(), true, neutral, kFrontal, 0.0, options);
+      facetrack::MakeEyebrowModel(Candide(), Identity(), true, neutral, kFrontal, kWeak, options);
   const facetrack::EyebrowModel right =
-      facetrack::MakeEyebrowModel(Candide(), Identity(), false, neutral, kFrontal, 0.0, options);
+      facetrack::MakeEyebrowModel(Candide(), Identity(), false, neutral, kFrontal, kWeak, options);
   REQUIRE(left.valid);
   REQUIRE(right.valid);
   const Eigen::VectorXd truth = Animation({{"raise_l_i_eyebrow", 0.06},
@@ -217,11 +218,11 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
                                            {"raise_r_i_eyebrow", -0.04},
                                            {"raise_r_m_eyebrow", -0.03},
                                            {"raise_r_o_eyebrow", -0.02}});
-  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 5; ++f) {
     for (const facetrack::EyebrowModel* brow : {&left, &right}) {
-      facetrack::TrackEyebrow(*brow, Candide(), facetrack::test::Face().identity, frame, kFrontal, 0.0, options,
+      facetrack::TrackEyebrow(*brow, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options,
                               &alpha);
     }
   }
@@ -236,7 +237,7 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
 TEST_CASE("The outer eyebrow parts follow their brows under a model placed 4.5 % too large", "[trackers][eyebrows]") {
   const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
   const Eigen::VectorXd truth = Animation({{"raise_l_o_eyebrow", 0.05}, {"raise_r_o_eyebrow", 0.05}});
-  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, 0.0, truth));
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
   const auto outer_error = [&](double inset) {
     facetrack::EyebrowTrackerOptions options;
     options.outer_inset = inset;
@@ -266,7 +267,7 @@ TEST_CASE("An eyebrow part lifted to its bound comes back through the fit from n
 }
 
 TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[trackers][eyebrows][pipeline]") {
-  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
   const Eigen::VectorXd raised = Animation({{"raise_l_i_eyebrow", 0.05},
@@ -277,7 +278,7 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
                                             {"raise_r_o_eyebrow", 0.05}});
   const int unit = Candide().FindAnimationUnit("raise_l_m_eyebrow");
   for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
-  for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, raised)).success);
+  for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, raised)).success);
   CHECK(pipeline.animation()[unit] == Approx(0.05).margin(0.015));
   // One wrong frame: the brows flash far down for a single frame (a glitch of
   // the video) and drag the estimate with them.
@@ -287,12 +288,12 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
                                              {"raise_r_i_eyebrow", -0.1},
                                              {"raise_r_m_eyebrow", -0.1},
                                              {"raise_r_o_eyebrow", -0.1}});
-  pipeline.Track(RenderAt(kFrontal, 0.0, lowered));
+  pipeline.Track(RenderAt(kFrontal, kWeak, lowered));
   const double off = std::abs(pipeline.animation()[unit] - 0.05);
   // Then the raised brows again: back within ten frames.
   int recovered_after = -1;
   for (int f = 1; f <= 10 && recovered_after < 0; ++f) {
-    pipeline.Track(RenderAt(kFrontal, 0.0, raised));
+    pipeline.Track(RenderAt(kFrontal, kWeak, raised));
     if (std::abs(pipeline.animation()[unit] - 0.05) < 0.015) recovered_after = f;
   }
   INFO("error after the wrong frame " << off);
@@ -314,20 +315,20 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
   const std::pair<bool, double> cases[] = {{true, 0.5}, {true, 0.7}, {true, 1.2}, {false, 0.5}, {false, 0.7},
                                            {false, 1.2}};
   for (const auto& [hold, glitch] : cases) {
-    facetrack::PipelineOptions options;
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
     if (!hold) options.mouth.hold_ratio = 0.0;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
     for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
-    for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, 0.0, open)).success);
+    for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, open)).success);
     CHECK(pipeline.animation()[jaw] == Approx(0.2).margin(0.05));
-    pipeline.Track(RenderAt(kFrontal, 0.0, Animation({{"jaw_drop", glitch}})));
+    pipeline.Track(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", glitch}})));
     const double off = std::abs(pipeline.animation()[jaw] - 0.2);
     int recovered_after = -1;
     for (int f = 1; f <= 10 && recovered_after < 0; ++f) {
-      pipeline.Track(RenderAt(kFrontal, 0.0, open));
+      pipeline.Track(RenderAt(kFrontal, kWeak, open));
       if (std::abs(pipeline.animation()[jaw] - 0.2) < 0.05) recovered_after = f;
     }
     INFO((hold ? "held" : "not held") << ", glitch " << glitch << ": error after the wrong frame " << off
@@ -360,14 +361,14 @@ TEST_CASE("The mouth options refuse a negative hold or an empty history", "[trac
 
 TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again after it", "[trackers][mouth][pipeline]") {
   const Eigen::VectorXd truth = Animation({{"jaw_drop", 0.2}, {"lip_stretcher", 0.15}});
-  const cv::Mat visible = RenderAt(kFrontal, 0.0, truth);
+  const cv::Mat visible = RenderAt(kFrontal, kWeak, truth);
   // A textured patch (the background's) over the mouth and chin.
   cv::Mat hidden = visible.clone();
   cv::Mat texture;
   facetrack::test::Face().background(cv::Rect(40, 300, 120, 60)).convertTo(texture, CV_8UC3);
   texture.copyTo(hidden(cv::Rect(260, 270, 120, 60)));
   const auto worst_error = [&](double hold_ratio, double* after) {
-    facetrack::PipelineOptions options;
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
     options.mouth.hold_ratio = hold_ratio;
     facetrack::Pipeline pipeline(Candide(), options);

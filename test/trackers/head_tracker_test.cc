@@ -18,10 +18,14 @@
 using facetrack::Pose;
 using facetrack::test::Candide;
 using facetrack::test::Deg;
+using facetrack::test::kWeak;
 
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+// A pinhole whose principal point is away from the poses' origins, with
+// unequal focal lengths: every term of the projection is exercised.
+const facetrack::Camera kOffCentre = facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0);
 
 bool GradientAgrees(ceres::CostFunction* cost, const double* pose) {
   std::string log;
@@ -37,11 +41,11 @@ Eigen::Matrix3Xd NeutralShape() {
 // The shape's vertices projected at pose (weak perspective), and which are visible there.
 std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, const Pose& pose,
                                                std::vector<bool>* visible) {
-  const facetrack::PoseCamera<double> camera(pose.data());
+  const facetrack::PoseCamera<double> view(pose.data(), kWeak);
   *visible = facetrack::VisibleVertices(shape.cols(), Candide().triangles,
-                                        facetrack::FrontFacingTriangles(shape, Candide().triangles, camera.rotation));
+                                        facetrack::FrontFacingTriangles(shape, Candide().triangles, view.rotation, view.Viewer()));
   std::vector<Eigen::Vector2d> points;
-  for (int i = 0; i < shape.cols(); ++i) points.push_back(camera.Project(shape.col(i)));
+  for (int i = 0; i < shape.cols(); ++i) points.push_back(view.Project(shape.col(i)));
   return points;
 }
 
@@ -51,14 +55,18 @@ TEST_CASE(
     "PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences",
     "[trackers][cost]") {
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
-  std::unique_ptr<ceres::CostFunction> point(facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}));
-  CHECK(GradientAgrees(point.get(), pose));
-  std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
-  std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
-  std::unique_ptr<ceres::CostFunction> summed(facetrack::SummedDistanceCost::Create(vertices, tracked));
-  CHECK(GradientAgrees(summed.get(), pose));
-  std::unique_ptr<ceres::CostFunction> set(facetrack::PointSetRegistrationCost::Create(vertices, tracked));
-  CHECK(GradientAgrees(set.get(), pose));
+  for (const facetrack::Camera& camera : {kWeak, kOffCentre}) {
+    INFO(camera.Describe());
+    std::unique_ptr<ceres::CostFunction> point(
+        facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}, camera));
+    CHECK(GradientAgrees(point.get(), pose));
+    std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
+    std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
+    std::unique_ptr<ceres::CostFunction> summed(facetrack::SummedDistanceCost::Create(vertices, tracked, camera));
+    CHECK(GradientAgrees(summed.get(), pose));
+    std::unique_ptr<ceres::CostFunction> set(facetrack::PointSetRegistrationCost::Create(vertices, tracked, camera));
+    CHECK(GradientAgrees(set.get(), pose));
+  }
 }
 
 TEST_CASE("PointSetRegistrationCost gives each point's PointRegistrationCost residuals", "[trackers][cost]") {
@@ -66,10 +74,10 @@ TEST_CASE("PointSetRegistrationCost gives each point's PointRegistrationCost res
   const std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
   const std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
   double together[6];
-  facetrack::PointSetRegistrationCost(vertices, tracked)(pose, together);
+  facetrack::PointSetRegistrationCost(vertices, tracked, kWeak)(pose, together);
   for (size_t i = 0; i < vertices.size(); ++i) {
     double alone[2];
-    facetrack::PointRegistrationCost(vertices[i], tracked[i])(pose, alone);
+    facetrack::PointRegistrationCost(vertices[i], tracked[i], kWeak)(pose, alone);
     CHECK(together[2 * i] == alone[0]);
     CHECK(together[2 * i + 1] == alone[1]);
   }
@@ -80,7 +88,7 @@ TEST_CASE("SummedDistanceCost stays finite when a point sits exactly on its targ
   const Eigen::Vector3d v(0.1, 0.2, 0.0);
   const Eigen::Vector2d exact = facetrack::ProjectWeakPerspective(Pose::FromArray(pose), v);
   std::unique_ptr<ceres::CostFunction> cost(
-      facetrack::SummedDistanceCost::Create({v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}));
+      facetrack::SummedDistanceCost::Create({v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}, kWeak));
   double residual = 0.0, jacobian[6];
   double* jacobians[] = {jacobian};
   const double* params[] = {pose};
@@ -97,14 +105,16 @@ TEST_CASE("TemplateCost has the Jacobian of finite differences", "[trackers][cos
   }
   std::vector<Eigen::Vector3d> points = {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}, {0.0, 0.0, 0.2}};
   facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
-  std::unique_ptr<ceres::CostFunction> cost(
-      facetrack::TemplateCost::Create(image, points, {120.0, 80.0, 95.0, 110.0}, norm));
-  const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};  // Off the pixel grid.
-  const double depth_gain[1] = {1.07};
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, depth_gain}, &log);
-  INFO(log);
-  CHECK(agrees);
+  for (const facetrack::Camera& camera : {kWeak, kOffCentre}) {
+    std::unique_ptr<ceres::CostFunction> cost(
+        facetrack::TemplateCost::Create(image, points, {120.0, 80.0, 95.0, 110.0}, norm, camera));
+    const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};  // Off the pixel grid.
+    const double depth_gain[1] = {1.07};
+    std::string log;
+    const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, depth_gain}, &log);
+    INFO(camera.Describe() << "\n" << log);
+    CHECK(agrees);
+  }
 }
 
 TEST_CASE("TemplateCost weights scale each residual and keep the Jacobian right", "[trackers][cost]") {
@@ -116,9 +126,9 @@ TEST_CASE("TemplateCost weights scale each residual and keep the Jacobian right"
   const std::vector<double> intensities = {120.0, 80.0, 95.0};
   const std::vector<double> weights = {1.0, 0.5, 0.25};
   const facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
-  std::unique_ptr<ceres::CostFunction> plain(facetrack::TemplateCost::Create(image, points, intensities, norm));
+  std::unique_ptr<ceres::CostFunction> plain(facetrack::TemplateCost::Create(image, points, intensities, norm, kWeak));
   std::unique_ptr<ceres::CostFunction> weighted(
-      facetrack::TemplateCost::Create(image, points, intensities, norm, 0.0, weights));
+      facetrack::TemplateCost::Create(image, points, intensities, norm, kWeak, weights));
   const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};
   const double depth_gain[1] = {1.07};
   const double* params[] = {pose, depth_gain};
@@ -150,11 +160,11 @@ TEST_CASE("The head template weighs the points the expressions move, or leaves t
   };
   const facetrack::HeadTemplateOptions grid;
   const facetrack::HeadTemplate all =
-      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 1.0);
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, kWeak, grid, marked, 1.0);
   const facetrack::HeadTemplate half =
-      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 0.5);
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, kWeak, grid, marked, 0.5);
   const facetrack::HeadTemplate rigid =
-      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, 0.0, grid, marked, 0.0);
+      facetrack::ExtractHeadTemplate(frame, shape, Candide().triangles, pose, kWeak, grid, marked, 0.0);
   const int n_marked = static_cast<int>(std::count_if(all.points.begin(), all.points.end(), on_marked));
   CHECK(n_marked >= 10);
   REQUIRE(half.size() == all.size());
@@ -171,7 +181,7 @@ TEST_CASE("The initialiser places the model on a rendered frontal face", "[track
   std::string error;
   REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
   const Pose truth(0.0, 0.0, 4 * kDeg, 130.0, 330.0, 245.0);
-  const auto found = init.Detect(facetrack::test::Gray(facetrack::test::RenderAt(truth)), Candide());
+  const auto found = init.Detect(facetrack::test::Gray(facetrack::test::RenderAt(truth)), Candide(), kWeak);
   REQUIRE(found.has_value());
   // The eye detector's boxes place the eyes within a few pixels: about 6 %
   // in scale, 2 degrees of roll and 8 px.
@@ -184,7 +194,7 @@ TEST_CASE("The initialiser places the model on a rendered frontal face", "[track
   // No face: nothing, not a guess.
   cv::Mat empty;
   facetrack::test::Face().background.convertTo(empty, CV_8UC3);
-  CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide()).has_value());
+  CHECK_FALSE(init.Detect(facetrack::test::Gray(empty), Candide(), kWeak).has_value());
 }
 
 TEST_CASE("A given placement locates the lip line (eq. 18) of parted lips", "[trackers][init]") {
@@ -193,7 +203,7 @@ TEST_CASE("A given placement locates the lip line (eq. 18) of parted lips", "[tr
   REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
   const Pose truth(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
   const facetrack::FaceInitialization placed =
-      init.PlaceAt(facetrack::test::Gray(facetrack::test::RenderAt(truth)), truth);
+      init.PlaceAt(facetrack::test::Gray(facetrack::test::RenderAt(truth)), kWeak, truth);
   CHECK(placed.pose.params == truth.params);
   // Where the rendered model's lips meet (its mouth shape unit moves them 0.1
   // model units a step), in pixels at this scale. Takeo's lips are parted on
@@ -223,7 +233,7 @@ TEST_CASE("The lip line of closed lips is the upper lip's lower edge, of parted 
       row = end;
     }
     cv::GaussianBlur(gray, gray, cv::Size(0, 0), 1.5);
-    return init.PlaceAt(gray, pose).mouth_model_y;
+    return init.PlaceAt(gray, kWeak, pose).mouth_model_y;
   };
   // Closed (as Lenna): skin, the upper lip, the lower lip's highlight, its
   // shaded lower half, skin. The line: the upper lip's lower edge.
@@ -250,13 +260,13 @@ TEST_CASE("A re-detection searches the known size, and every size on its n-th tr
   REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
   const Pose truth(0.0, 0.0, 0.0, 130.0, 330.0, 245.0);
   const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth));
-  const auto first = init.Detect(gray, Candide());
+  const auto first = init.Detect(gray, Candide(), kWeak);
   REQUIRE(first.has_value());
   const double size = first->face.width;
   // Last seen in the far corner at this size: the region misses it, the
   // whole frame at the known size finds it.
   const cv::Rect corner(0, 0, static_cast<int>(size), static_cast<int>(size));
-  const auto moved = init.Detect(gray, Candide(), corner, size, 0);
+  const auto moved = init.Detect(gray, Candide(), kWeak, corner, size, 0);
   REQUIRE(moved.has_value());
   CHECK(moved->pose.scale() == Approx(first->pose.scale()).epsilon(0.05));
   CHECK(std::abs(moved->pose.tx() - first->pose.tx()) < 5.0);
@@ -265,20 +275,20 @@ TEST_CASE("A re-detection searches the known size, and every size on its n-th tr
   // which searches the faces below 80 px, but on the 16th, the larger ones.
   const int every_n = facetrack::FaceInitializerOptions().redetect_full_search_every;
   REQUIRE(size > facetrack::FaceInitializerOptions().redetect_split_face_px);
-  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, 0).has_value());
-  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n - 2).has_value());
-  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n - 1).has_value());
-  const auto every = init.Detect(gray, Candide(), corner, size / 3.0, every_n);
+  CHECK_FALSE(init.Detect(gray, Candide(), kWeak, corner, size / 3.0, 0).has_value());
+  CHECK_FALSE(init.Detect(gray, Candide(), kWeak, corner, size / 3.0, every_n - 2).has_value());
+  CHECK_FALSE(init.Detect(gray, Candide(), kWeak, corner, size / 3.0, every_n - 1).has_value());
+  const auto every = init.Detect(gray, Candide(), kWeak, corner, size / 3.0, every_n);
   REQUIRE(every.has_value());
   CHECK(every->pose.scale() == Approx(first->pose.scale()).epsilon(0.02));
   // With seen_face that try finds the face but leaves its eyes to the next,
   // which searches there at that size.
   cv::Rect seen;
-  CHECK_FALSE(init.Detect(gray, Candide(), corner, size / 3.0, every_n, &seen).has_value());
+  CHECK_FALSE(init.Detect(gray, Candide(), kWeak, corner, size / 3.0, every_n, &seen).has_value());
   REQUIRE(!seen.empty());
   CHECK(std::abs(seen.width - size) < 0.2 * size);
   const cv::Rect around(seen.x - seen.width / 2, seen.y - seen.height / 2, seen.width * 2, seen.height * 2);
-  const auto verified = init.Detect(gray, Candide(), around, seen.width, every_n + 1, &seen, true);
+  const auto verified = init.Detect(gray, Candide(), kWeak, around, seen.width, every_n + 1, &seen, true);
   REQUIRE(verified.has_value());
   CHECK(std::abs(verified->pose.tx() - first->pose.tx()) < 5.0);
   CHECK(seen.empty());
@@ -301,12 +311,12 @@ TEST_CASE("A re-detection finds the face with its own cascade", "[trackers][init
     facetrack::FaceInitializer init;
     std::string error;
     REQUIRE(init.Load(options, &error));
-    const auto first = init.Detect(gray, Candide());
+    const auto first = init.Detect(gray, Candide(), kWeak);
     REQUIRE(first.has_value());
     // Around the last face at twice its size, as the Pipeline asks.
     const cv::Rect& f = first->face;
     const auto again = init.Detect(
-        gray, Candide(), cv::Rect(f.x - f.width / 2, f.y - f.height / 2, 2 * f.width, 2 * f.height), f.width, 0);
+        gray, Candide(), kWeak, cv::Rect(f.x - f.width / 2, f.y - f.height / 2, 2 * f.width, 2 * f.height), f.width, 0);
     INFO("cutlery cascade " << cutlery);
     CHECK(again.has_value() == !cutlery);
     if (again) CHECK(again->pose.scale() == Approx(first->pose.scale()).epsilon(0.03));
@@ -345,7 +355,7 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
   auto track = [&](facetrack::RegistrationResidual residual) {
     options.residual = residual;
     return facetrack::TrackOpticalFlow(pa, pb, points, visible, std::vector<bool>(shape.cols(), false), shape, from,
-                                       0.0, options);
+                                       kWeak, options);
   };
   auto rotation_error = [&](const facetrack::OpticalFlowResult& r) {
     double e = 0.0;
@@ -394,9 +404,9 @@ TEST_CASE("Lucas-Kanade on pyramids of two regions of their frames finds what wh
   const std::vector<Eigen::Vector2d> points = ProjectedVertices(shape, from, &visible);
   const std::vector<bool> none(shape.cols(), false);
   const facetrack::OpticalFlowResult whole =
-      facetrack::TrackOpticalFlow(whole_a, whole_b, points, visible, none, shape, from, 0.0, options);
+      facetrack::TrackOpticalFlow(whole_a, whole_b, points, visible, none, shape, from, kWeak, options);
   const facetrack::OpticalFlowResult part =
-      facetrack::TrackOpticalFlow(part_a, part_b, points, visible, none, shape, from, 0.0, options, ra.tl(), rb.tl());
+      facetrack::TrackOpticalFlow(part_a, part_b, points, visible, none, shape, from, kWeak, options, ra.tl(), rb.tl());
   REQUIRE(whole.ok);
   REQUIRE(part.ok);
   int compared = 0;
@@ -428,14 +438,14 @@ TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[
   const Eigen::Matrix3Xd shape = NeutralShape();
   const facetrack::HeadTemplateOptions grid;
   const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
-      facetrack::test::SmoothFloat(facetrack::test::RenderAt(start)), shape, Candide().triangles, start, 0.0, grid);
+      facetrack::test::SmoothFloat(facetrack::test::RenderAt(start)), shape, Candide().triangles, start, kWeak, grid);
   CHECK(head.size() > 250);
   CHECK(head.size() < 700);
   facetrack::TemplateTrackerOptions options;
   const facetrack::TemplateResult r =
       facetrack::RefinePose(facetrack::test::SmoothFloat(facetrack::test::RenderAt(truth)), head,
                             facetrack::TemplatePoints(head, shape, Candide().triangles),
-                            facetrack::InitialTemplateState(head), start, 0.0, options);
+                            facetrack::InitialTemplateState(head), start, kWeak, options);
   REQUIRE(r.summary.usable);
   for (int k = 0; k < 3; ++k) CHECK(std::abs(Deg(r.pose.params[k] - truth.params[k])) < 0.5);
   CHECK(std::abs(r.pose.scale() - truth.scale()) < 1.0);
@@ -448,13 +458,13 @@ TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[
 TEST_CASE("Through a pinhole camera the template stage needs the camera's focal length", "[trackers][template]") {
   // A head 5 model units from a 650 px camera, turned 25 degrees: weak
   // perspective cannot explain its foreshortening, the pinhole model can.
-  constexpr double kFocal = 650.0;
+  const facetrack::Camera kFocal = facetrack::Camera::Pinhole(650.0, 650.0, 319.5, 239.5);
   const Pose start(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
   const Pose truth(-8 * kDeg, 25 * kDeg, 5 * kDeg, 131.0, 324.0, 238.0);
   const Eigen::Matrix3Xd shape = NeutralShape();
   double error_deg[2];
   for (int use_focal = 0; use_focal < 2; ++use_focal) {
-    const double focal = use_focal ? kFocal : 0.0;
+    const facetrack::Camera focal = use_focal ? kFocal : kWeak;
     const facetrack::HeadTemplate head =
         facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(facetrack::test::RenderAt(start, kFocal)), shape,
                                        Candide().triangles, start, focal, {});
@@ -478,18 +488,18 @@ TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][
   const Eigen::Matrix3Xd shape = NeutralShape();
   const cv::Mat frame = facetrack::test::RenderAt(pose);
   const facetrack::HeadTemplate head =
-      facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape, Candide().triangles, pose, 0.0, {});
+      facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape, Candide().triangles, pose, kWeak, {});
   cv::Mat occluded = frame.clone();
   const cv::Rect patch(330, 200, 60, 60);  // Over the subject's left eye.
   occluded(patch).setTo(cv::Scalar(10, 10, 10));
   const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, shape, Candide().triangles);
   const facetrack::TemplateResult r =
       facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points, facetrack::InitialTemplateState(head),
-                            pose, 0.0, facetrack::TemplateTrackerOptions());
+                            pose, kWeak, facetrack::TemplateTrackerOptions());
   int in_patch = 0, in_patch_outliers = 0, outside_outliers = 0;
-  const facetrack::PoseCamera<double> camera(pose.data());
+  const facetrack::PoseCamera<double> view(pose.data(), kWeak);
   for (int i = 0; i < head.size(); ++i) {
-    const Eigen::Vector2d uv = camera.Project(points[i]);
+    const Eigen::Vector2d uv = view.Project(points[i]);
     if (patch.contains(cv::Point(cvRound(uv.x()), cvRound(uv.y())))) {
       ++in_patch;
       in_patch_outliers += r.next.outliers[i];
@@ -506,7 +516,7 @@ TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][
 }
 
 TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]") {
-  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
   double max_rotation_error_deg = 0.0, max_translation_drift_px = 0.0;
@@ -530,7 +540,7 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
 }
 
 TEST_CASE("A pipeline started at a given pose tracks from it, without the detector", "[trackers][pipeline]") {
-  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
   auto truth_at = [](int f) {
@@ -570,7 +580,7 @@ TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trac
   // The Lucas-Kanade pyramids cover a region around the face that moves
   // with it and changes size as it grows: the face must be followed through
   // both, as on the whole frame.
-  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
   Eigen::Vector2d first_offset = Eigen::Vector2d::Zero();
@@ -585,7 +595,7 @@ TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trac
     CHECK(r.initialized == (f == 0));
     if (f >= 2) {
       // eq. 36's motion from the optical flow against the vertices' true motion.
-      const facetrack::PoseCamera<double> now(truth.data()), before(truth_at(f - 1).data());
+      const facetrack::PoseCamera<double> now(truth.data(), kWeak), before(truth_at(f - 1).data(), kWeak);
       double motion = 0.0;
       for (int i = 0; i < shape.cols(); ++i)
         motion += (now.Project(shape.col(i)) - before.Project(shape.col(i))).norm();
@@ -607,7 +617,7 @@ TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trac
 }
 
 TEST_CASE("A face that leaves the picture is re-acquired within a few frames of its return", "[trackers][pipeline]") {
-  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
   std::string error;
   REQUIRE(pipeline.Init(&error));
   cv::Mat empty;
@@ -643,7 +653,7 @@ TEST_CASE("A face back at another size is re-acquired by the search at every siz
   cv::Mat empty;
   facetrack::test::Face().background.convertTo(empty, CV_8UC3);
   for (const int every : {1, 4}) {
-    facetrack::PipelineOptions options;
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.init.redetect_full_search_every = every;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
@@ -675,7 +685,7 @@ TEST_CASE("The pipeline takes grey, colour, BGRA and 16-bit frames", "[trackers]
   cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
   bgr.convertTo(deep, CV_16UC3, 257.0);
   for (const cv::Mat* frame : {&grey, &bgr, static_cast<const cv::Mat*>(&bgra), static_cast<const cv::Mat*>(&deep)}) {
-    facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+    facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
     std::string error;
     REQUIRE(pipeline.Init(&error));
     INFO("channels " << frame->channels() << ", depth " << frame->depth());
@@ -688,19 +698,19 @@ TEST_CASE("The pipeline takes grey, colour, BGRA and 16-bit frames", "[trackers]
 
 TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {
   std::string error;
-  facetrack::PipelineOptions options;
+  facetrack::PipelineOptions options = facetrack::test::WeakOptions();
   CHECK(options.Check(&error));
   options.templ.grid.grid_step_px = 0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("grid_step_px") != std::string::npos);
-  options = facetrack::PipelineOptions();
+  options = facetrack::test::WeakOptions();
   options.flow.window_px = 4;
   CHECK_FALSE(options.Check(&error));
-  options = facetrack::PipelineOptions();
+  options = facetrack::test::WeakOptions();
   options.use_optical_flow = options.use_template = false;
   CHECK_FALSE(options.Check(&error));
   for (double weight : {-0.1, 1.5}) {
-    options = facetrack::PipelineOptions();
+    options = facetrack::test::WeakOptions();
     options.expression_point_weight = weight;
     CHECK_FALSE(options.Check(&error));
     CHECK(error.find("expression_point_weight") != std::string::npos);

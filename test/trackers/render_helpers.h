@@ -13,6 +13,7 @@
 #include "test/core/test_data.h"
 #include "tools/synth/head_renderer.h"
 #include "tools/synth/sequence.h"
+#include "trackers/pipeline.h"
 
 namespace facetrack::test {
 
@@ -48,13 +49,24 @@ inline Eigen::VectorXd Animation(const std::vector<std::pair<std::string, double
   return alpha;
 }
 
-// A frame at a pose, 8-bit BGR; focal_px 0: weak perspective; alpha empty: neutral.
-inline cv::Mat RenderAt(const Pose& pose, double focal_px = 0.0, Eigen::VectorXd alpha = Eigen::VectorXd()) {
+// The thesis's camera, which most tests render and track through.
+inline const Camera kWeak = Camera::WeakPerspective();
+
+// The pipeline's defaults with the camera of kWeak, for frames rendered
+// through it.
+inline PipelineOptions WeakOptions() {
+  PipelineOptions options;
+  options.camera.model = Camera::Model::kWeakPerspective;
+  return options;
+}
+
+// A frame at a pose through a camera, 8-bit BGR; alpha empty: neutral.
+inline cv::Mat RenderAt(const Pose& pose, const Camera& camera = kWeak, Eigen::VectorXd alpha = Eigen::VectorXd()) {
   const RenderedFace& f = Face();
   if (alpha.size() == 0) alpha = Eigen::VectorXd::Zero(Candide().animation_units.size());
   const Eigen::Matrix3Xd shape = Candide().Deform(f.identity, alpha);
   cv::Mat bgr;
-  f.head->Render(shape, pose, focal_px, f.background).bgr.convertTo(bgr, CV_8UC3);
+  f.head->Render(shape, pose, camera, f.background).bgr.convertTo(bgr, CV_8UC3);
   return bgr;
 }
 

@@ -16,11 +16,18 @@ const std::vector<std::string>& TrackedAnimationUnits() {
   return kUnits;
 }
 
+void SetCameraPose(const Camera& pinhole, TrackingRow* row) {
+  const CameraFramePose in_camera = ToCameraFrame(row->pose, pinhole);
+  row->pose_t_mm = kMillimetresPerModelUnit * in_camera.translation;
+  row->pose_r_rad = EulerAnglesFromRotation(in_camera.rotation);
+}
+
 TrackingCsvWriter::TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded,
-                                     int num_vertices)
+                                     bool with_camera_pose, int num_vertices)
     : path_(std::move(path)),
       au_names_(std::move(au_names)),
       with_occluded_(with_occluded),
+      with_camera_pose_(with_camera_pose),
       num_vertices_(num_vertices) {
   temp_path_ = TempPathFor(path_);
 }
@@ -41,6 +48,7 @@ bool TrackingCsvWriter::Open(std::string* error) {
   open_ = true;
   out_ << "frame,face_id,timestamp,confidence,success,p_scale,p_rx,p_ry,p_rz,p_tx,p_ty";
   for (const std::string& au : au_names_) out_ << ",au_" << au;
+  if (with_camera_pose_) out_ << ",pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz";
   if (with_occluded_) out_ << ",occluded";
   for (int i = 0; i < num_vertices_; ++i) out_ << ",x_" << i;
   for (int i = 0; i < num_vertices_; ++i) out_ << ",y_" << i;
@@ -67,8 +75,12 @@ void TrackingCsvWriter::Write(const TrackingRow& row) {
     number(p.tx(), "%.6f");
     number(p.ty(), "%.6f");
     for (size_t i = 0; i < au_names_.size(); ++i) number(i < row.aus.size() ? row.aus[i] : 0.0, "%.6f");
+    if (with_camera_pose_) {
+      for (int k = 0; k < 3; ++k) number(row.pose_t_mm[k], "%.3f");
+      for (int k = 0; k < 3; ++k) number(row.pose_r_rad[k], "%.6f");
+    }
   } else {
-    for (size_t i = 0; i < 6 + au_names_.size(); ++i) out_ << ',';
+    for (size_t i = 0; i < 6 + au_names_.size() + (with_camera_pose_ ? 6 : 0); ++i) out_ << ',';
   }
   if (with_occluded_) number(row.occluded.value_or(0.0), "%.5f");
   if (num_vertices_ > 0) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -23,9 +24,19 @@ struct TrackingRow {
   bool success = false;
   Pose pose;                                 // Written only when success.
   std::vector<double> aus;                   // One per AU column, written only when success.
+  // OpenFace's pose_Tx..pose_Rz (SetCameraPose), written only when success
+  // and the writer has the columns.
+  Eigen::Vector3d pose_t_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d pose_r_rad = Eigen::Vector3d::Zero();
   std::optional<double> occluded;            // Ground truth only.
   std::vector<Eigen::Vector2d> vertices_px;  // Optional x_i, y_i columns.
 };
+
+// Fills the row's pose_T* and pose_R* from its pose through a pinhole
+// camera (core/camera.h, ToCameraFrame; docs/camera.md): the model origin in
+// millimetres and the head's rotation as OpenFace's Euler angles, both in
+// OpenCV's camera frame (x right, y down, z forward).
+void SetCameraPose(const Camera& pinhole, TrackingRow* row);
 
 // Writes a tracking or ground-truth CSV to a temporary file beside `path`
 // and renames it over `path` in Close(), so a reader never sees half a file:
@@ -34,8 +45,11 @@ struct TrackingRow {
 class TrackingCsvWriter {
  public:
   // au_names: column names without the au_ prefix. with_occluded: the ground
-  // truth's extra column. num_vertices > 0 adds x_0.., y_0.. columns.
-  TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded, int num_vertices = 0);
+  // truth's extra column. with_camera_pose: OpenFace's pose_Tx, pose_Ty,
+  // pose_Tz, pose_Rx, pose_Ry, pose_Rz after the AUs. num_vertices > 0 adds
+  // x_0.., y_0.. columns.
+  TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded, bool with_camera_pose,
+                    int num_vertices = 0);
   ~TrackingCsvWriter();  // Without Close(), the temporary file is removed.
 
   bool Open(std::string* error);
@@ -47,6 +61,7 @@ class TrackingCsvWriter {
   std::string temp_path_;
   std::vector<std::string> au_names_;
   bool with_occluded_;
+  bool with_camera_pose_;
   int num_vertices_;
   std::ofstream out_;
   bool open_ = false;

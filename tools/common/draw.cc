@@ -14,30 +14,30 @@ cv::Point2f ToPoint(const Eigen::Vector2d& p) {
 }  // namespace
 
 void DrawWireframe(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles, const Pose& pose,
-                   double focal_px, const cv::Scalar& color, bool front_only, cv::Mat* image) {
-  const PoseCamera<double> camera(pose.data(), focal_px);
+                   const Camera& camera, const cv::Scalar& color, bool front_only, cv::Mat* image) {
+  const PoseCamera<double> view(pose.data(), camera);
   std::vector<bool> front(triangles.size(), true);
-  if (front_only) front = FrontFacingTriangles(shape, triangles, camera.rotation);
+  if (front_only) front = FrontFacingTriangles(shape, triangles, view.rotation, view.Viewer());
   constexpr int kShift = 4;  // Sub-pixel line ends.
   constexpr double kScale = 1 << kShift;
   for (size_t t = 0; t < triangles.size(); ++t) {
     if (!front[t]) continue;
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector2d a = camera.Project(shape.col(triangles[t][k]));
-      const Eigen::Vector2d b = camera.Project(shape.col(triangles[t][(k + 1) % 3]));
+      const Eigen::Vector2d a = view.Project(shape.col(triangles[t][k]));
+      const Eigen::Vector2d b = view.Project(shape.col(triangles[t][(k + 1) % 3]));
       cv::line(*image, cv::Point(cvRound(a.x() * kScale), cvRound(a.y() * kScale)),
                cv::Point(cvRound(b.x() * kScale), cvRound(b.y() * kScale)), color, 1, cv::LINE_AA, kShift);
     }
   }
 }
 
-void DrawPoseAxes(const Pose& pose, double focal_px, double length, cv::Mat* image) {
-  const PoseCamera<double> camera(pose.data(), focal_px);
-  const cv::Point2f origin = ToPoint(camera.Project(Eigen::Vector3d::Zero()));
+void DrawPoseAxes(const Pose& pose, const Camera& camera, double length, cv::Mat* image) {
+  const PoseCamera<double> view(pose.data(), camera);
+  const cv::Point2f origin = ToPoint(view.Project(Eigen::Vector3d::Zero()));
   const cv::Scalar colors[3] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 200, 0), cv::Scalar(255, 0, 0)};
   for (int axis = 0; axis < 3; ++axis) {
     const Eigen::Vector3d end = length * Eigen::Vector3d::Unit(axis);
-    cv::arrowedLine(*image, origin, ToPoint(camera.Project(end)), colors[axis], 2, cv::LINE_AA, 0, 0.15);
+    cv::arrowedLine(*image, origin, ToPoint(view.Project(end)), colors[axis], 2, cv::LINE_AA, 0, 0.15);
   }
 }
 

@@ -131,10 +131,10 @@ TexturedHead::TexturedHead(const CandideModel& model, const cv::Mat& photo, cons
 
   // Texture coordinates: the mesh at the photo's fit, projected with its pose.
   const Eigen::Matrix3Xd mesh = MeshVertices(model_shape);
-  const PoseCamera<double> camera(photo_pose.data());
+  const PoseCamera<double> view(photo_pose.data(), Camera::WeakPerspective());  // The photo: a 2D fit.
   uv_.resize(mesh.cols());
   alpha_.assign(mesh.cols(), 1.0f);
-  for (Eigen::Index i = 0; i < mesh.cols(); ++i) uv_[i] = camera.Project(mesh.col(i));
+  for (Eigen::Index i = 0; i < mesh.cols(); ++i) uv_[i] = view.Project(mesh.col(i));
   for (int r = 1; r <= kNumRings; ++r) {
     for (int i = 0; i < m; ++i) alpha_[n + (r - 1) * m + i] = kRings[r - 1].alpha;
   }
@@ -172,17 +172,17 @@ Eigen::Matrix3Xd TexturedHead::MeshVertices(const Eigen::Matrix3Xd& model_shape)
   return mesh;
 }
 
-TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, double focal_px,
+TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, const Camera& camera,
                                          const cv::Mat& background) const {
   CHECK(background.type() == CV_32FC3);
   const int width = background.cols, height = background.rows;
   const Eigen::Matrix3Xd mesh = MeshVertices(model_shape);
-  const PoseCamera<double> camera(pose.data(), focal_px);
+  const PoseCamera<double> view(pose.data(), camera);
   std::vector<Eigen::Vector2d> px(mesh.cols());
   std::vector<double> depth(mesh.cols());  // Toward the camera: larger is nearer.
   for (Eigen::Index i = 0; i < mesh.cols(); ++i) {
-    px[i] = camera.Project(mesh.col(i));
-    depth[i] = camera.Rotate(mesh.col(i)).z();
+    px[i] = view.Project(mesh.col(i));
+    depth[i] = view.Rotate(mesh.col(i)).z();
   }
 
   cv::Mat color(height, width, CV_32FC3, cv::Scalar::all(0));

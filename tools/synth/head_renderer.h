@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -27,11 +28,10 @@ class TexturedHead {
   };
 
   // Renders the head with the model deformed to `model_shape` (3 x 113) at
-  // `pose` over `background` (CV_32FC3, the frame's size), through the camera
-  // PoseCamera(pose, focal_px) of core/pose.h: weak perspective for 0, else a
-  // pinhole of that focal length, so that the ground truth is the same six
-  // numbers for both cameras.
-  Frame Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, double focal_px,
+  // `pose` over `background` (CV_32FC3, the frame's size), through `camera`
+  // (core/camera.h), whose pose numbers mean the same under both models,
+  // so that the ground truth is the same six numbers for either.
+  Frame Render(const Eigen::Matrix3Xd& model_shape, const Pose& pose, const Camera& camera,
                const cv::Mat& background) const;
 
   int NumMeshVertices() const { return static_cast<int>(uv_.size()); }

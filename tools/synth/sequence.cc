@@ -10,6 +10,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+constexpr double kStandardFocalWidths = 0.9;  // The standard set's lens, focal length per frame width.
 
 }  // namespace
 
@@ -77,7 +78,7 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
     const std::vector<double> aus = AnimationAt(spec_, t);
     for (size_t i = 0; i < aus.size(); ++i) alpha[au_index_[i]] = aus[i];
     const TexturedHead::Frame f =
-        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), spec_.focal_px, background_);
+        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), spec_.MakeCamera(), background_);
     sum += f.bgr;
     if (std::abs(dt) < 1e-12 || (k == spec_.blur_samples / 2 && face_mask.empty())) face_mask = f.face_mask;
   }
@@ -163,6 +164,9 @@ std::vector<SequenceSpec> StandardSet() {
       s.face = faces[fi];
       s.seed = 1000 + set.size();
       s.noise_sigma = 2.0;
+      // A pinhole of 0.9 frame widths (a 58 degree field of view): at the
+      // default s = 130 the head is fx / s = 4.4 model units, 47 cm, away.
+      s.focal_px = kStandardFocalWidths * s.width;
       return s;
     };
     // The six movement types at a normal and a fast speed (section 5.1.2, 5.1.3).
@@ -183,16 +187,30 @@ std::vector<SequenceSpec> StandardSet() {
         set.push_back(s);
       }
     }
-    // Mixed rotations in the range of the Boston set, pinhole camera.
-    {
-      SequenceSpec s = base("mixed_pinhole");
+    // Mixed rotations in the range of the Boston set, through three lenses:
+    // 0.6, 0.9 and 1.4 frame widths (a wide webcam 31 cm away, 47 cm, and a
+    // narrow lens 72 cm away, the face of one size in all three).
+    for (const auto& [tag, widths] : {std::pair{"f06", 0.6}, std::pair{"f09", 0.9}, std::pair{"f14", 1.4}}) {
+      SequenceSpec s = base(std::string("mixed_") + tag);
       s.frames = 200;
-      s.focal_px = 650.0;  // The head 5 model units (about 65 cm) away at s = 130.
+      s.focal_px = widths * s.width;
       // Frontal at the start, as the Boston sequences are; then every axis at once.
       s.pose[Pose::kRy].waves.push_back({40 * kDeg, 120.0, 0.0});
       s.pose[Pose::kRx].waves.push_back({25 * kDeg, 90.0, 0.0});
       s.pose[Pose::kRz].waves.push_back({30 * kDeg, 150.0, 0.0});
       s.pose[Pose::kTx].waves.push_back({40.0, 170.0, 0.0});
+      set.push_back(s);
+    }
+    // Off the optical axis: the head moves 12 cm to either side (1.15 model
+    // units, 150 px at s = 130) and 5 cm up and down while it turns, so that
+    // it is seen from the side it is moved to.
+    {
+      SequenceSpec s = base("offaxis");
+      s.frames = 200;
+      s.pose[Pose::kTx].waves.push_back({150.0, 160.0, 0.0});
+      s.pose[Pose::kTy].waves.push_back({60.0, 110.0, 0.0});
+      s.pose[Pose::kRy].waves.push_back({20 * kDeg, 90.0, 0.0});
+      s.pose[Pose::kRx].waves.push_back({10 * kDeg, 140.0, 0.0});
       set.push_back(s);
     }
     // Occlusion (section 5.1.4): a box and a hand-sized blob crossing the face.

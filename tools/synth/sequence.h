@@ -42,7 +42,10 @@ struct SequenceSpec {
                                         ParameterTrack{320.0, {}}, ParameterTrack{240.0, {}}};
   // One track per TrackedAnimationUnits() entry, CANDIDE units; default 0.
   std::vector<ParameterTrack> aus = std::vector<ParameterTrack>(10);
-  double focal_px = 0.0;          // The camera (core/pose.h, PoseCamera): 0 weak perspective, else a pinhole. >= 50.
+  // The camera: 0 the thesis's weak perspective, else a pinhole of this
+  // focal length (fx = fy, pixels) with the principal point at the frame's
+  // centre (core/camera.h). 0 or 50..100000.
+  double focal_px = 0.0;
   int blur_samples = 1;           // Sub-frames averaged for motion blur. >= 1.
   double shutter = 0.6;           // Exposure as a fraction of the frame interval. 0..1.
   double noise_sigma = 0.0;       // Gaussian sensor noise, grey levels. >= 0.
@@ -61,6 +64,13 @@ struct SequenceSpec {
   cv::Rect background_crop{0, 560, 700, 520};
   uint64_t seed = 1;
   bool Check(std::string* error) const;
+  // The camera the sequence is rendered through (focal_px above).
+  Camera MakeCamera() const {
+    CameraOptions options;
+    if (focal_px == 0.0) options.model = Camera::Model::kWeakPerspective;
+    options.fx = focal_px;
+    return options.Resolve(width, height);
+  }
 };
 
 // The pose and animation units of a frame (0-based, may be fractional for blur).

@@ -53,11 +53,49 @@ DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and eac
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
-DEFINE_double(focal_px, 0.0,
-              "Camera focal length, pixels: 0 fits the thesis's weak perspective; a pinhole otherwise (about the frame "
-              "width for a webcam).");
+DEFINE_string(camera_model, "pinhole",
+              "How the video was filmed: pinhole (a real lens; intrinsics from --fx --fy --cx --cy, else from the "
+              "frame size) or weak (the thesis's weak perspective, for its ablation tables). docs/camera.md.");
+DEFINE_double(fx, 0.0, "Pinhole focal length along x, pixels (0: --focal_prior times the frame width).");
+DEFINE_double(fy, 0.0, "Pinhole focal length along y, pixels (0: as fx).");
+DEFINE_double(cx, -1.0, "Pinhole principal point x, pixels (< 0: the frame's centre).");
+DEFINE_double(cy, -1.0, "Pinhole principal point y, pixels (< 0: the frame's centre).");
+DEFINE_double(focal_px, 0.0, "Sets both --fx and --fy, pixels (0: not used).");
+DEFINE_double(focal_prior, 1.0,
+              "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
+              "view; docs/camera.md).");
 
 namespace facetrack {
+
+namespace {
+
+bool CameraOptionsFromFlags(CameraOptions* camera, std::string* error) {
+  if (FLAGS_camera_model == "pinhole") {
+    camera->model = Camera::Model::kPinhole;
+  } else if (FLAGS_camera_model == "weak") {
+    camera->model = Camera::Model::kWeakPerspective;
+  } else {
+    *error = "--camera_model=" + FLAGS_camera_model + ": use pinhole or weak";
+    return false;
+  }
+  const bool given = FLAGS_fx != 0.0 || FLAGS_fy != 0.0 || FLAGS_focal_px != 0.0;
+  if (FLAGS_focal_px != 0.0 && (FLAGS_fx != 0.0 || FLAGS_fy != 0.0)) {
+    *error = "--focal_px sets both --fx and --fy: give it or them, not both";
+    return false;
+  }
+  if (given && camera->model == Camera::Model::kWeakPerspective) {
+    *error = "--fx, --fy and --focal_px describe a pinhole: they cannot go with --camera_model=weak";
+    return false;
+  }
+  camera->fx = FLAGS_focal_px != 0.0 ? FLAGS_focal_px : FLAGS_fx;
+  camera->fy = FLAGS_focal_px != 0.0 ? FLAGS_focal_px : FLAGS_fy;
+  camera->cx = FLAGS_cx;
+  camera->cy = FLAGS_cy;
+  camera->focal_prior = FLAGS_focal_prior;
+  return camera->Check(error);
+}
+
+}  // namespace
 
 bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->use_optical_flow = FLAGS_optical_flow;
@@ -104,7 +142,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
-  options->focal_px = FLAGS_focal_px;
+  if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   return options->Check(error);
 }
 

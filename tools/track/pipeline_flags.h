@@ -7,7 +7,7 @@
 
 namespace facetrack {
 
-// The stage flags (--optical_flow, --grid_step_px, --focal_px, ...) as
+// The stage flags (--optical_flow, --grid_step_px, --fx, ...) as
 // PipelineOptions, checked; false with a message naming the flag.
 bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error);
 

@@ -30,9 +30,9 @@ constexpr int kDecodeAheadFrames = 2;
 // confidence below. No timings: the overlay of a run is reproducible.
 void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, cv::Mat* canvas) {
   if (r.success) {
-    DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.focal_px(),
+    DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.camera(),
                   r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
-    DrawPoseAxes(r.pose, pipeline.focal_px(), 0.4, canvas);
+    DrawPoseAxes(r.pose, pipeline.camera(), 0.4, canvas);
   } else {
     cv::rectangle(*canvas, cv::Rect(0, 0, canvas->cols, canvas->rows), cv::Scalar(0, 0, 255), 6);
     cv::putText(*canvas, "LOST", cv::Point(12, 40), cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(0, 0, 255), 2,
@@ -91,11 +91,23 @@ class ProgressLine {
     }
     std::fprintf(stderr, tty_ ? "\r%s   " : "%s\n", line);
   }
+  // Ends the line being overwritten, for a message of its own.
+  void Interrupt() {
+    if (enabled_ && tty_ && printed_) std::fprintf(stderr, "\n");
+    printed_ = false;
+  }
 
  private:
   bool enabled_, tty_, printed_ = false;
   Clock::time_point start_, last_;
 };
+
+// The camera of the CSV's pose_T* and pose_R*: the pipeline's pinhole, or
+// under weak perspective the pinhole of CameraOptions' defaults (its depth
+// is then the one a 53-degree lens would see; docs/camera.md).
+Camera PinholeFor(const Camera& camera, const cv::Size& size) {
+  return camera.pinhole() ? camera : CameraOptions().Resolve(size.width, size.height);
+}
 
 TrackReport Failed(TrackReport report, int status, std::string message) {
   report.status = status;
@@ -136,7 +148,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
   std::vector<int> au_index;
   for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
-  TrackingCsvWriter csv(request.out_csv, request.au_names, false, request.vertices ? model.NumVertices() : 0);
+  TrackingCsvWriter csv(request.out_csv, request.au_names, false, true, request.vertices ? model.NumVertices() : 0);
   if (!csv.Open(&error)) return Failed(report, kInputBad, error);
   cv::VideoWriter overlay;
   const std::string overlay_temp = request.overlay.empty() ? "" : TempPathFor(request.overlay);
@@ -193,9 +205,15 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     row.success = r.success;
     row.pose = r.pose;
     for (int index : au_index) row.aus.push_back(pipeline->animation()[index]);
+    if (r.success) SetCameraPose(PinholeFor(pipeline->camera(), frame.size()), &row);
+    if (r.focal_updated) {
+      progress.Interrupt();
+      std::fprintf(stderr, "%s: frame %d: %s\n", source.name().c_str(), r.frame,
+                   pipeline->focal_estimate().Describe().c_str());
+    }
     if (request.vertices && r.success) {
-      const PoseCamera<double> camera(r.pose.data(), pipeline->focal_px());
-      for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(camera.Project(pipeline->shape().col(i)));
+      const PoseCamera<double> view(r.pose.data(), pipeline->camera());
+      for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(view.Project(pipeline->shape().col(i)));
     }
     csv.Write(row);
     if (!request.mouth_figure.empty()) {
@@ -274,6 +292,8 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
                   source.name() + ": the video ended after " + std::to_string(report.frames) + " of its " +
                       std::to_string(source.expected()) + " frames (truncated or corrupt); the CSV holds the frames read");
   }
+  report.camera = pipeline->camera().Describe();
+  if (pipeline->camera().pinhole() && pipeline->estimates_focal()) report.camera += "; " + pipeline->focal_estimate().Describe();
   if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
   return report;
 }
@@ -282,11 +302,11 @@ std::string SummaryLine(const TrackRequest& request, const TrackReport& report) 
   char text[512];
   std::snprintf(text, sizeof(text),
                 "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points); tracking "
-                "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; wrote %s%s%s",
+                "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
                 request.input.Name().c_str(), report.frames, report.tracked,
                 100.0 * report.tracked / std::max(1, report.frames), report.head_losses, report.detections,
                 report.template_points, report.tracking_ms / std::max(1, report.frames), report.median_ms,
-                report.decode_ms / std::max(1, report.frames), request.out_csv.c_str(),
+                report.decode_ms / std::max(1, report.frames), report.camera.c_str(), request.out_csv.c_str(),
                 request.overlay.empty() ? "" : ", ", request.overlay.c_str());
   return text;
 }

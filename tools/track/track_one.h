@@ -42,6 +42,7 @@ struct TrackReport {
   double tracking_ms = 0.0, decode_ms = 0.0;  // Summed over the frames.
   double median_ms = 0.0;                     // Tracking, per frame.
   StageTimings stages;
+  std::string camera;  // The camera at the end (Camera::Describe) and what the focal estimate reached.
 };
 
 // The pose of frame 1 in a CSV of the conventions (start_csv); false with a

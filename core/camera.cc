@@ -1,0 +1,71 @@
+#include "core/camera.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <glog/logging.h>
+
+namespace facetrack {
+
+bool Camera::Check(std::string* error) const {
+  if (!pinhole()) return true;
+  for (const auto& [name, f] : {std::pair{"fx", fx}, std::pair{"fy", fy}}) {
+    if (!(f >= 50.0 && f <= 1e5)) {
+      *error = std::string("camera ") + name + " must be in 50..100000 pixels, got " + std::to_string(f);
+      return false;
+    }
+  }
+  if (!std::isfinite(cx) || !std::isfinite(cy)) {
+    *error = "camera principal point must be finite, got (" + std::to_string(cx) + ", " + std::to_string(cy) + ")";
+    return false;
+  }
+  return true;
+}
+
+std::string Camera::Describe() const {
+  if (!pinhole()) return "weak perspective";
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << "pinhole fx=" << fx << " fy=" << fy << " cx=" << cx << " cy=" << cy;
+  return out.str();
+}
+
+CameraFramePose ToCameraFrame(const Pose& pose, const Camera& camera) {
+  CHECK(camera.pinhole()) << "a camera frame needs a pinhole camera";
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  CameraFramePose out;
+  out.rotation = flip * RotationMatrix(pose.rx(), pose.ry(), pose.rz()) * flip;
+  const double s = pose.scale();
+  out.translation = Eigen::Vector3d((pose.tx() - camera.cx) / s, (pose.ty() - camera.cy) * camera.fx / (camera.fy * s),
+                                    camera.fx / s);
+  return out;
+}
+
+Camera CameraOptions::Resolve(int width, int height) const {
+  if (model == Camera::Model::kWeakPerspective) return Camera::WeakPerspective();
+  const double f_x = fx > 0.0 ? fx : focal_prior * width;
+  const double f_y = fy > 0.0 ? fy : f_x;
+  return Camera::Pinhole(f_x, f_y, cx >= 0.0 ? cx : 0.5 * (width - 1), cy >= 0.0 ? cy : 0.5 * (height - 1));
+}
+
+bool CameraOptions::Check(std::string* error) const {
+  for (const auto& [name, f] : {std::pair{"fx", fx}, std::pair{"fy", fy}}) {
+    if (!(f == 0.0 || (f >= 50.0 && f <= 1e5))) {
+      *error = std::string("camera ") + name + " must be 0 (from the frame size) or in 50..100000 pixels, got " +
+               std::to_string(f);
+      return false;
+    }
+  }
+  if (!std::isfinite(cx) || !std::isfinite(cy) || cx > 1e5 || cy > 1e5) {
+    *error = "camera principal point must be < 0 (the frame's centre) or in 0..100000 pixels, got (" +
+             std::to_string(cx) + ", " + std::to_string(cy) + ")";
+    return false;
+  }
+  if (!(focal_prior >= 0.2 && focal_prior <= 5.0)) {
+    *error = "camera focal_prior must be in 0.2..5 frame widths, got " + std::to_string(focal_prior);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace facetrack

@@ -1,0 +1,131 @@
+#include "trackers/focal_estimator.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "solvers/focal_registration_cost.h"
+
+namespace facetrack {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// The angle of the rotation between two poses, degrees.
+double AngleBetweenDeg(const Pose& a, const Pose& b) {
+  const Eigen::Matrix3d ra = RotationMatrix(a.rx(), a.ry(), a.rz());
+  const Eigen::Matrix3d rb = RotationMatrix(b.rx(), b.ry(), b.rz());
+  const double c = std::clamp(((ra.transpose() * rb).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * kRadToDeg;
+}
+
+// The focal length's standard deviation at the solution, from the
+// problem's covariance with the residuals' variance measured on them.
+double FocalSd(ceres::Problem* problem, double* focal, double variance) {
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::DENSE_SVD;
+  options.null_space_rank = -1;  // A rank-deficient problem gives a large, not a failed, variance.
+  ceres::Covariance covariance(options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{focal, focal}};
+  if (!covariance.Compute(blocks, problem)) return std::numeric_limits<double>::infinity();
+  double c = 0.0;
+  if (!covariance.GetCovarianceBlock(focal, focal, &c)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, c * variance));
+}
+
+}  // namespace
+
+bool FocalEstimatorOptions::Check(std::string* error) const {
+  auto fail = [error](const std::string& what) {
+    *error = "focal estimate: " + what;
+    return false;
+  };
+  if (max_key_frames < 4 || max_key_frames > 100) {
+    return fail("max_key_frames must be in 4..100, got " + std::to_string(max_key_frames));
+  }
+  if (!(key_frame_turn_deg > 0.0)) return fail("key_frame_turn_deg must be > 0, got " + std::to_string(key_frame_turn_deg));
+  if (min_points < 6) return fail("min_points must be >= 6, got " + std::to_string(min_points));
+  if (!(min_spread_deg > 0.0)) return fail("min_spread_deg must be > 0, got " + std::to_string(min_spread_deg));
+  if (!(max_relative_sd > 0.0)) return fail("max_relative_sd must be > 0, got " + std::to_string(max_relative_sd));
+  if (!(min_widths > 0.0 && min_widths < max_widths)) {
+    return fail("the focal range must have 0 < min_widths < max_widths, got " + std::to_string(min_widths) + ".." +
+                std::to_string(max_widths));
+  }
+  if (!(huber_px > 0.0)) return fail("huber_px must be > 0, got " + std::to_string(huber_px));
+  return solve.Check(error);
+}
+
+std::string FocalEstimate::Describe() const {
+  char text[200];
+  if (!solved) {
+    std::snprintf(text, sizeof(text), "focal length not estimated: %d key frames spanning %.0f deg", key_frames,
+                  spread_deg);
+  } else {
+    std::snprintf(text, sizeof(text), "focal length %.0f px +- %.1f %% (%s) from %d key frames spanning %.0f deg, %.2f px RMS",
+                  fx, 100.0 * relative_sd, trusted ? "used" : "not trusted", key_frames, spread_deg, rms_px);
+  }
+  return text;
+}
+
+double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames) {
+  double spread = 0.0;
+  for (size_t i = 0; i < key_frames.size(); ++i) {
+    for (size_t j = i + 1; j < key_frames.size(); ++j) {
+      spread = std::max(spread, AngleBetweenDeg(key_frames[i].pose, key_frames[j].pose));
+    }
+  }
+  return spread;
+}
+
+bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pose,
+                   const FocalEstimatorOptions& options) {
+  if (static_cast<int>(key_frames.size()) >= options.max_key_frames) return false;
+  for (const FocalKeyFrame& k : key_frames) {
+    if (AngleBetweenDeg(k.pose, pose) < options.key_frame_turn_deg) return false;
+  }
+  return true;
+}
+
+FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, const Camera& camera, int width,
+                                  const FocalEstimatorOptions& options) {
+  CHECK(camera.pinhole()) << "the focal estimate needs a pinhole camera";
+  FocalEstimate estimate;
+  estimate.key_frames = static_cast<int>(key_frames.size());
+  estimate.spread_deg = RotationSpreadDeg(key_frames);
+  if (estimate.key_frames < 4 || estimate.spread_deg < options.min_spread_deg) return estimate;
+
+  // Every key frame's pose and the one focal length, from the camera's.
+  double focal = camera.fx;
+  estimate.poses.reserve(key_frames.size());
+  for (const FocalKeyFrame& k : key_frames) estimate.poses.push_back(k.pose);
+  ceres::Problem problem;
+  int residuals = 0;
+  for (size_t f = 0; f < key_frames.size(); ++f) {
+    for (size_t i = 0; i < key_frames[f].points.size(); ++i) {
+      problem.AddResidualBlock(
+          FocalRegistrationCost::Create(key_frames[f].points[i], key_frames[f].observed_px[i], camera),
+          new ceres::HuberLoss(options.huber_px), estimate.poses[f].data(), &focal);
+      residuals += 2;
+    }
+  }
+  problem.SetParameterLowerBound(&focal, 0, options.min_widths * width);
+  problem.SetParameterUpperBound(&focal, 0, options.max_widths * width);
+  const SolveSummary summary = Solve(options.solve, &problem);
+  if (!summary.usable || !std::isfinite(focal)) return estimate;
+
+  estimate.solved = true;
+  estimate.fx = focal;
+  const int parameters = 6 * estimate.key_frames + 1;
+  const double variance = 2.0 * summary.final_cost / std::max(1, residuals - parameters);
+  estimate.rms_px = std::sqrt(2.0 * summary.final_cost / std::max(1, residuals));
+  estimate.relative_sd = FocalSd(&problem, &focal, variance) / focal;
+  // At a bound the solution is the bound's, not the views'.
+  const bool at_bound = focal <= options.min_widths * width * 1.001 || focal >= options.max_widths * width * 0.999;
+  estimate.trusted = !at_bound && estimate.relative_sd <= options.max_relative_sd;
+  return estimate;
+}
+
+}  // namespace facetrack
