@@ -14,7 +14,10 @@ namespace facetrack {
 // decides it. Otherwise PointRegistrationCost (eq. 20, per point).
 // Parameter blocks: pose (6): [rx, ry, rz, s, tx, ty] of the key frame, see
 // docs/conventions.md; focal (1): fx, pixels (fy follows at the camera's
-// fy / fx). camera: the principal point and aspect (its fx is not used).
+// fy / fx); offset (2): the point's shift in the model's x, y (model units),
+// one per point and shared by the key frames, since the image point that
+// was tracked is the model point only as far as the first frame's camera
+// said. camera: the principal point and aspect (its fx is not used).
 // Residuals (2): projected point minus the observed one, pixels (u, v).
 class FocalRegistrationCost {
  public:
@@ -22,9 +25,9 @@ class FocalRegistrationCost {
       : point_(point), observed_px_(observed_px), camera_(camera) {}
 
   template <typename T>
-  bool operator()(const T* const pose, const T* const focal, T* residual) const {
-    const Eigen::Matrix<T, 2, 1> projected =
-        PoseCamera<T>(pose, camera_, focal[0]).Project(Eigen::Matrix<T, 3, 1>(point_.cast<T>()));
+  bool operator()(const T* const pose, const T* const focal, const T* const offset, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> g(T(point_.x()) + offset[0], T(point_.y()) + offset[1], T(point_.z()));
+    const Eigen::Matrix<T, 2, 1> projected = PoseCamera<T>(pose, camera_, focal[0]).Project(g);
     residual[0] = projected.x() - T(observed_px_.x());
     residual[1] = projected.y() - T(observed_px_.y());
     return true;
@@ -33,7 +36,7 @@ class FocalRegistrationCost {
   // Ownership passes to the ceres::Problem. camera: a pinhole.
   static ceres::CostFunction* Create(const Eigen::Vector3d& point, const Eigen::Vector2d& observed_px,
                                      const Camera& camera) {
-    return new ceres::AutoDiffCostFunction<FocalRegistrationCost, 2, 6, 1>(
+    return new ceres::AutoDiffCostFunction<FocalRegistrationCost, 2, 6, 1, 2>(
         new FocalRegistrationCost(point, observed_px, camera));
   }
 

@@ -32,8 +32,11 @@ ceres::Solver::Options CeresSolverOptions(const SolveOptions& options) {
 }
 
 SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem) {
+  return Solve(CeresSolverOptions(options), problem);
+}
+
+SolveSummary Solve(const ceres::Solver::Options& ceres_options, ceres::Problem* problem) {
   CHECK(problem != nullptr);
-  const ceres::Solver::Options ceres_options = CeresSolverOptions(options);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(ceres_options, problem, &ceres_summary);
   SolveSummary summary;

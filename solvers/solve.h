@@ -36,6 +36,9 @@ ceres::Solver::Options CeresSolverOptions(const SolveOptions& options);
 
 // Solves `problem` with CeresSolverOptions(options).
 SolveSummary Solve(const SolveOptions& options, ceres::Problem* problem);
+// The same with Ceres options of the caller's (CeresSolverOptions changed:
+// another linear solver, an ordering).
+SolveSummary Solve(const ceres::Solver::Options& ceres_options, ceres::Problem* problem);
 
 // Solves a small problem of one parameter block with ceres::TinySolver, the
 // same Levenberg-Marquardt with the limits of `options` but no Problem to

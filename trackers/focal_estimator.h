@@ -34,6 +34,7 @@ struct FocalEstimatorOptions {
   // 4 a 14 degree one. 0 < min < max.
   double min_widths = 0.3, max_widths = 4.0;
   double huber_px = 2.0;            // The robust loss's scale: flow points off by more count less. > 0.
+  double offset_sd = 0.03;          // The prior on a track's offset from its vertex, model units. > 0.
   SolveOptions solve{50, 1e-8, 1e-10, 1e-8};
   bool Check(std::string* error) const;
 };
@@ -42,6 +43,7 @@ struct FocalEstimatorOptions {
 // that frame, model units) with the image points flow tracked for them.
 struct FocalKeyFrame {
   Pose pose;
+  std::vector<int> tracks;  // Per point: which track (the same point in every key frame).
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector2d> observed_px;
 };
@@ -56,6 +58,8 @@ struct FocalEstimate {
   int key_frames = 0;
   double rms_px = 0.0;          // The points' residual at the solution.
   std::vector<Pose> poses;      // Each key frame's pose at the solution.
+  int iterations = 0;
+  double time_ms = 0.0;         // The solve and the covariance.
   std::string Describe() const; // One line for the log.
 };
 

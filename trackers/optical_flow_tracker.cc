@@ -57,6 +57,37 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
   return outliers;
 }
 
+void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
+                 const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
+                 const OpticalFlowOptions& options, const cv::Point& previous_origin, const cv::Point& origin,
+                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok) {
+  const size_t n = points.size();
+  tracked->assign(n, Eigen::Vector2d::Zero());
+  tracked_ok->assign(n, false);
+  std::vector<cv::Point2f> from, to;
+  std::vector<int> index;
+  for (size_t i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    from.emplace_back(static_cast<float>(points[i].x() - previous_origin.x),
+                      static_cast<float>(points[i].y() - previous_origin.y));
+    // The search starts where the point was, in the other pyramid's pixels.
+    to.emplace_back(static_cast<float>(points[i].x() - origin.x), static_cast<float>(points[i].y() - origin.y));
+    index.push_back(static_cast<int>(i));
+  }
+  if (from.empty()) return;
+  std::vector<uchar> status;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, from, to, status, err,
+                           cv::Size(options.window_px, options.window_px), options.pyramid_levels,
+                           cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03),
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (size_t k = 0; k < index.size(); ++k) {
+    if (!status[k]) continue;
+    (*tracked)[index[k]] = Eigen::Vector2d(to[k].x + origin.x, to[k].y + origin.y);
+    (*tracked_ok)[index[k]] = true;
+  }
+}
+
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                                    const std::vector<bool>& outliers, const Eigen::Matrix3Xd& vertices,
@@ -68,40 +99,19 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   CHECK_EQ(static_cast<size_t>(vertices.cols()), n);
   OpticalFlowResult result;
   result.pose = start;
-  result.tracked.assign(n, Eigen::Vector2d::Zero());
-  result.tracked_ok.assign(n, false);
   result.distances.assign(n, 0.0);
   result.outliers_next.assign(n, false);
 
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<cv::Point2f> from, to;
-  std::vector<int> index;
-  for (size_t i = 0; i < n; ++i) {
-    if (!active[i]) continue;
-    from.emplace_back(static_cast<float>(points[i].x() - previous_origin.x),
-                      static_cast<float>(points[i].y() - previous_origin.y));
-    // The search starts where the point was, in the other pyramid's pixels.
-    to.emplace_back(static_cast<float>(points[i].x() - origin.x), static_cast<float>(points[i].y() - origin.y));
-    index.push_back(static_cast<int>(i));
-  }
-  std::vector<uchar> status;
-  std::vector<float> err;
-  if (!from.empty()) {
-    cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, from, to, status, err,
-                             cv::Size(options.window_px, options.window_px), options.pyramid_levels,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03),
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
-  }
+  TrackPoints(previous_pyramid, pyramid, points, active, options, previous_origin, origin, &result.tracked,
+              &result.tracked_ok);
   result.flow_ms = MsSince(t0);
 
   t0 = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> fit_vertices;
   std::vector<Eigen::Vector2d> fit_points;
-  for (size_t k = 0; k < index.size(); ++k) {
-    const int i = index[k];
-    if (!status[k]) continue;
-    result.tracked[i] = Eigen::Vector2d(to[k].x + origin.x, to[k].y + origin.y);
-    result.tracked_ok[i] = true;
+  for (size_t i = 0; i < n; ++i) {
+    if (!result.tracked_ok[i]) continue;
     if (options.remove_outliers && outliers[i]) {
       ++result.points_dropped;
       continue;

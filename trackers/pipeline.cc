@@ -17,6 +17,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns in one frame.
+constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
 
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -248,6 +249,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
                                             : EyebrowModel();
   }
   ResetFlowPoints(pose_);
+  if (estimating_focal_) StartFocalTracks();
   flow_outliers_.assign(model_.NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
@@ -267,14 +269,38 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   return tracking_;
 }
 
-void Pipeline::UpdateFocalEstimate(const OpticalFlowResult& flow, FrameResult* result) {
+void Pipeline::StartFocalTracks() {
+  focal_track_points_ = shape_;
+  focal_tracks_ = flow_points_;
+  focal_track_ok_.assign(model_.NumVertices(), false);
+  for (int i = 0; i < model_.NumVertices(); ++i) focal_track_ok_[i] = flow_active_[i] && !deformable_[i];
+}
+
+void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
+  // Lucas-Kanade of the tracks themselves, on the flow's pyramids, until
+  // the key frames are all taken.
+  if (static_cast<int>(focal_key_frames_.size()) >= options_.focal.max_key_frames) return;
+  TrackPoints(previous_pyramid_, pyramid_, focal_tracks_, focal_track_ok_, options_.flow, previous_flow_region_.tl(),
+              flow_region_.tl(), &focal_tracked_, &focal_tracked_ok_);
+  for (int i = 0; i < model_.NumVertices(); ++i) {
+    // A track lost, rejected by eq. 23 at its vertex, or far from where the
+    // flow took the vertex (occluded, or slid along an edge) ends.
+    focal_track_ok_[i] = focal_track_ok_[i] && focal_tracked_ok_[i] && flow.tracked_ok[i] && !flow.outliers_next[i] &&
+                         (focal_tracked_[i] - flow.tracked[i]).squaredNorm() <=
+                             kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
+    if (focal_track_ok_[i]) focal_tracks_[i] = focal_tracked_[i];
+  }
+}
+
+void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
   FocalKeyFrame key;
   key.pose = pose_;
   for (int i = 0; i < model_.NumVertices(); ++i) {
-    if (!flow.tracked_ok[i] || flow.outliers_next[i]) continue;
-    key.points.push_back(shape_.col(i));
-    key.observed_px.push_back(flow.tracked[i]);
+    if (!focal_track_ok_[i]) continue;
+    key.tracks.push_back(i);
+    key.points.push_back(focal_track_points_.col(i));
+    key.observed_px.push_back(focal_tracks_[i]);
   }
   if (static_cast<int>(key.points.size()) < options_.focal.min_points) return;
   focal_key_frames_.push_back(std::move(key));
@@ -407,6 +433,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
                         flow.pose.scale() > 0.7 * pose_.scale() && flow.pose.scale() < 1.4 * pose_.scale();
       if (flow.ok && sane) estimate = flow.pose;
     }
+    if (estimating_focal_) AdvanceFocalTracks(flow);
     // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
     {
       const PoseCamera<double> a(estimate.data(), camera_), b(previous.data(), camera_);
@@ -480,7 +507,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
         const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
         if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
       }
-      if (acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(flow, &result);
+      if (acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(&result);
       // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
     } else {

@@ -140,7 +140,12 @@ class Pipeline {
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
   // has turned far enough, estimates again and, when trusted, uses it.
-  void UpdateFocalEstimate(const OpticalFlowResult& flow, FrameResult* result);
+  void UpdateFocalEstimate(FrameResult* result);
+  // The focal estimate's own tracks: the rigid vertices' image points since
+  // the model was placed, moved by each frame's optical flow and never
+  // re-projected from the pose (which would make them the camera's guess).
+  void StartFocalTracks();
+  void AdvanceFocalTracks(const OpticalFlowResult& flow);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   // The gain and offset that bring the face's region to the reference
   // light (flow_reference_*), measured where the face was last seen.
@@ -174,6 +179,11 @@ class Pipeline {
   Camera camera_;  // options_.camera resolved for frame_size_, its focal length estimated later when not given.
   bool estimating_focal_ = false;  // camera_'s focal length is still to be estimated.
   std::vector<FocalKeyFrame> focal_key_frames_;
+  Eigen::Matrix3Xd focal_track_points_;             // The shape when the tracks started, model units.
+  std::vector<Eigen::Vector2d> focal_tracks_;       // Per vertex: its image point now.
+  std::vector<bool> focal_track_ok_;                // Per vertex: followed without a break since then.
+  std::vector<Eigen::Vector2d> focal_tracked_;      // This frame's Lucas-Kanade of them (buffers kept).
+  std::vector<bool> focal_tracked_ok_;
   FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;

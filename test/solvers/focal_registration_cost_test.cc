@@ -12,8 +12,9 @@ TEST_CASE("FocalRegistrationCost has the Jacobian of finite differences", "[solv
       facetrack::FocalRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}, camera));
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 360.0, 220.0};  // generic, not a symmetric point
   const double focal[1] = {655.0};
+  const double offset[2] = {0.01, -0.02};
   std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, focal}, &log);
+  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, focal, offset}, &log);
   INFO(log);
   CHECK(agrees);
 }
@@ -23,9 +24,11 @@ TEST_CASE("FocalRegistrationCost is the camera's projection at its own focal len
   const Eigen::Vector3d g(0.2, 0.3, 0.1);
   const double pose[6] = {0.1, -0.2, 0.05, 150.0, 360.0, 220.0};
   const double focal[1] = {600.0};
+  const double offset[2] = {0.01, -0.02};
   double residual[2];
-  facetrack::FocalRegistrationCost(g, Eigen::Vector2d::Zero(), camera)(pose, focal, residual);
-  const Eigen::Vector2d expected = facetrack::PoseCamera<double>(pose, camera).Project(g);
+  facetrack::FocalRegistrationCost(g, Eigen::Vector2d::Zero(), camera)(pose, focal, offset, residual);
+  const Eigen::Vector2d expected =
+      facetrack::PoseCamera<double>(pose, camera).Project(g + Eigen::Vector3d(0.01, -0.02, 0.0));
   CHECK(residual[0] == Approx(expected.x()));
   CHECK(residual[1] == Approx(expected.y()));
 }

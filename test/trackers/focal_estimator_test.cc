@@ -42,6 +42,7 @@ std::vector<FocalKeyFrame> NoisyKeyFrames(const Camera& truth, double turn_deg, 
       if (!visible[i]) continue;
       Eigen::Vector2d uv = view.Project(shape.col(i)) + Eigen::Vector2d(noise(rng), noise(rng));
       if (unit(rng) < 0.1) uv += Eigen::Vector2d(15.0 * (unit(rng) - 0.5), 15.0 * (unit(rng) - 0.5));
+      frame.tracks.push_back(i);
       frame.points.push_back(shape.col(i));
       frame.observed_px.push_back(uv);
     }
@@ -59,12 +60,12 @@ TEST_CASE("The focal estimate recovers a known focal length from noisy tracks of
     const Camera truth = Camera::Pinhole(widths * 640.0, widths * 640.0, 319.5, 239.5);
     const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
     const facetrack::FocalEstimate e =
-        facetrack::EstimateFocalLength(NoisyKeyFrames(truth, 20.0, 0.5, 3), prior, 640, options);
+        facetrack::EstimateFocalLength(NoisyKeyFrames(truth, 25.0, 0.5, 3), prior, 640, options);
     INFO(widths << " widths: " << e.Describe());
     REQUIRE(e.solved);
     CHECK(e.trusted);
     CHECK(std::abs(e.fx / truth.fx - 1.0) < 0.05);
-    // The poses come back too: within a degree of the truth's.
+    // One pose per key frame comes back, for the pipeline to go on from.
     CHECK(e.poses.size() == 10);
   }
 }

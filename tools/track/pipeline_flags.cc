@@ -64,6 +64,9 @@ DEFINE_double(focal_px, 0.0, "Sets both --fx and --fy, pixels (0: not used).");
 DEFINE_double(focal_prior, 1.0,
               "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
               "view; docs/camera.md).");
+DEFINE_bool(estimate_focal, true,
+            "Without --fx: estimate the focal length from the video once the head has turned 15 degrees, and use it "
+            "when it is trusted (docs/camera.md). false: keep --focal_prior.");
 
 namespace facetrack {
 
@@ -143,6 +146,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
+  options->estimate_focal = FLAGS_estimate_focal;
   return options->Check(error);
 }
 
