@@ -249,7 +249,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
                                             : EyebrowModel();
   }
   ResetFlowPoints(pose_);
-  if (estimating_focal_) StartFocalTracks();
+  if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
   flow_outliers_.assign(model_.NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
@@ -269,11 +269,12 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   return tracking_;
 }
 
-void Pipeline::StartFocalTracks() {
+void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable) {
+  ++focal_track_generation_;
   focal_track_points_ = shape_;
-  focal_tracks_ = flow_points_;
+  focal_tracks_ = points;
   focal_track_ok_.assign(model_.NumVertices(), false);
-  for (int i = 0; i < model_.NumVertices(); ++i) focal_track_ok_[i] = flow_active_[i] && !deformable_[i];
+  for (int i = 0; i < model_.NumVertices(); ++i) focal_track_ok_[i] = usable[i] && !deformable_[i];
 }
 
 void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
@@ -290,6 +291,14 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
                              kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
     if (focal_track_ok_[i]) focal_tracks_[i] = focal_tracked_[i];
   }
+  // Tracks die out; below twice the points a key frame needs, new ones
+  // start where this frame's flow took the vertices (their offsets are
+  // their own).
+  if (std::count(focal_track_ok_.begin(), focal_track_ok_.end(), true) < 2 * options_.focal.min_points) {
+    std::vector<bool> usable(model_.NumVertices());
+    for (int i = 0; i < model_.NumVertices(); ++i) usable[i] = flow.tracked_ok[i] && !flow.outliers_next[i];
+    StartFocalTracks(flow.tracked, usable);
+  }
 }
 
 void Pipeline::UpdateFocalEstimate(FrameResult* result) {
@@ -298,15 +307,14 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   key.pose = pose_;
   for (int i = 0; i < model_.NumVertices(); ++i) {
     if (!focal_track_ok_[i]) continue;
-    key.tracks.push_back(i);
+    key.tracks.push_back(focal_track_generation_ * model_.NumVertices() + i);
     key.points.push_back(focal_track_points_.col(i));
     key.observed_px.push_back(focal_tracks_[i]);
   }
   if (static_cast<int>(key.points.size()) < options_.focal.min_points) return;
   focal_key_frames_.push_back(std::move(key));
   const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, camera_, frame_size_.width, options_.focal);
-  if (!estimate.solved) return;
-  focal_estimate_ = estimate;
+  if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = estimate;  // A solved one is kept.
   if (!estimate.trusted) return;
   // The focal length from now on; this frame (the last key frame) at its
   // pose in the solution, the key frames at theirs for the next estimate.

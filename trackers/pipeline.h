@@ -144,7 +144,7 @@ class Pipeline {
   // The focal estimate's own tracks: the rigid vertices' image points since
   // the model was placed, moved by each frame's optical flow and never
   // re-projected from the pose (which would make them the camera's guess).
-  void StartFocalTracks();
+  void StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable);
   void AdvanceFocalTracks(const OpticalFlowResult& flow);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   // The gain and offset that bring the face's region to the reference
@@ -182,6 +182,7 @@ class Pipeline {
   Eigen::Matrix3Xd focal_track_points_;             // The shape when the tracks started, model units.
   std::vector<Eigen::Vector2d> focal_tracks_;       // Per vertex: its image point now.
   std::vector<bool> focal_track_ok_;                // Per vertex: followed without a break since then.
+  int focal_track_generation_ = 0;                  // Tracks started anew get new ids in the key frames.
   std::vector<Eigen::Vector2d> focal_tracked_;      // This frame's Lucas-Kanade of them (buffers kept).
   std::vector<bool> focal_tracked_ok_;
   FocalEstimate focal_estimate_;
