@@ -4,6 +4,8 @@
 #include <array>
 #include <vector>
 
+#include "core/frontal_raster.h"
+
 namespace facetrack {
 
 // The 68-point iBUG / 300-W landmark scheme (0-based: 0-16 jaw from the
@@ -19,6 +21,13 @@ struct LandmarkCorrespondence {
 };
 
 const std::vector<LandmarkCorrespondence>& Ibug68ToCandide();
+
+// The 68 iBUG landmarks as fixed points on the CANDIDE-3 surface, in iBUG
+// order, each a triangle and barycentric weights, so that they follow the
+// model's shape and animation (the --landmarks columns). Derived from
+// annotated photos (docs/landmarks.md, "The 68 points on the surface"); the
+// jaw line (0-16) lies on the model's outline.
+const std::array<SurfacePoint, 68>& Ibug68SurfacePoints();
 
 // The observation of a correspondence: the landmark or the mean of two.
 inline Eigen::Vector2d CorrespondencePoint(const LandmarkCorrespondence& c, const std::vector<Eigen::Vector2d>& pts) {

@@ -8,12 +8,16 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "core/camera.h"
+#include "core/frontal_raster.h"
 #include "core/landmarks.h"
 #include "core/wfm_parser.h"
 #include "tools/common/cli.h"
@@ -28,12 +32,112 @@ DEFINE_string(
 DEFINE_string(out, "model.png", "Output PNG: the model fitted to the photo.");
 DEFINE_bool(crop, true, "Crop the picture to the face (the landmarks' box, widened).");
 DEFINE_bool(list_units, false, "Print every animation and shape unit with its column name.");
+DEFINE_bool(derive_ibug68, false,
+            "Derive the 68 landmarks' points on the CANDIDE surface from the annotated photos of <data_dir>/faces "
+            "and print them as core/landmarks.cc's table and docs/landmarks.md's (docs/landmarks.md says how).");
 
 namespace {
 
 using facetrack::Fail;
 using facetrack::kExitBadFlags;
 using facetrack::kExitBadInput;
+
+// The point of a mesh under the image point p: barycentric weights in the
+// triangle of `projected` (the mesh's vertices in the image) that holds p,
+// among those `usable`; where none does (the jaw line lies on the face's
+// outline, at or just past the mesh's edge), the nearest one's point
+// (negative weights clamped to 0).
+facetrack::SurfacePoint PointUnder(const std::vector<Eigen::Vector2d>& projected,
+                                   const std::vector<Eigen::Vector3i>& triangles, const std::vector<bool>& usable,
+                                   const Eigen::Vector2d& p) {
+  facetrack::SurfacePoint best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    if (!usable[t]) continue;
+    const Eigen::Vector2d a = projected[triangles[t][0]], b = projected[triangles[t][1]], c = projected[triangles[t][2]];
+    Eigen::Matrix2d m;
+    m << b - a, c - a;
+    if (std::abs(m.determinant()) < 1e-9) continue;
+    const Eigen::Vector2d uv = m.inverse() * (p - a);
+    Eigen::Vector3d w(1.0 - uv.x() - uv.y(), uv.x(), uv.y());
+    w = w.cwiseMax(0.0);
+    w /= w.sum();
+    const double distance = (w[0] * a + w[1] * b + w[2] * c - p).norm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = facetrack::SurfacePoint{static_cast<int>(t), w};
+    }
+  }
+  return best;
+}
+
+constexpr double kMaxDerivationFitPx = 8.0;  // A photo's fit worse than this RMS is left out of the derivation.
+
+// --derive_ibug68: each annotated photo fitted (FitModelToLandmarks), each
+// of its 68 landmarks taken to the fitted mesh's point under it, that point
+// carried to the neutral model by its barycentric weights, the frontal (x, y)
+// averaged over the photos and intersected with the neutral model.
+int DeriveIbug68(const facetrack::CandideModel& model, const std::string& faces_dir) {
+  std::vector<Eigen::Vector2d> sum(68, Eigen::Vector2d::Zero());
+  int used = 0;
+  std::vector<std::string> photos;
+  for (const auto& entry : std::filesystem::directory_iterator(faces_dir)) {
+    const std::string path = entry.path().string();
+    const std::string ext = entry.path().extension().string();
+    if ((ext == ".png" || ext == ".jpg" || ext == ".ppm") && !facetrack::FindLandmarkFile(path).empty()) {
+      photos.push_back(path);
+    }
+  }
+  std::sort(photos.begin(), photos.end());
+  if (photos.empty()) return Fail(kExitBadInput, faces_dir + ": no photo with a landmark file beside it");
+  for (const std::string& photo : photos) {
+    std::vector<Eigen::Vector2d> landmarks;
+    std::string error;
+    if (!facetrack::ReadLandmarks(facetrack::FindLandmarkFile(photo), &landmarks, &error)) {
+      return Fail(kExitBadInput, error);
+    }
+    facetrack::LandmarkFit fit;
+    if (!facetrack::FitModelToLandmarks(model, landmarks, facetrack::LandmarkFitOptions(), &fit, &error)) {
+      return Fail(kExitBadInput, photo + ": " + error);
+    }
+    const std::string name = std::filesystem::path(photo).filename().string();
+    if (fit.rms_px > kMaxDerivationFitPx) {  // The model does not fit this face: its points would be noise.
+      std::printf("// %s: fit rms %.2f px, left out\n", name.c_str(), fit.rms_px);
+      continue;
+    }
+    ++used;
+    const Eigen::Matrix3Xd shape = model.Deform(fit.shape, fit.animation);
+    const facetrack::PoseCamera<double> view(fit.pose.data(), facetrack::Camera::WeakPerspective());
+    std::vector<Eigen::Vector2d> projected;
+    for (int i = 0; i < model.NumVertices(); ++i) projected.push_back(view.Project(shape.col(i)));
+    const std::vector<bool> front = facetrack::FrontFacingTriangles(shape, model.triangles, view.rotation);
+    for (int k = 0; k < 68; ++k) {
+      const facetrack::SurfacePoint s = PointUnder(projected, model.triangles, front, landmarks[k]);
+      sum[k] += s.On(model.vertices, model.triangles).head<2>();
+    }
+    std::printf("// %s: fit rms %.2f px\n", name.c_str(), fit.rms_px);
+  }
+  if (used == 0) return Fail(kExitBadInput, "no photo's fit is within " + std::to_string(kMaxDerivationFitPx) + " px");
+  std::vector<Eigen::Vector2d> frontal;
+  for (int i = 0; i < model.NumVertices(); ++i) frontal.push_back(model.vertices.col(i).head<2>());
+  const facetrack::FrontalRaster raster(model.vertices, model.triangles);
+  const std::vector<bool> all(model.triangles.size(), true);
+  std::string docs;
+  for (int k = 0; k < 68; ++k) {
+    const Eigen::Vector2d xy = sum[k] / static_cast<double>(used);
+    const facetrack::SurfacePoint s = raster.Intersect(xy).value_or(PointUnder(frontal, model.triangles, all, xy));
+    const Eigen::Vector3i& t = model.triangles[s.triangle];
+    std::printf("      {%d, {%.4f, %.4f, %.4f}},  // %d\n", s.triangle, s.barycentric[0], s.barycentric[1],
+                s.barycentric[2], k);
+    const Eigen::Vector3d g = s.On(model.vertices, model.triangles);
+    char row[200];
+    std::snprintf(row, sizeof(row), "| %d | %d (%d, %d, %d) | %.3f, %.3f, %.3f | %.3f, %.3f, %.3f |\n", k, s.triangle,
+                  t[0], t[1], t[2], s.barycentric[0], s.barycentric[1], s.barycentric[2], g.x(), g.y(), g.z());
+    docs += row;
+  }
+  std::printf("\n%s", docs.c_str());
+  return 0;
+}
 
 }  // namespace
 
@@ -56,6 +160,8 @@ int main(int argc, char** argv) {
     for (const auto& u : model.shape_units)
       std::printf("  shape     %-28s %s\n", u.column_name.c_str(), u.name.c_str());
   }
+
+  if (FLAGS_derive_ibug68) return DeriveIbug68(model, data.faces);
 
   std::string face = FLAGS_face;
   if (!std::filesystem::exists(face)) face = (std::filesystem::path(data.faces) / FLAGS_face).string();
@@ -85,6 +191,13 @@ int main(int argc, char** argv) {
     const Eigen::Vector2d v = facetrack::ProjectWeakPerspective(fit.pose, Eigen::Vector3d(shape.col(c.vertex)));
     cv::line(canvas, cv::Point2d(l.x(), l.y()), cv::Point2d(v.x(), v.y()), cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
     cv::circle(canvas, cv::Point2d(l.x(), l.y()), 2, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
+  }
+  // The 68 points on the fitted surface (green) beside the annotation (white).
+  for (size_t k = 0; k < 68; ++k) {
+    const Eigen::Vector2d m = facetrack::ProjectWeakPerspective(
+        fit.pose, facetrack::Ibug68SurfacePoints()[k].On(shape, model.triangles));
+    cv::circle(canvas, cv::Point2d(landmarks[k].x(), landmarks[k].y()), 2, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    cv::circle(canvas, cv::Point2d(m.x(), m.y()), 2, cv::Scalar(0, 200, 0), cv::FILLED, cv::LINE_AA);
   }
   facetrack::DrawPoseAxes(fit.pose, facetrack::Camera::WeakPerspective(), 0.4, &canvas);
 

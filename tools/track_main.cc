@@ -64,6 +64,9 @@ DEFINE_string(start_csv, "",
               "detecting the face: the thesis's protocol of starting from the truth (5.1.1). A batch takes a folder "
               "and reads <name>.csv there per input.");
 DEFINE_bool(vertices, false, "Add the projected vertices as x_0..x_112, y_0..y_112.");
+DEFINE_bool(landmarks, false,
+            "Add the 68 iBUG landmarks, projected from the model's surface, as x_0..x_67, y_0..y_67 (OpenFace's "
+            "names and order; docs/landmarks.md).");
 DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
@@ -97,7 +100,12 @@ int main(int argc, char** argv) {
   facetrack::TrackRequest request;
   request.max_frames = FLAGS_max_frames;
   request.restart_every = FLAGS_restart_every;
-  request.vertices = FLAGS_vertices;
+  if (FLAGS_vertices && FLAGS_landmarks) {
+    return Fail(kExitBadFlags, "--vertices and --landmarks both write x_i, y_i columns: give one of them");
+  }
+  request.points = FLAGS_landmarks ? facetrack::TrackRequest::Points::kLandmarks
+                   : FLAGS_vertices ? facetrack::TrackRequest::Points::kVertices
+                                    : facetrack::TrackRequest::Points::kNone;
   request.au_names = facetrack::TrackedUnitsFromFlags();
 
   facetrack::BatchOptions batch_options;

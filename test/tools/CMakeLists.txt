@@ -166,3 +166,19 @@ add_test(NAME cli:no_memory_growth
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_growth_test.sh ${bench_tool}
                  ${FACETRACK_DEFAULT_DATA_DIR}/videos/franck.mp4)
 set_tests_properties(cli:no_memory_growth PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The camera's flags (docs/camera.md) and the landmark columns.
+facetrack_cli_test(track_bad_camera_model 2 "--camera_model=fisheye: use pinhole or weak"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --camera_model=fisheye)
+facetrack_cli_test(track_bad_fx 2 "camera fx must be 0 .from the frame size. or in 50..100000 pixels, got 10"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --fx=10)
+facetrack_cli_test(track_focal_px_and_fx 2 "--focal_px sets both --fx and --fy"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --focal_px=600 --fx=600)
+facetrack_cli_test(track_weak_with_fx 2 "cannot go with --camera_model=weak"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --fx=600 --camera_model=weak)
+facetrack_cli_test(track_landmarks_and_vertices 2 "--vertices and --landmarks both write"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --vertices --landmarks)
+facetrack_cli_test(track_landmarks 0 "4 frames, tracked 4 .*camera pinhole fx=640.0"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/landmarks.csv
+                   --landmarks)
+set_tests_properties(cli:track_landmarks PROPERTIES FIXTURES_REQUIRED synth_video)

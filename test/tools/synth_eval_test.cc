@@ -255,3 +255,26 @@ TEST_CASE("A truncated CSV row is an error naming the line", "[tools][eval]") {
   CHECK_FALSE(facetrack::ReadTrackingCsv(path, facetrack::TrackedAnimationUnits(), &rows, &error));
   CHECK(error.find("no column 'frame'") != std::string::npos);
 }
+
+TEST_CASE("The CSV's OpenFace pose columns: millimetres and OpenFace's angles in the camera frame", "[tools][csv]") {
+  facetrack::TrackingRow row;
+  row.success = true;
+  row.pose = facetrack::Pose(0.1, 0.2, -0.3, 100.0, 420.0, 290.0);
+  facetrack::SetCameraPose(facetrack::Camera::Pinhole(500.0, 500.0, 320.0, 240.0), &row);
+  // 1 unit right and 0.5 below the optical axis, 5 units away; 105 mm a unit.
+  CHECK(row.pose_t_mm.isApprox(Eigen::Vector3d(105.0, 52.5, 525.0)));
+  CHECK(row.pose_r_rad.isApprox(Eigen::Vector3d(0.1, -0.2, 0.3), 1e-12));
+  const std::string path = "/tmp/facetrack_test_openface.csv";
+  std::string error;
+  facetrack::TrackingCsvWriter csv(path, {}, false, true);
+  REQUIRE(csv.Open(&error));
+  csv.Write(row);
+  REQUIRE(csv.Close(&error));
+  facetrack::CsvTable table;
+  REQUIRE(facetrack::ReadCsv(path, &table, &error));
+  REQUIRE(table.Column("pose_Tz") >= 0);
+  REQUIRE(table.Column("pose_Ry") >= 0);
+  CHECK(std::stod(table.rows[0][table.Column("pose_Tz")]) == Approx(525.0));
+  CHECK(std::stod(table.rows[0][table.Column("pose_Ry")]) == Approx(-0.2));
+  std::remove(path.c_str());
+}

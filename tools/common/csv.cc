@@ -23,12 +23,12 @@ void SetCameraPose(const Camera& pinhole, TrackingRow* row) {
 }
 
 TrackingCsvWriter::TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded,
-                                     bool with_camera_pose, int num_vertices)
+                                     bool with_camera_pose, int num_points)
     : path_(std::move(path)),
       au_names_(std::move(au_names)),
       with_occluded_(with_occluded),
       with_camera_pose_(with_camera_pose),
-      num_vertices_(num_vertices) {
+      num_points_(num_points) {
   temp_path_ = TempPathFor(path_);
 }
 
@@ -50,8 +50,8 @@ bool TrackingCsvWriter::Open(std::string* error) {
   for (const std::string& au : au_names_) out_ << ",au_" << au;
   if (with_camera_pose_) out_ << ",pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz";
   if (with_occluded_) out_ << ",occluded";
-  for (int i = 0; i < num_vertices_; ++i) out_ << ",x_" << i;
-  for (int i = 0; i < num_vertices_; ++i) out_ << ",y_" << i;
+  for (int i = 0; i < num_points_; ++i) out_ << ",x_" << i;
+  for (int i = 0; i < num_points_; ++i) out_ << ",y_" << i;
   out_ << "\n";
   return true;
 }
@@ -83,11 +83,11 @@ void TrackingCsvWriter::Write(const TrackingRow& row) {
     for (size_t i = 0; i < 6 + au_names_.size() + (with_camera_pose_ ? 6 : 0); ++i) out_ << ',';
   }
   if (with_occluded_) number(row.occluded.value_or(0.0), "%.5f");
-  if (num_vertices_ > 0) {
+  if (num_points_ > 0) {
     for (int axis = 0; axis < 2; ++axis) {
-      for (int i = 0; i < num_vertices_; ++i) {
-        if (row.success && i < static_cast<int>(row.vertices_px.size())) {
-          number(row.vertices_px[i][axis], "%.3f");
+      for (int i = 0; i < num_points_; ++i) {
+        if (row.success && i < static_cast<int>(row.points_px.size())) {
+          number(row.points_px[i][axis], "%.3f");
         } else {
           out_ << ',';
         }

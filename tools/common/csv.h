@@ -29,7 +29,7 @@ struct TrackingRow {
   Eigen::Vector3d pose_t_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d pose_r_rad = Eigen::Vector3d::Zero();
   std::optional<double> occluded;            // Ground truth only.
-  std::vector<Eigen::Vector2d> vertices_px;  // Optional x_i, y_i columns.
+  std::vector<Eigen::Vector2d> points_px;  // Optional x_i, y_i columns.
 };
 
 // Fills the row's pose_T* and pose_R* from its pose through a pinhole
@@ -49,7 +49,7 @@ class TrackingCsvWriter {
   // pose_Tz, pose_Rx, pose_Ry, pose_Rz after the AUs. num_vertices > 0 adds
   // x_0.., y_0.. columns.
   TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded, bool with_camera_pose,
-                    int num_vertices = 0);
+                    int num_points = 0);
   ~TrackingCsvWriter();  // Without Close(), the temporary file is removed.
 
   bool Open(std::string* error);
@@ -62,7 +62,7 @@ class TrackingCsvWriter {
   std::vector<std::string> au_names_;
   bool with_occluded_;
   bool with_camera_pose_;
-  int num_vertices_;
+  int num_points_;
   std::ofstream out_;
   bool open_ = false;
 };

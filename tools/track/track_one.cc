@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "core/landmarks.h"
 #include "tools/common/cli.h"
 #include "tools/common/csv.h"
 #include "tools/common/draw.h"
@@ -26,13 +27,20 @@ using Clock = std::chrono::steady_clock;
 // 8000x6000 frames (144 MB each) stay affordable.
 constexpr int kDecodeAheadFrames = 2;
 
-// The wireframe and axes, or a red frame and LOST; the frame number and
-// confidence below. No timings: the overlay of a run is reproducible.
-void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, cv::Mat* canvas) {
+// The wireframe and axes (and the x_i, y_i points of --landmarks), or a red
+// frame and LOST; the frame number and confidence below. No timings: the
+// overlay of a run is reproducible.
+void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingRow& row, bool landmarks,
+                 cv::Mat* canvas) {
   if (r.success) {
     DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.camera(),
                   r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
     DrawPoseAxes(r.pose, pipeline.camera(), 0.4, canvas);
+    if (landmarks) {
+      for (const Eigen::Vector2d& p : row.points_px) {
+        cv::circle(*canvas, cv::Point2d(p.x(), p.y()), 2, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
+      }
+    }
   } else {
     cv::rectangle(*canvas, cv::Rect(0, 0, canvas->cols, canvas->rows), cv::Scalar(0, 0, 255), 6);
     cv::putText(*canvas, "LOST", cv::Point(12, 40), cv::FONT_HERSHEY_SIMPLEX, 1.2, cv::Scalar(0, 0, 255), 2,
@@ -109,6 +117,19 @@ Camera PinholeFor(const Camera& camera, const cv::Size& size) {
   return camera.pinhole() ? camera : CameraOptions().Resolve(size.width, size.height);
 }
 
+// The x_i, y_i columns' points at the pose: the model's vertices, or the
+// 68 landmarks on its surface (projected also where they face away).
+void ProjectPoints(const Pipeline& pipeline, const Pose& pose, TrackRequest::Points points,
+                   std::vector<Eigen::Vector2d>* out) {
+  const PoseCamera<double> view(pose.data(), pipeline.camera());
+  const Eigen::Matrix3Xd& shape = pipeline.shape();
+  if (points == TrackRequest::Points::kVertices) {
+    for (Eigen::Index i = 0; i < shape.cols(); ++i) out->push_back(view.Project(shape.col(i)));
+  } else if (points == TrackRequest::Points::kLandmarks) {
+    for (const SurfacePoint& s : Ibug68SurfacePoints()) out->push_back(view.Project(s.On(shape, pipeline.model().triangles)));
+  }
+}
+
 TrackReport Failed(TrackReport report, int status, std::string message) {
   report.status = status;
   report.message = std::move(message);
@@ -148,7 +169,10 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
   std::vector<int> au_index;
   for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
-  TrackingCsvWriter csv(request.out_csv, request.au_names, false, true, request.vertices ? model.NumVertices() : 0);
+  const int num_points = request.points == TrackRequest::Points::kVertices    ? model.NumVertices()
+                         : request.points == TrackRequest::Points::kLandmarks ? 68
+                                                                               : 0;
+  TrackingCsvWriter csv(request.out_csv, request.au_names, false, true, num_points);
   if (!csv.Open(&error)) return Failed(report, kInputBad, error);
   cv::VideoWriter overlay;
   const std::string overlay_temp = request.overlay.empty() ? "" : TempPathFor(request.overlay);
@@ -211,10 +235,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
       std::fprintf(stderr, "%s: frame %d: %s\n", source.name().c_str(), r.frame,
                    pipeline->focal_estimate().Describe().c_str());
     }
-    if (request.vertices && r.success) {
-      const PoseCamera<double> view(r.pose.data(), pipeline->camera());
-      for (int i = 0; i < model.NumVertices(); ++i) row.vertices_px.push_back(view.Project(pipeline->shape().col(i)));
-    }
+    if (r.success) ProjectPoints(*pipeline, r.pose, request.points, &row.points_px);
     csv.Write(row);
     if (!request.mouth_figure.empty()) {
       TrackingRow mouth_row = row;
@@ -236,7 +257,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
       // of another size than the first are skipped (the tracker restarts).
       cv::Mat canvas = ToBgr8(frame);
       if (canvas.size() == size) {
-        DrawOverlay(*pipeline, r, &canvas);
+        DrawOverlay(*pipeline, r, row, request.points == TrackRequest::Points::kLandmarks, &canvas);
         if (sheet_frame) {
           cv::Mat tile;
           cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size.height / size.width)), 0, 0, cv::INTER_AREA);

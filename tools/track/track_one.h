@@ -27,7 +27,10 @@ struct TrackRequest {
   // Optional CSV of the conventions (a ground truth): the pose of its frame 1
   // starts the tracker (Pipeline::StartAt) instead of the face detector.
   std::string start_csv;
-  bool vertices = false;      // The x_i, y_i columns.
+  // The x_i, y_i columns: the model's vertices or the 68 iBUG landmarks
+  // (core/landmarks.h, Ibug68SurfacePoints), projected.
+  enum class Points { kNone, kVertices, kLandmarks };
+  Points points = Points::kNone;
   bool progress = false;      // A progress line on stderr.
   bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
   std::vector<std::string> au_names;  // The au_* columns, without the prefix (tools/common/csv.h).
