@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Writes docs/head_tracking_results.md from the runs of scripts/evaluate.sh
-# (truth, truth_no_flow, truth_no_outliers, truth_summed, truth_pinhole640,
-# truth_mouth, truth_weight1, truth_rigid: each with --start_csv=build/synth;
-# full, head_only, no_flow, no_outliers, summed, cauchy, pinhole640, weight1,
-# rigid, mouth; those present): the thesis's
-# tables 6 to 9 on the standard synthetic set, and the real videos.
+# (those present): from the truth with each sequence's camera (truth_k,
+# truth_k_no_flow, truth_k_no_outliers: --true_camera --start_csv=build/synth),
+# from the truth as a user would (truth: no intrinsics; truth_prior:
+# --estimate_focal=false; truth_weak: --camera_model=weak), and from the
+# detector (full: the defaults; full_k, no_flow, no_outliers, full_weak):
+# the thesis's tables 4 to 9 on the standard synthetic set, the camera's
+# rows, and the real videos.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/bin
@@ -48,6 +50,7 @@ compare() {
 normal=$(subset normal '*_normal.csv')
 fast=$(subset fast '*_fast.csv')
 mixed=$(subset mixed '*mixed*.csv')
+offaxis=$(subset offaxis '*offaxis*.csv')
 occlusion=$(subset occlusion '*occlusion*.csv')
 other=$(subset other '*mouth*' '*eyebrows*' '*light*')
 
@@ -56,37 +59,33 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "Measured $(date -u +%Y-%m-%d) on this project's machine ($(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'))"
   echo "with \`scripts/evaluate.sh\` and \`scripts/report.sh\`, on the standard synthetic set of \`docs/synthetic.md\`"
-  echo "(42 sequences, 6200 frames, two faces). Errors as \`../shared/docs/conventions.md\` defines them: RMS per"
+  echo "($(ls "$synth"/*.avi | wc -l) sequences, two faces, every one through a pinhole: 0.9 frame widths, the mixed rotations"
+  echo "also 0.6 and 1.4; \`docs/camera.md\`). Errors as \`../shared/docs/conventions.md\` defines them: RMS per"
   echo "parameter (eq. 49), the mean over sequences (eq. 50), lost frames left out and counted."
   echo
-  echo "Three readings:"
+  echo "Readings:"
   echo
-  echo "- **From the truth** (\`--start_csv\`, the runs named truth*): the tracker starts from the true pose of"
-  echo "  frame 1 instead of the Viola-Jones placement, and its errors are absolute. This is the thesis's protocol"
-  echo "  (section 5.1.1: \"we have to adjust our starting orientation to that of the ground truth\"), and it"
-  echo "  measures what tracking itself adds. The goals of issue 4 are judged on it."
-  echo "- **Viola-Jones start, aligned** (\`--first_frame\`): the whole system, with the tracker's error in its"
-  echo "  first frame subtracted from every frame. The placement error of the initialisation does not subtract"
-  echo "  away, though: it is a misplacement of the model on the head, which turns and scales with the head. A"
-  echo "  model origin 2 px off the true pivot gives translation errors of 2 px x 2 sin(theta / 2) under a roll of"
-  echo "  theta. A model too large or shifted gives the template's points the depths of other parts of the face,"
-  echo "  which biases the yaw. Compare \`takeo_yrot_normal\`: e_yrot 0.20 deg from the truth, 1.19 from Viola-Jones."
-  echo "- **Viola-Jones start, absolute**: the same run against the truth as rendered."
-  echo
-  echo "The placement itself, over the 42 first frames of the set: scale +1.3 % +- 3.0 %, roll -0.4 +- 0.6 deg,"
-  echo "tx +0.6 +- 0.9 px, ty -0.1 +- 1.0 px (docs/decisions.md)."
+  echo "- **From the truth** (\`--start_csv\`, runs named truth*): the tracker starts from the true pose of frame 1,"
+  echo "  as the thesis does (section 5.1.1), and its errors are absolute. \`truth_k\` is also given each"
+  echo "  sequence's camera (\`--true_camera\`, its \`<name>.camera.txt\`): what tracking itself adds. \`truth\`"
+  echo "  is given no intrinsics and estimates the focal length, as a user's run does."
+  echo "- **Detector start, aligned** (\`--first_frame\`): the whole system, with the tracker's error in its"
+  echo "  first frame subtracted from every frame. A misplacement of the model on the head (too large, shifted)"
+  echo "  does not subtract away: it turns and scales with the head, and under a pinhole it also puts the"
+  echo "  model at the wrong depth."
+  echo "- **Detector start, absolute**: the same run against the truth as rendered."
   echo
   echo "## Normal speed, each movement type (tables 4, 5)"
   echo
-  echo "From the truth:"
+  echo "From the truth, each sequence's camera given:"
   echo
-  table truth "$normal"
+  table truth_k "$normal"
   echo
-  echo "Viola-Jones start, aligned:"
+  echo "Detector start, aligned:"
   echo
   table full "$normal" --first_frame
   echo
-  echo "Viola-Jones start, absolute:"
+  echo "Detector start, absolute:"
   echo
   table full "$normal"
   echo
@@ -94,59 +93,65 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "From the truth, with the pre-estimation:"
   echo
-  table truth "$fast"
+  table truth_k "$fast"
   echo
   echo "From the truth, without it (\`--optical_flow=false\`):"
   echo
-  table truth_no_flow "$fast"
+  table truth_k_no_flow "$fast"
   echo
-  compare truth truth_no_flow "$fast"
+  compare truth_k truth_k_no_flow "$fast"
   echo
-  echo "Viola-Jones start, aligned, with the pre-estimation:"
+  echo "Detector start, aligned, with the pre-estimation:"
   echo
   table full "$fast" --first_frame
   echo
-  echo "Viola-Jones start, aligned, without it:"
+  echo "Detector start, aligned, without it:"
   echo
   table no_flow "$fast" --first_frame
   echo
   compare full no_flow "$fast" --first_frame
   echo
-  echo "## Mixed rotations in the Boston set's range, pinhole camera (650 px)"
-  echo
-  echo "From the truth, the tracker with a pinhole of 640 px (\`--focal_px=640\`):"
-  echo
-  table truth_pinhole640 "$mixed"
-  echo
-  echo "From the truth, weak perspective (the default, the thesis's):"
-  echo
-  table truth "$mixed"
-  echo
-  echo "Viola-Jones start, aligned, pinhole of 640 px:"
-  echo
-  table pinhole640 "$mixed" --first_frame
-  echo
-  echo "Viola-Jones start, aligned, weak perspective:"
-  echo
-  table full "$mixed" --first_frame
-  echo
+  for part in mixed offaxis; do
+    folder=$mixed
+    if [ "$part" = mixed ]; then
+      echo "## Mixed rotations in the Boston set's range, through three lenses (0.6, 0.9, 1.4 frame widths)"
+    else
+      folder=$offaxis
+      echo "## Off the optical axis: the head 12 cm to either side while it turns"
+    fi
+    echo
+    for run in truth_k truth truth_prior truth_weak; do
+      [ -d "$runs/$run" ] || continue
+      echo "From the truth, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
+      echo
+      table "$run" "$folder"
+      echo
+    done
+    for run in full_k full full_weak; do
+      [ -d "$runs/$run" ] || continue
+      echo "Detector start, aligned, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
+      echo
+      table "$run" "$folder" --first_frame
+      echo
+    done
+  done
   echo "## Occlusion, with and without outlier removal (table 9)"
   echo
   echo "From the truth, with outlier removal in both stages:"
   echo
-  table truth "$occlusion"
+  table truth_k "$occlusion"
   echo
   echo "From the truth, without (\`--flow_outliers=false --template_outliers=false\`):"
   echo
-  table truth_no_outliers "$occlusion"
+  table truth_k_no_outliers "$occlusion"
   echo
-  compare truth truth_no_outliers "$occlusion"
+  compare truth_k truth_k_no_outliers "$occlusion"
   echo
-  echo "Viola-Jones start, aligned, with outlier removal:"
+  echo "Detector start, aligned, with outlier removal:"
   echo
   table full "$occlusion" --first_frame
   echo
-  echo "Viola-Jones start, aligned, without:"
+  echo "Detector start, aligned, without:"
   echo
   table no_outliers "$occlusion" --first_frame
   echo
@@ -157,11 +162,11 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "With the eyebrow tracker (the default), which deforms the model and the head template with it; the"
   echo "mouth tracker is off by default (docs/feature_tracking.md), so mouth motion still pulls the template."
   echo
-  echo "From the truth:"
+  echo "From the truth, each sequence's camera given:"
   echo
-  table truth "$other"
+  table truth_k "$other"
   echo
-  echo "Viola-Jones start, aligned:"
+  echo "Detector start, aligned:"
   echo
   table full "$other" --first_frame
   echo
@@ -186,12 +191,12 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   fi
   echo "## Every configuration over the whole set (means)"
   echo
-  echo "Runs named truth* start from the truth (absolute errors); the others from Viola-Jones (aligned)."
+  echo "Runs named truth* start from the truth (absolute errors); the others from the detector (aligned)."
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth truth_no_flow truth_no_outliers truth_summed truth_pinhole640 truth_mouth truth_weight1 \
-    truth_rigid full head_only no_flow no_outliers summed cauchy pinhole640 weight1 rigid mouth; do
+  for run in truth_k truth_k_no_flow truth_k_no_outliers truth truth_prior truth_weak full full_k full_prior \
+    full_weak no_flow no_outliers mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")
     align=--first_frame

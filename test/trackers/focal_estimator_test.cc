@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/frontal_raster.h"
+#include "trackers/pipeline.h"
 #include "test/trackers/render_helpers.h"
 
 using facetrack::Camera;
@@ -113,4 +114,36 @@ TEST_CASE("FocalEstimatorOptions::Check names the value refused", "[trackers][fo
   options.min_widths = 5.0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("min_widths") != std::string::npos);
+}
+
+TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and tracks on with it",
+          "[trackers][focal][pipeline]") {
+  // A 0.6-width lens (384 px at 640 px wide, the head 38 cm away at s = 130)
+  // while the pipeline starts from its prior of one width (640 px).
+  const Camera truth = Camera::Pinhole(384.0, 384.0, 319.5, 239.5);
+  facetrack::Pipeline pipeline(facetrack::test::Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  auto pose_at = [](int f) {
+    return Pose(18 * kDeg * std::sin(2 * 3.14159265 * f / 70.0), 30 * kDeg * std::sin(2 * 3.14159265 * f / 50.0),
+                0.0, 130.0, 320.0, 240.0);
+  };
+  pipeline.StartAt(pose_at(0));
+  double late_error_deg = 0.0;
+  int updated_at = -1;
+  for (int f = 0; f < 90; ++f) {
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), truth));
+    REQUIRE(r.success);
+    if (r.focal_updated && updated_at < 0) updated_at = f;
+    if (f >= 60) {
+      for (int k = 0; k < 3; ++k) {
+        late_error_deg = std::max(late_error_deg, std::abs(r.pose.params[k] - pose_at(f).params[k]) / kDeg);
+      }
+    }
+  }
+  INFO(pipeline.focal_estimate().Describe() << "; first used at frame " << updated_at << "; worst angle error in "
+                                            << "frames 60-89: " << late_error_deg << " deg");
+  CHECK(updated_at > 0);
+  CHECK(std::abs(pipeline.camera().fx / truth.fx - 1.0) < 0.1);
+  CHECK(late_error_deg < 1.5);
 }
