@@ -100,6 +100,25 @@ Eigen::Vector3d ModelLeftEye(const CandideModel& model) {
   return 0.5 * (model.vertices.col(23) + model.vertices.col(20));
 }
 
+// eq. 15-17 through a pinhole: the eyes lie behind the model origin
+// (z = -0.056), so they look smaller and nearer the principal point than
+// weak perspective says, by the share z / D (1.3 % at 47 cm, 4 px of
+// position 320 px from the principal point). A few fixed-point steps
+// scale and move the pose until the projected eyes are the detected ones.
+void RefineEyePlacement(const CandideModel& model, const Camera& camera, const Eigen::Vector2d& r,
+                        const Eigen::Vector2d& l, Pose* pose) {
+  for (int step = 0; step < 3; ++step) {
+    const PoseCamera<double> view(pose->data(), camera);
+    const Eigen::Vector2d pr = view.Project(ModelRightEye(model)), pl = view.Project(ModelLeftEye(model));
+    pose->params[Pose::kScale] *= (r - l).norm() / (pr - pl).norm();
+    const PoseCamera<double> scaled(pose->data(), camera);
+    const Eigen::Vector2d mid =
+        0.5 * (scaled.Project(ModelRightEye(model)) + scaled.Project(ModelLeftEye(model)));
+    pose->params[Pose::kTx] += 0.5 * (r + l).x() - mid.x();
+    pose->params[Pose::kTy] += 0.5 * (r + l).y() - mid.y();
+  }
+}
+
 Pose PoseFromEyes(const CandideModel& model, const Camera& camera, const cv::Point2d& right_eye,
                   const cv::Point2d& left_eye) {
   const Eigen::Vector2d r(right_eye.x, right_eye.y), l(left_eye.x, left_eye.y);
@@ -112,13 +131,12 @@ Pose PoseFromEyes(const CandideModel& model, const Camera& camera, const cv::Poi
   // eq. 16, 17: the translation that puts the model's eye midpoint on the
   // detected one (the mean of the two eyes' corrections).
   Pose pose(0.0, 0.0, rz, s, 0.0, 0.0);
-  // Through the pipeline's camera: under a pinhole the eyes, in front of the
-  // model origin, land a little further from the principal point than it.
-  const PoseCamera<double> view(pose.data(), camera);
-  const Eigen::Vector2d projected = 0.5 * (view.Project(ModelRightEye(model)) + view.Project(ModelLeftEye(model)));
+  const Eigen::Vector2d projected =
+      0.5 * (ProjectWeakPerspective(pose, ModelRightEye(model)) + ProjectWeakPerspective(pose, ModelLeftEye(model)));
   const Eigen::Vector2d correction = projected - 0.5 * (r + l);
   pose.params[Pose::kTx] = -correction.x();
   pose.params[Pose::kTy] = -correction.y();
+  if (camera.pinhole()) RefineEyePlacement(model, camera, r, l, &pose);
   return pose;
 }
 

@@ -176,6 +176,27 @@ TEST_CASE("The head template weighs the points the expressions move, or leaves t
   for (const facetrack::SurfacePoint& p : rigid.points) CHECK_FALSE(on_marked(p));
 }
 
+TEST_CASE("Under a pinhole the placement puts the model's eyes on the detected ones", "[trackers][init]") {
+  // Eq. 15-17 are weak perspective's; through a pinhole the eyes, behind
+  // the model origin, project nearer the principal point (by 4 px here,
+  // when the placement was weak perspective's).
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  const facetrack::Camera camera = facetrack::Camera::Pinhole(420.0, 420.0, 319.5, 239.5);
+  const Pose truth(0.0, 0.0, 4 * kDeg, 130.0, 330.0, 245.0);
+  const auto found = init.Detect(facetrack::test::Gray(facetrack::test::RenderAt(truth, camera)), Candide(), camera);
+  REQUIRE(found.has_value());
+  const facetrack::PoseCamera<double> view(found->pose.data(), camera);
+  auto eye = [](int a, int b) { return Eigen::Vector3d(0.5 * (Candide().vertices.col(a) + Candide().vertices.col(b))); };
+  const Eigen::Vector2d right = view.Project(eye(53, 56)), left = view.Project(eye(23, 20));
+  INFO("right eye " << right.transpose() << " detected " << found->right_eye << "; left " << left.transpose()
+                    << " detected " << found->left_eye);
+  CHECK((right - Eigen::Vector2d(found->right_eye.x, found->right_eye.y)).norm() +
+            (left - Eigen::Vector2d(found->left_eye.x, found->left_eye.y)).norm() < 0.05);
+  CHECK(std::abs(found->pose.tx() - truth.tx()) < 8.0);
+}
+
 TEST_CASE("The initialiser places the model on a rendered frontal face", "[trackers][init]") {
   facetrack::FaceInitializer init;
   std::string error;
