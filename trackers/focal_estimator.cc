@@ -52,6 +52,10 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
   }
   if (!(key_frame_turn_deg > 0.0)) return fail("key_frame_turn_deg must be > 0, got " + std::to_string(key_frame_turn_deg));
   if (min_points < 6) return fail("min_points must be >= 6, got " + std::to_string(min_points));
+  if (max_tracks < min_points) {
+    return fail("max_tracks must be >= min_points (" + std::to_string(min_points) + "), got " +
+                std::to_string(max_tracks));
+  }
   if (!(min_spread_deg > 0.0)) return fail("min_spread_deg must be > 0, got " + std::to_string(min_spread_deg));
   if (!(max_relative_sd > 0.0)) return fail("max_relative_sd must be > 0, got " + std::to_string(max_relative_sd));
   if (!(min_widths > 0.0 && min_widths < max_widths)) {

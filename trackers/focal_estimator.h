@@ -24,6 +24,7 @@ struct FocalEstimatorOptions {
   // every key frame's, degrees. > 0.
   double key_frame_turn_deg = 5.0;
   int min_points = 20;              // Points a frame needs to be a key frame. >= 6.
+  int max_tracks = 100;             // Rigid vertices followed for the estimate (every k-th). >= min_points.
   // The estimate is tried once the key frames' rotations span this much
   // (the largest angle between two of them), degrees. > 0.
   double min_spread_deg = 15.0;

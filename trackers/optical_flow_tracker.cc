@@ -60,7 +60,8 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
 void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                  const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                  const OpticalFlowOptions& options, const cv::Point& previous_origin, const cv::Point& origin,
-                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok) {
+                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok,
+                 const std::vector<Eigen::Vector2d>* guesses) {
   const size_t n = points.size();
   tracked->assign(n, Eigen::Vector2d::Zero());
   tracked_ok->assign(n, false);
@@ -70,8 +71,9 @@ void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector
     if (!active[i]) continue;
     from.emplace_back(static_cast<float>(points[i].x() - previous_origin.x),
                       static_cast<float>(points[i].y() - previous_origin.y));
-    // The search starts where the point was, in the other pyramid's pixels.
-    to.emplace_back(static_cast<float>(points[i].x() - origin.x), static_cast<float>(points[i].y() - origin.y));
+    // The search starts where the point was (or at its guess), in the other pyramid's pixels.
+    const Eigen::Vector2d& start = guesses != nullptr ? (*guesses)[i] : points[i];
+    to.emplace_back(static_cast<float>(start.x() - origin.x), static_cast<float>(start.y() - origin.y));
     index.push_back(static_cast<int>(i));
   }
   if (from.empty()) return;

@@ -18,6 +18,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns in one frame.
 constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
+constexpr int kFocalTrackWindowPx = 13;          // The focal tracks' Lucas-Kanade window, started at a guess.
 
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -274,15 +275,32 @@ void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, cons
   focal_track_points_ = shape_;
   focal_tracks_ = points;
   focal_track_ok_.assign(model_.NumVertices(), false);
-  for (int i = 0; i < model_.NumVertices(); ++i) focal_track_ok_[i] = usable[i] && !deformable_[i];
+  // At most max_tracks of the rigid vertices, every k-th: Lucas-Kanade's
+  // cost grows with the points.
+  std::vector<int> rigid;
+  for (int i = 0; i < model_.NumVertices(); ++i) {
+    if (usable[i] && !deformable_[i]) rigid.push_back(i);
+  }
+  const size_t every = (rigid.size() + options_.focal.max_tracks - 1) / std::max(1, options_.focal.max_tracks);
+  for (size_t k = 0; k < rigid.size(); k += std::max<size_t>(1, every)) focal_track_ok_[rigid[k]] = true;
 }
 
 void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   // Lucas-Kanade of the tracks themselves, on the flow's pyramids, until
-  // the key frames are all taken.
+  // the key frames are all taken. Each search starts where the flow's
+  // motion at the vertex takes the track, so that a small window on the
+  // finest two levels finds it (a quarter of the flow's cost a point).
   if (static_cast<int>(focal_key_frames_.size()) >= options_.focal.max_key_frames) return;
-  TrackPoints(previous_pyramid_, pyramid_, focal_tracks_, focal_track_ok_, options_.flow, previous_flow_region_.tl(),
-              flow_region_.tl(), &focal_tracked_, &focal_tracked_ok_);
+  focal_guesses_.resize(focal_tracks_.size());
+  for (int i = 0; i < model_.NumVertices(); ++i) {
+    focal_guesses_[i] = focal_tracks_[i];
+    if (flow.tracked_ok[i]) focal_guesses_[i] += flow.tracked[i] - flow_points_[i];
+  }
+  OpticalFlowOptions refine = options_.flow;
+  refine.window_px = kFocalTrackWindowPx;
+  refine.pyramid_levels = std::min(1, options_.flow.pyramid_levels);
+  TrackPoints(previous_pyramid_, pyramid_, focal_tracks_, focal_track_ok_, refine, previous_flow_region_.tl(),
+              flow_region_.tl(), &focal_tracked_, &focal_tracked_ok_, &focal_guesses_);
   for (int i = 0; i < model_.NumVertices(); ++i) {
     // A track lost, rejected by eq. 23 at its vertex, or far from where the
     // flow took the vertex (occluded, or slid along an edge) ends.
@@ -291,10 +309,10 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
                              kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
     if (focal_track_ok_[i]) focal_tracks_[i] = focal_tracked_[i];
   }
-  // Tracks die out; below twice the points a key frame needs, new ones
+  // Tracks die out; a few above the points a key frame needs, new ones
   // start where this frame's flow took the vertices (their offsets are
   // their own).
-  if (std::count(focal_track_ok_.begin(), focal_track_ok_.end(), true) < 2 * options_.focal.min_points) {
+  if (std::count(focal_track_ok_.begin(), focal_track_ok_.end(), true) < options_.focal.min_points + 4) {
     std::vector<bool> usable(model_.NumVertices());
     for (int i = 0; i < model_.NumVertices(); ++i) usable[i] = flow.tracked_ok[i] && !flow.outliers_next[i];
     StartFocalTracks(flow.tracked, usable);

@@ -185,6 +185,7 @@ class Pipeline {
   int focal_track_generation_ = 0;                  // Tracks started anew get new ids in the key frames.
   std::vector<Eigen::Vector2d> focal_tracked_;      // This frame's Lucas-Kanade of them (buffers kept).
   std::vector<bool> focal_tracked_ok_;
+  std::vector<Eigen::Vector2d> focal_guesses_;      // Where this frame's searches start.
   FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;

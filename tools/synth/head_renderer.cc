@@ -180,9 +180,14 @@ TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, co
   const PoseCamera<double> view(pose.data(), camera);
   std::vector<Eigen::Vector2d> px(mesh.cols());
   std::vector<double> depth(mesh.cols());  // Toward the camera: larger is nearer.
+  // Per vertex, 1 / its depth along the optical axis, in units of 1 / D:
+  // screen-space weights times these, normalised, are the weights on the
+  // surface (perspective-correct texturing). 1 under weak perspective.
+  std::vector<double> inverse_depth(mesh.cols(), 1.0);
   for (Eigen::Index i = 0; i < mesh.cols(); ++i) {
     px[i] = view.Project(mesh.col(i));
     depth[i] = view.Rotate(mesh.col(i)).z();
+    if (camera.pinhole()) inverse_depth[i] = 1.0 / (1.0 - depth[i] * view.inverse_distance);
   }
 
   cv::Mat color(height, width, CV_32FC3, cv::Scalar::all(0));
@@ -203,10 +208,18 @@ TexturedHead::Frame TexturedHead::Render(const Eigen::Matrix3Xd& model_shape, co
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
         const Eigen::Vector2d p(x, y);
-        const double w1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / area;
-        const double w2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / area;
-        const double w0 = 1.0 - w1 - w2;
+        double w1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / area;
+        double w2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / area;
+        double w0 = 1.0 - w1 - w2;
         if (w0 < -1e-9 || w1 < -1e-9 || w2 < -1e-9) continue;
+        if (camera.pinhole()) {
+          // The surface point under the pixel, not the screen's affine mix.
+          double s0 = w0 * inverse_depth[i0], s1 = w1 * inverse_depth[i1], s2 = w2 * inverse_depth[i2];
+          const double sum = s0 + s1 + s2;
+          w0 = s0 / sum;
+          w1 = s1 / sum;
+          w2 = s2 / sum;
+        }
         const double z = w0 * depth[i0] + w1 * depth[i1] + w2 * depth[i2];
         double& zb = zbuffer.at<double>(y, x);
         if (z <= zb) continue;
