@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace facetrack {
@@ -13,15 +14,15 @@ namespace facetrack {
 // observation (a landmark or a tracked point): the vertex is
 // g = g0 + B * c (thesis eq. 5 restricted to the free units, B holding their
 // displacement vectors for this vertex as columns), projected with the pose
-// (eq. 4, 6, 19).
+// (eq. 4, 6, 19) through `camera` (core/camera.h).
 // Parameter blocks: pose (6): [rx, ry, rz, s, tx, ty], see docs/conventions.md;
 // coefficients (K): the free units' parameters, in the order of B's columns.
 // Residuals (2): projected vertex minus the observation, pixels (u, v).
 class DeformablePointCost {
  public:
   DeformablePointCost(const Eigen::Vector3d& base_vertex, const Eigen::Matrix3Xd& basis,
-                      const Eigen::Vector2d& observed_px)
-      : base_vertex_(base_vertex), basis_(basis), observed_px_(observed_px) {}
+                      const Eigen::Vector2d& observed_px, const Camera& camera)
+      : base_vertex_(base_vertex), basis_(basis), observed_px_(observed_px), camera_(camera) {}
 
   template <typename T>
   bool operator()(T const* const* parameters, T* residual) const {
@@ -31,7 +32,7 @@ class DeformablePointCost {
     for (Eigen::Index k = 0; k < basis_.cols(); ++k) {
       g += basis_.col(k).cast<T>() * coefficients[k];  // eq. 5
     }
-    const Eigen::Matrix<T, 2, 1> projected = ProjectWeakPerspective(pose, g);
+    const Eigen::Matrix<T, 2, 1> projected = PoseCamera<T>(pose, camera_).Project(g);
     residual[0] = projected.x() - T(observed_px_.x());
     residual[1] = projected.y() - T(observed_px_.y());
     return true;
@@ -39,10 +40,10 @@ class DeformablePointCost {
 
   // Ownership passes to the ceres::Problem. basis has K >= 1 columns.
   static ceres::CostFunction* Create(const Eigen::Vector3d& base_vertex, const Eigen::Matrix3Xd& basis,
-                                     const Eigen::Vector2d& observed_px) {
+                                     const Eigen::Vector2d& observed_px, const Camera& camera) {
     constexpr int kStride = 8;  // Jet width of the dynamic autodiff.
     auto* cost = new ceres::DynamicAutoDiffCostFunction<DeformablePointCost, kStride>(
-        new DeformablePointCost(base_vertex, basis, observed_px));
+        new DeformablePointCost(base_vertex, basis, observed_px, camera));
     cost->AddParameterBlock(Pose::kSize);
     cost->AddParameterBlock(static_cast<int>(basis.cols()));
     cost->SetNumResiduals(2);
@@ -53,6 +54,7 @@ class DeformablePointCost {
   const Eigen::Vector3d base_vertex_;
   const Eigen::Matrix3Xd basis_;
   const Eigen::Vector2d observed_px_;
+  const Camera camera_;
 };
 
 // A zero-mean Gaussian prior on deformation coefficients: residual k is

@@ -95,7 +95,8 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
     // Scale the residual by 1/sigma so the prior is weighed in the same units.
     problem.AddResidualBlock(
-        DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex], CorrespondencePoint(c, landmarks)),
+        DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex], CorrespondencePoint(c, landmarks),
+                                    options.camera),
         new ceres::ScaledLoss(nullptr, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(), coefficients.data());
   }
   Eigen::VectorXd stddev(k);
@@ -116,7 +117,8 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   const Eigen::Matrix3Xd g = model.Deform(fit->shape, fit->animation);
   double sum_sq = 0.0;
   for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
-    sum_sq += (ProjectWeakPerspective(pose, Eigen::Vector3d(g.col(c.vertex))) - CorrespondencePoint(c, landmarks))
+    sum_sq += (PoseCamera<double>(pose.data(), options.camera).Project(Eigen::Vector3d(g.col(c.vertex))) -
+               CorrespondencePoint(c, landmarks))
                   .squaredNorm();
   }
   fit->rms_px = std::sqrt(sum_sq / Ibug68ToCandide().size());

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/candide_model.h"
+#include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 
@@ -31,6 +32,9 @@ struct LandmarkFitOptions {
   double animation_prior_stddev = 0.3;  // The same for each animation parameter. > 0.
   double landmark_stddev_px = 2.0;      // Landmark noise the prior is weighed against, pixels. > 0.
   SolveOptions solve{50};               // The fit runs once per photo: more iterations than tracking.
+  // The camera the landmarks were seen through: a photo's is unknown, and
+  // weak perspective fits it; a video frame's is the pipeline's.
+  Camera camera = Camera::WeakPerspective();
   bool Check(std::string* error) const;
 };
 

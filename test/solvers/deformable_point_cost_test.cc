@@ -19,14 +19,17 @@ Eigen::Matrix3Xd Basis() {
 }  // namespace
 
 TEST_CASE("DeformablePointCost has the Jacobian of finite differences", "[solvers]") {
-  std::unique_ptr<ceres::CostFunction> cost(
-      facetrack::DeformablePointCost::Create({0.2, 0.3, 0.1}, Basis(), {330.0, 215.0}));
-  const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
-  const double coefficients[2] = {0.3, -0.4};
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, coefficients}, &log);
-  INFO(log);
-  CHECK(agrees);
+  for (const facetrack::Camera& camera : {facetrack::Camera::WeakPerspective(),
+                                         facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0)}) {
+    std::unique_ptr<ceres::CostFunction> cost(
+        facetrack::DeformablePointCost::Create({0.2, 0.3, 0.1}, Basis(), {330.0, 215.0}, camera));
+    const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
+    const double coefficients[2] = {0.3, -0.4};
+    std::string log;
+    const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, coefficients}, &log);
+    INFO(camera.Describe() << "\n" << log);
+    CHECK(agrees);
+  }
 }
 
 TEST_CASE("CoefficientPriorCost has the Jacobian of finite differences", "[solvers]") {
@@ -49,7 +52,9 @@ TEST_CASE("Solve recovers a pose from projected points", "[solvers]") {
   for (int i = 0; i < 30; ++i) {
     const Eigen::Vector3d g(0.5 * std::sin(i * 1.3), 0.6 * std::cos(i * 0.7), 0.2 * std::sin(i * 2.1));
     problem.AddResidualBlock(
-        facetrack::DeformablePointCost::Create(g, no_basis, facetrack::ProjectWeakPerspective(truth, g)), nullptr,
+        facetrack::DeformablePointCost::Create(g, no_basis, facetrack::ProjectWeakPerspective(truth, g),
+                                              facetrack::Camera::WeakPerspective()),
+        nullptr,
         pose.data(), coefficients);
   }
   problem.SetParameterBlockConstant(coefficients);
