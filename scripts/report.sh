@@ -2,9 +2,10 @@
 # Writes docs/head_tracking_results.md from the runs of scripts/evaluate.sh
 # (those present): from the truth with each sequence's camera (truth_k,
 # truth_k_no_flow, truth_k_no_outliers: --true_camera --start_csv=build/synth),
-# from the truth as a user would (truth: no intrinsics; truth_prior:
-# --estimate_focal=false; truth_weak: --camera_model=weak), and from the
-# detector (full: the defaults; full_k, no_flow, no_outliers, full_weak):
+# from the truth as a user would (truth: no intrinsics; truth_est:
+# --estimate_focal; truth_weak: --camera_model=weak), and from the
+# detector (full: the defaults; full_k, full_est, no_flow, no_outliers,
+# full_weak):
 # the thesis's tables 4 to 9 on the standard synthetic set, the camera's
 # rows, and the real videos.
 set -euo pipefail
@@ -68,7 +69,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "- **From the truth** (\`--start_csv\`, runs named truth*): the tracker starts from the true pose of frame 1,"
   echo "  as the thesis does (section 5.1.1), and its errors are absolute. \`truth_k\` is also given each"
   echo "  sequence's camera (\`--true_camera\`, its \`<name>.camera.txt\`): what tracking itself adds. \`truth\`"
-  echo "  is given no intrinsics and estimates the focal length, as a user's run does."
+  echo "  is given no intrinsics, as a user's run is (the prior of one frame width); \`truth_est\` estimates it."
   echo "- **Detector start, aligned** (\`--first_frame\`): the whole system, with the tracker's error in its"
   echo "  first frame subtracted from every frame. A misplacement of the model on the head (too large, shifted)"
   echo "  does not subtract away: it turns and scales with the head, and under a pinhole it also puts the"
@@ -120,14 +121,14 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
       echo "## Off the optical axis: the head 12 cm to either side while it turns"
     fi
     echo
-    for run in truth_k truth truth_prior truth_weak; do
+    for run in truth_k truth truth_est truth_weak; do
       [ -d "$runs/$run" ] || continue
       echo "From the truth, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
       echo
       table "$run" "$folder"
       echo
     done
-    for run in full_k full full_weak; do
+    for run in full_k full full_est full_weak; do
       [ -d "$runs/$run" ] || continue
       echo "Detector start, aligned, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
       echo
@@ -195,7 +196,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth_k truth_k_no_flow truth_k_no_outliers truth truth_prior truth_weak full full_k full_prior \
+  for run in truth_k truth_k_no_flow truth_k_no_outliers truth truth_est truth_weak full full_k full_est \
     full_weak no_flow no_outliers mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")

@@ -57,8 +57,9 @@ struct PipelineOptions {
   CameraOptions camera;
   // A pinhole's focal length estimated from the video itself when none is
   // given (camera.fx == 0): from the key frames of the tracked head, once
-  // they span enough rotation, and used when it is trusted (docs/camera.md).
-  bool estimate_focal = true;
+  // they span enough rotation, and used when it is trusted. Off by default:
+  // its trusted estimates still miss by up to a fifth (docs/camera.md).
+  bool estimate_focal = false;
   FocalEstimatorOptions focal;
   bool Check(std::string* error) const;
 };

@@ -64,9 +64,10 @@ DEFINE_double(focal_px, 0.0, "Sets both --fx and --fy, pixels (0: not used).");
 DEFINE_double(focal_prior, 1.0,
               "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
               "view; docs/camera.md).");
-DEFINE_bool(estimate_focal, true,
+DEFINE_bool(estimate_focal, false,
             "Without --fx: estimate the focal length from the video once the head has turned 15 degrees, and use it "
-            "when it is trusted (docs/camera.md). false: keep --focal_prior.");
+            "when it is trusted. Experimental: its trusted estimates still miss by up to a fifth (docs/camera.md). "
+            "false: keep --focal_prior.");
 
 namespace facetrack {
 
