@@ -182,3 +182,16 @@ facetrack_cli_test(track_landmarks 0 "4 frames, tracked 4 .*camera pinhole fx=64
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/landmarks.csv
                    --landmarks)
 set_tests_properties(cli:track_landmarks PROPERTIES FIXTURES_REQUIRED synth_video)
+# An OpenCV calibration file's camera matrix as the intrinsics (its distortion is not modelled: a note says so).
+facetrack_cli_test(track_calibration 0 "camera pinhole fx=600.0 fy=610.0 cx=300.0 cy=250.0.*not modelled"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/calibrated.csv
+                   --calibration=${CMAKE_CURRENT_SOURCE_DIR}/data/calibration.yml)
+set_tests_properties(cli:track_calibration PROPERTIES FIXTURES_REQUIRED synth_video)
+facetrack_cli_test(track_calibration_missing 2 "--calibration=/nonexistent/cam.yml: no such file"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --calibration=/nonexistent/cam.yml)
+facetrack_cli_test(track_calibration_not_yaml 2 "not a calibration file OpenCV can read"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv
+                   --calibration=${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+facetrack_cli_test(track_calibration_and_fx 2 "--calibration gives the pinhole's intrinsics"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv
+                   --calibration=${CMAKE_CURRENT_SOURCE_DIR}/data/calibration.yml --fx=500)

@@ -4,6 +4,11 @@
 
 #include <gflags/gflags.h>
 
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
 #include "tools/common/csv.h"
 
 // Stage options (trackers/pipeline.h and the stage headers say what each means).
@@ -61,6 +66,10 @@ DEFINE_double(fy, 0.0, "Pinhole focal length along y, pixels (0: as fx).");
 DEFINE_double(cx, -1.0, "Pinhole principal point x, pixels (< 0: the frame's centre).");
 DEFINE_double(cy, -1.0, "Pinhole principal point y, pixels (< 0: the frame's centre).");
 DEFINE_double(focal_px, 0.0, "Sets both --fx and --fy, pixels (0: not used).");
+DEFINE_string(calibration, "",
+              "An OpenCV calibration file (YAML or XML, as cv::FileStorage writes it) whose camera_matrix (or K) "
+              "gives fx, fy, cx, cy, for frames of the size it was calibrated at; its lens distortion is not "
+              "modelled (docs/camera.md).");
 DEFINE_double(focal_prior, 1.0,
               "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
               "view; docs/camera.md).");
@@ -72,6 +81,44 @@ DEFINE_bool(estimate_focal, false,
 namespace facetrack {
 
 namespace {
+
+// fx, fy, cx, cy from an OpenCV calibration file's camera_matrix (or K).
+bool ReadCalibration(const std::string& path, CameraOptions* camera, std::string* error) {
+  if (!std::filesystem::is_regular_file(path)) {
+    *error = "--calibration=" + path + ": no such file";
+    return false;
+  }
+  cv::FileStorage file;
+  try {
+    file.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    *error = "--calibration=" + path + ": not a calibration file OpenCV can read (" + e.err + ")";
+    return false;
+  }
+  if (!file.isOpened()) {
+    *error = "--calibration=" + path + ": cannot open the calibration file";
+    return false;
+  }
+  cv::Mat k;
+  file["camera_matrix"] >> k;
+  if (k.empty()) file["K"] >> k;
+  if (k.rows != 3 || k.cols != 3) {
+    *error = "--calibration=" + path + ": no 3x3 camera_matrix (or K) in it";
+    return false;
+  }
+  k.convertTo(k, CV_64F);
+  camera->fx = k.at<double>(0, 0);
+  camera->fy = k.at<double>(1, 1);
+  camera->cx = k.at<double>(0, 2);
+  camera->cy = k.at<double>(1, 2);
+  cv::Mat distortion;
+  file["distortion_coefficients"] >> distortion;
+  if (!distortion.empty() && cv::countNonZero(distortion != 0.0) > 0) {
+    std::fprintf(stderr, "%s: its lens distortion is not modelled; the pinhole uses its camera matrix only\n",
+                 path.c_str());
+  }
+  return true;
+}
 
 bool CameraOptionsFromFlags(CameraOptions* camera, std::string* error) {
   if (FLAGS_camera_model == "pinhole") {
@@ -96,6 +143,14 @@ bool CameraOptionsFromFlags(CameraOptions* camera, std::string* error) {
   camera->cx = FLAGS_cx;
   camera->cy = FLAGS_cy;
   camera->focal_prior = FLAGS_focal_prior;
+  if (!FLAGS_calibration.empty()) {
+    if (given || FLAGS_cx >= 0.0 || FLAGS_cy >= 0.0 || camera->model == Camera::Model::kWeakPerspective) {
+      *error = "--calibration gives the pinhole's intrinsics: leave out --fx, --fy, --cx, --cy, --focal_px and "
+               "--camera_model=weak";
+      return false;
+    }
+    if (!ReadCalibration(FLAGS_calibration, camera, error)) return false;
+  }
   return camera->Check(error);
 }
 
