@@ -7,21 +7,6 @@
 
 namespace facetrack {
 
-bool Camera::Check(std::string* error) const {
-  if (!pinhole()) return true;
-  for (const auto& [name, f] : {std::pair{"fx", fx}, std::pair{"fy", fy}}) {
-    if (!(f >= 50.0 && f <= 1e5)) {
-      *error = std::string("camera ") + name + " must be in 50..100000 pixels, got " + std::to_string(f);
-      return false;
-    }
-  }
-  if (!std::isfinite(cx) || !std::isfinite(cy)) {
-    *error = "camera principal point must be finite, got (" + std::to_string(cx) + ", " + std::to_string(cy) + ")";
-    return false;
-  }
-  return true;
-}
-
 std::string Camera::Describe() const {
   if (!pinhole()) return "weak perspective";
   std::ostringstream out;

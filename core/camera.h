@@ -35,9 +35,6 @@ struct Camera {
     return c;
   }
   bool pinhole() const { return model == Model::kPinhole; }
-  // False and a message for a pinhole whose focal lengths are not in
-  // 50..100000 pixels or whose principal point is not finite.
-  bool Check(std::string* error) const;
   // "weak perspective" or "pinhole fx=... fy=... cx=... cy=...", for logs.
   std::string Describe() const;
 };

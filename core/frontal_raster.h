@@ -76,8 +76,8 @@ SurfaceGrid MakeSurfaceGrid(const FrontalRaster& raster, const Eigen::Vector2d& 
 // centre c. viewer is PoseCamera::Viewer(), homogeneous in the rotated frame:
 // the default (0, 0, 1, 0) is weak perspective's direction, so the test is
 // then (R n).z against n.z; a pinhole's centre makes it the test of the ray
-// from the camera (a head beside the optical axis shows more of one side). This does not
-// depend on the triangles' winding, which CANDIDE-3 does not keep consistent
+// from the camera (a head beside the optical axis shows more of one side).
+// This does not depend on the triangles' winding, which CANDIDE-3 does not keep consistent
 // (148 of its triangles wind clockwise seen from the front, 36 the other way).
 // Self-occlusion (the nose hiding a cheek) is not tested here.
 std::vector<bool> FrontFacingTriangles(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,

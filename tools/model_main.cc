@@ -127,8 +127,8 @@ int DeriveIbug68(const facetrack::CandideModel& model, const std::string& faces_
     const Eigen::Vector2d xy = sum[k] / static_cast<double>(used);
     const facetrack::SurfacePoint s = raster.Intersect(xy).value_or(PointUnder(frontal, model.triangles, all, xy));
     const Eigen::Vector3i& t = model.triangles[s.triangle];
-    std::printf("      {%d, {%.4f, %.4f, %.4f}},  // %d\n", s.triangle, s.barycentric[0], s.barycentric[1],
-                s.barycentric[2], k);
+    const Eigen::Vector3d w = s.barycentric.cwiseMax(0.0);  // No "-0.0000" in the table.
+    std::printf("      {%d, {%.4f, %.4f, %.4f}},  // %d\n", s.triangle, w[0], w[1], w[2], k);
     const Eigen::Vector3d g = s.On(model.vertices, model.triangles);
     char row[200];
     std::snprintf(row, sizeof(row), "| %d | %d (%d, %d, %d) | %.3f, %.3f, %.3f | %.3f, %.3f, %.3f |\n", k, s.triangle,

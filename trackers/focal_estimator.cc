@@ -63,6 +63,7 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
                 std::to_string(max_widths));
   }
   if (!(huber_px > 0.0)) return fail("huber_px must be > 0, got " + std::to_string(huber_px));
+  if (!(offset_sd > 0.0)) return fail("offset_sd must be > 0, got " + std::to_string(offset_sd));
   return solve.Check(error);
 }
 
@@ -156,7 +157,6 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   // At a bound the solution is the bound's, not the views'.
   const bool at_bound = focal <= options.min_widths * width * 1.001 || focal >= options.max_widths * width * 0.999;
   estimate.trusted = !at_bound && estimate.relative_sd <= options.max_relative_sd;
-  estimate.iterations = summary.iterations;
   estimate.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return estimate;
 }

@@ -12,10 +12,10 @@
 namespace facetrack {
 
 // The focal length from the video itself (docs/camera.md): key frames of
-// the tracked head, each its pose and the image points that optical flow
-// followed for the model's vertices, and one Ceres problem over them whose
-// parameters are every key frame's pose and one focal length shared by all
-// (solvers/focal_registration_cost.h). A head that turns shows the depth of
+// the tracked head, each its pose and the image points of the rigid
+// vertices' own tracks (the Pipeline's), and one Ceres problem over them
+// whose parameters are every key frame's pose, an offset per track and one
+// focal length shared by all (solvers/focal_registration_cost.h). A head that turns shows the depth of
 // the face in the perspective of each view, and the focal length is the one
 // that explains all the views with one rigid model.
 struct FocalEstimatorOptions {
@@ -40,8 +40,8 @@ struct FocalEstimatorOptions {
   bool Check(std::string* error) const;
 };
 
-// One key frame: the head's pose then, and the model's points (the shape at
-// that frame, model units) with the image points flow tracked for them.
+// One key frame: the head's pose then, and the model's points (the shape
+// where their tracks started, model units) with the tracks' image points.
 struct FocalKeyFrame {
   Pose pose;
   std::vector<int> tracks;  // Per point: which track (the same point in every key frame).
@@ -59,7 +59,6 @@ struct FocalEstimate {
   int key_frames = 0;
   double rms_px = 0.0;          // The points' residual at the solution.
   std::vector<Pose> poses;      // Each key frame's pose at the solution.
-  int iterations = 0;
   double time_ms = 0.0;         // The solve and the covariance.
   std::string Describe() const; // One line for the log.
 };

@@ -288,8 +288,7 @@ void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, cons
 void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   // Lucas-Kanade of the tracks themselves, on the flow's pyramids, until
   // the key frames are all taken. Each search starts where the flow's
-  // motion at the vertex takes the track, so that a small window on the
-  // finest two levels finds it (a quarter of the flow's cost a point).
+  // motion at the vertex takes the track, so two pyramid levels suffice.
   if (static_cast<int>(focal_key_frames_.size()) >= options_.focal.max_key_frames) return;
   focal_guesses_.resize(focal_tracks_.size());
   for (int i = 0; i < model_.NumVertices(); ++i) {

@@ -46,10 +46,8 @@ struct PipelineOptions {
   // expressions move (on triangles of the mouth's and eyebrows' unit
   // vertices in use); they follow the units either way. 1 counts them as
   // the others, 0 leaves them out. Below 1 the feature trackers' errors
-  // pull the pose less and the points still hold it: at 0.65, from the
-  // truth, the set's e_rot is 0.84 against 0.88 deg at 1 (2026-12-18;
-  // docs/decisions.md, "Expression points weighted").
-  // In [0, 1].
+  // pull the pose less and the points still hold it (docs/decisions.md,
+  // "Expression points weighted", measures the weights). In [0, 1].
   double expression_point_weight = 0.65;
   // The camera every stage fits with, resolved at the first frame of each
   // size (core/camera.h): a pinhole by default, weak perspective for the
@@ -58,7 +56,8 @@ struct PipelineOptions {
   // A pinhole's focal length estimated from the video itself when none is
   // given (camera.fx == 0): from the key frames of the tracked head, once
   // they span enough rotation, and used when it is trusted. Off by default:
-  // its trusted estimates still miss by up to a fifth (docs/camera.md).
+  // its own spread is not yet a reliable measure of its error
+  // (docs/camera.md).
   bool estimate_focal = false;
   FocalEstimatorOptions focal;
   bool Check(std::string* error) const;
@@ -178,7 +177,7 @@ class Pipeline {
   bool tracking_ = false;
   cv::Size frame_size_;
   Camera camera_;  // options_.camera resolved for frame_size_, its focal length estimated later when not given.
-  bool estimating_focal_ = false;  // camera_'s focal length is still to be estimated.
+  bool estimating_focal_ = false;  // camera_'s focal length is estimated from the video (not given).
   std::vector<FocalKeyFrame> focal_key_frames_;
   Eigen::Matrix3Xd focal_track_points_;             // The shape when the tracks started, model units.
   std::vector<Eigen::Vector2d> focal_tracks_;       // Per vertex: its image point now.

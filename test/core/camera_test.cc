@@ -2,6 +2,7 @@
 
 #include "core/camera.h"
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -167,6 +168,8 @@ TEST_CASE("CameraOptions resolve the intrinsics from the frame and refuse absurd
   options.focal_prior = 0.0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("focal_prior") != std::string::npos);
-  CHECK_FALSE(Camera::Pinhole(600.0, 600.0, std::nan(""), 240.0).Check(&error));
+  options = CameraOptions();
+  options.cx = std::nan("");
+  CHECK_FALSE(options.Check(&error));
   CHECK(error.find("principal point") != std::string::npos);
 }

@@ -46,8 +46,8 @@ class TrackingCsvWriter {
  public:
   // au_names: column names without the au_ prefix. with_occluded: the ground
   // truth's extra column. with_camera_pose: OpenFace's pose_Tx, pose_Ty,
-  // pose_Tz, pose_Rx, pose_Ry, pose_Rz after the AUs. num_vertices > 0 adds
-  // x_0.., y_0.. columns.
+  // pose_Tz, pose_Rx, pose_Ry, pose_Rz after the AUs. num_points > 0 adds
+  // x_0.., y_0.. columns (the vertices or the 68 landmarks).
   TrackingCsvWriter(std::string path, std::vector<std::string> au_names, bool with_occluded, bool with_camera_pose,
                     int num_points = 0);
   ~TrackingCsvWriter();  // Without Close(), the temporary file is removed.

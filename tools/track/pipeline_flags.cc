@@ -75,7 +75,7 @@ DEFINE_double(focal_prior, 1.0,
               "view; docs/camera.md).");
 DEFINE_bool(estimate_focal, false,
             "Without --fx: estimate the focal length from the video once the head has turned 15 degrees, and use it "
-            "when it is trusted. Experimental: its trusted estimates still miss by up to a fifth (docs/camera.md). "
+            "when it is trusted. Experimental (docs/camera.md). "
             "false: keep --focal_prior.");
 
 namespace facetrack {
