@@ -11,6 +11,9 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
+# dlib's 68-point shape predictor places the model on the face (docs/placement.md).
+# OFF builds with the design's packages alone and places by Viola-Jones' eyes.
+option(FACETRACK_WITH_DLIB "Build the 68-point landmark placement (Debian's libdlib-dev)" ON)
 include(FacetrackDependencies)  # find_package of every dependency, one place
 include(FacetrackHelpers)
 

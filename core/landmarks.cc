@@ -129,4 +129,12 @@ const std::array<SurfacePoint, 68>& Ibug68SurfacePoints() {
   return kPoints;
 }
 
+std::vector<Eigen::Vector2d> ProjectIbug68(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                           const PoseCamera<double>& view) {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(68);
+  for (const SurfacePoint& s : Ibug68SurfacePoints()) points.push_back(view.Project(s.On(shape, triangles)));
+  return points;
+}
+
 }  // namespace facetrack

@@ -4,6 +4,7 @@
 #include <array>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/frontal_raster.h"
 
 namespace facetrack {
@@ -28,6 +29,11 @@ const std::vector<LandmarkCorrespondence>& Ibug68ToCandide();
 // annotated photos (docs/landmarks.md, "The 68 points on the surface"); the
 // jaw line (0-16) lies on the model's outline.
 const std::array<SurfacePoint, 68>& Ibug68SurfacePoints();
+
+// The 68 points of Ibug68SurfacePoints() on a shape (3 x N vertices), seen
+// through `view`: projected also where their triangle faces away.
+std::vector<Eigen::Vector2d> ProjectIbug68(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                           const PoseCamera<double>& view);
 
 // The observation of a correspondence: the landmark or the mean of two.
 inline Eigen::Vector2d CorrespondencePoint(const LandmarkCorrespondence& c, const std::vector<Eigen::Vector2d>& pts) {

@@ -16,6 +16,7 @@ PACKAGES=(
   libgoogle-glog-dev          # glog 0.6
   libgflags-dev               # gflags 2.2
   catch2                      # Catch2 2.13
+  libdlib-dev libdlib-data    # dlib 19.24 and its 68-point model: the landmark placement (FACETRACK_WITH_DLIB)
   clang libclang-rt-14-dev    # the fuzz targets (scripts/fuzz.sh): libFuzzer and clang's sanitizers
 )
 

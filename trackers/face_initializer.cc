@@ -90,7 +90,25 @@ bool FaceInitializerOptions::Check(std::string* error) const {
     *error = "mouth_shape_factor must be > 0";
     return false;
   }
-  return true;
+  if (!(max_landmark_rms > 0.0)) {
+    *error = "max_landmark_rms must be > 0, got " + std::to_string(max_landmark_rms);
+    return false;
+  }
+  return landmark_fit.Check(error);
+}
+
+LandmarkFitOptions FaceInitializerOptions::DefaultPlacementFit() {
+  LandmarkFitOptions fit;
+  // A detector's points: about 2 px of noise at 640x480, a few far off
+  // where the face turns or is covered (docs/placement.md).
+  fit.robust_loss_px = 4.0;
+  fit.hold_tilt = true;
+  // One frame's points tell the face's proportions from its pose poorly:
+  // of the identity, only eq. 18's mouth unit, as the eyes' placement
+  // (docs/placement.md measures the full identity).
+  fit.shape_units = {"mouth_vertical_position"};
+  fit.solve.max_iterations = 20;
+  return fit;
 }
 
 Eigen::Vector3d ModelRightEye(const CandideModel& model) {
@@ -152,7 +170,99 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
       if (!LoadCascade(CascadePath(options.cascade_dir, name), &classifiers->back(), error)) return false;
     }
   }
-  return LoadCascade(CascadePath(options.cascade_dir, options.redetect_face_cascade), &redetect_face_, error);
+  if (!LoadCascade(CascadePath(options.cascade_dir, options.redetect_face_cascade), &redetect_face_, error)) {
+    return false;
+  }
+  landmarks_ = LandmarkDetector();
+  return !options.use_landmarks || landmarks_.Load(options.landmark_model, error);
+}
+
+std::optional<FaceInitialization> FaceInitializer::Place(const cv::Mat& gray, const CandideModel& model,
+                                                         const Camera& camera, const cv::Rect& roi,
+                                                         double expected_face_px, int failed_tries, cv::Rect* seen_face,
+                                                         bool seen_before) {
+  if (!uses_landmarks()) {
+    return Detect(gray, model, camera, roi, expected_face_px, failed_tries, seen_face, seen_before);
+  }
+  const std::optional<cv::Rect> face = FindFace(gray, roi, expected_face_px, failed_tries);
+  if (!face) return std::nullopt;
+  if (auto placed = PlaceOnLandmarks(gray, model, camera, *face)) return placed;
+  // A face the landmarks cannot place (dlib's detector does not confirm
+  // it, or the fit fails: a head turned far, at a re-acquisition): the
+  // eyes' placement, which refuses what has no pair of eyes.
+  return Detect(gray, model, camera, roi, expected_face_px, failed_tries, seen_face, seen_before);
+}
+
+std::optional<cv::Rect> FaceInitializer::FindFace(const cv::Mat& gray, const cv::Rect& roi, double expected_face_px,
+                                                  int failed_tries) {
+  CHECK_EQ(gray.type(), CV_8UC1);
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  cv::Rect face;
+  bool face_found = false;
+  // The searches of Detect(), faces only (Search::seen_face).
+  const auto search = [&](Search s) {
+    s.seen_face = &face;
+    DetectIn(gray, CandideModel(), Camera(), s, &face_found);
+    return !face.empty();
+  };
+  const bool redetection = !roi.empty() && expected_face_px > 0.0;
+  if (!redetection) {
+    if (search({frame, 0.0, 0, false, 0})) return face;
+    return std::nullopt;
+  }
+  if ((failed_tries + 1) % options_.redetect_full_search_every == 0) {
+    if (search({frame, 0.0, 0, true, 0})) return face;
+    return std::nullopt;
+  }
+  const cv::Rect region = roi & frame;
+  if (region.width >= options_.min_face_px && region.height >= options_.min_face_px &&
+      search({region, expected_face_px, options_.redetect_face_px, true, 0})) {
+    return face;
+  }
+  if (search({frame, expected_face_px, options_.redetect_wide_face_px, true, 0})) return face;
+  return std::nullopt;
+}
+
+std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Mat& gray, const CandideModel& model,
+                                                                    const Camera& camera, const cv::Rect& face) const {
+  // The cascade's box confirmed by the detector the predictor was trained
+  // with, in whose box it then runs: the cascades' false faces (in noise,
+  // in the background) are refused here (docs/placement.md).
+  const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face);
+  if (!box) return std::nullopt;
+  return PlaceOnPoints(model, camera, landmarks_.Predict(gray, *box), face);
+}
+
+std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const CandideModel& model, const Camera& camera,
+                                                                 const std::vector<Eigen::Vector2d>& points,
+                                                                 const cv::Rect& face, const Pose* start) const {
+  LandmarkFitOptions options = options_.landmark_fit;
+  options.camera = camera;
+  LandmarkFit fit;
+  std::string error;
+  if (!FitModelToLandmarks(model, points, options, &fit, &error, start)) return std::nullopt;
+  FaceInitialization init;
+  init.right_eye = cv::Point2d(0.5 * (points[36] + points[39]).x(), 0.5 * (points[36] + points[39]).y());
+  init.left_eye = cv::Point2d(0.5 * (points[42] + points[45]).x(), 0.5 * (points[42] + points[45]).y());
+  const double eye_distance = std::hypot(init.left_eye.x - init.right_eye.x, init.left_eye.y - init.right_eye.y);
+  init.landmark_rms = fit.rms_px / std::max(eye_distance, 1.0);
+  if (init.landmark_rms > options_.max_landmark_rms) return std::nullopt;
+  init.pose = fit.pose;
+  init.shape = fit.shape;
+  const int mouth_unit = model.FindShapeUnit("mouth_vertical_position");
+  init.mouth_shape = mouth_unit >= 0 ? fit.shape[mouth_unit] : 0.0;
+  init.mouth_model_y = kModelLipLineY;
+  init.face = face;
+  init.landmarks = points;
+  return init;
+}
+
+double LandmarkDisagreement(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& reference) {
+  const double eye_distance =
+      (0.5 * (reference[42] + reference[45]) - 0.5 * (reference[36] + reference[39])).norm();
+  double sum = 0.0;
+  for (int i = 17; i < 68; ++i) sum += (points[i] - reference[i]).norm();
+  return sum / 51.0 / std::max(eye_distance, 1.0);
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,

@@ -10,6 +10,8 @@
 #include "core/candide_model.h"
 #include "core/camera.h"
 #include "core/pose.h"
+#include "trackers/landmark_detector.h"
+#include "trackers/landmark_fit.h"
 
 namespace facetrack {
 
@@ -70,7 +72,21 @@ struct FaceInitializerOptions {
   // Where the every-size search splits, full-frame pixels: 80 gives two
   // halves of 4 to 6 ms at 640x480 where the whole took 14. >= 24.
   double redetect_split_face_px = 80.0;
+  // The placement (docs/placement.md): from 68 landmarks, dlib's predictor
+  // in the face box and a fit of the pose, the shape units and the
+  // expression to them (LandmarkFitOptions, through the pipeline's camera);
+  // false: eq. 14-18 from the eyes, the thesis's. By default the landmarks
+  // where the build has dlib.
+  bool use_landmarks = LandmarkDetector::Available();
+  std::string landmark_model = kDefaultLandmarkModel;
+  LandmarkFitOptions landmark_fit = DefaultPlacementFit();
+  // A placement whose fit leaves the landmarks further than this share of
+  // their eye distance (RMS) is refused: the predictor lost in a wrong box,
+  // or a face the model with its tilt held cannot follow. > 0.
+  double max_landmark_rms = 0.25;
   bool Check(std::string* error) const;
+  // The placement's fit: robust, and fewer iterations than a photo's.
+  static LandmarkFitOptions DefaultPlacementFit();
 };
 
 // What initialisation found (thesis section 4.2.1).
@@ -80,14 +96,53 @@ struct FaceInitialization {
   cv::Rect face;                    // The Viola-Jones face box, full-frame pixels.
   cv::Point2d right_eye, left_eye;  // Subject's right (image left) and left eye centres.
   double mouth_model_y = 0.0;       // Where the lip line was found, model units.
+  // A landmark placement's: every shape unit (sigma of eq. 5, mouth_shape
+  // among them), the 68 points and the fit's RMS in eye distances. Empty
+  // and 0 for the eyes' placement.
+  Eigen::VectorXd shape;
+  std::vector<Eigen::Vector2d> landmarks;
+  double landmark_rms = 0.0;
 };
 
 // Viola-Jones face and eye detection, then the model's placement. Holds only
 // the loaded cascades: no per-frame state.
 class FaceInitializer {
  public:
-  // Loads the cascades; false with a message naming the file that failed.
+  // Loads the cascades (and the landmark model when options.use_landmarks);
+  // false with a message naming the file that failed.
   bool Load(const FaceInitializerOptions& options, std::string* error);
+  bool uses_landmarks() const { return landmarks_.loaded(); }
+
+  // The placement the options choose: Detect() from the eyes, or a face box
+  // (FindFace) and PlaceOnLandmarks(), with Detect() where that fails; the
+  // same arguments as Detect().
+  std::optional<FaceInitialization> Place(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
+                                          const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
+                                          int failed_tries = 0, cv::Rect* seen_face = nullptr,
+                                          bool seen_before = false);
+
+  // The largest face in an 8-bit grey frame, its Viola-Jones box: the whole
+  // frame at every size without roi; with roi and expected_face_px, a
+  // re-detection: roi at about that size, then the whole frame at about that
+  // size, the whole frame at every size on every redetect_full_search_every-th try.
+  std::optional<cv::Rect> FindFace(const cv::Mat& gray, const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
+                                   int failed_tries = 0);
+
+  // The model placed on the 68 landmarks of the face in a Viola-Jones box:
+  // the box confirmed by dlib's face detector (LandmarkDetector::Confirm),
+  // the predictor in its box, then PlaceOnPoints(). Needs uses_landmarks().
+  std::optional<FaceInitialization> PlaceOnLandmarks(const cv::Mat& gray, const CandideModel& model,
+                                                     const Camera& camera, const cv::Rect& face) const;
+  // The model fitted to 68 points (from `start` when given, else from their
+  // eyes). Nothing when the fit does not converge or leaves the points too
+  // far (max_landmark_rms). face: the box to remember (may be empty).
+  std::optional<FaceInitialization> PlaceOnPoints(const CandideModel& model, const Camera& camera,
+                                                  const std::vector<Eigen::Vector2d>& points, const cv::Rect& face,
+                                                  const Pose* start = nullptr) const;
+  // The predictor alone, in the box of 68 points (the tracked mesh's).
+  std::vector<Eigen::Vector2d> PredictNear(const cv::Mat& gray, const std::vector<Eigen::Vector2d>& points) const {
+    return landmarks_.Predict(gray, LandmarkBoxFromPoints(points));
+  }
 
   // Looks for a face with two eyes in an 8-bit grey frame; nothing when there
   // is none (or the eyes are not found: the caller tries again on the next
@@ -136,6 +191,7 @@ class FaceInitializer {
                                              const Search& search,
                                              bool* face_found);
   FaceInitializerOptions options_;
+  LandmarkDetector landmarks_;
   std::vector<cv::CascadeClassifier> faces_;
   cv::CascadeClassifier redetect_face_;
   std::vector<cv::CascadeClassifier> eyes_;
@@ -144,6 +200,11 @@ class FaceInitializer {
 // eq. 14-17 on two eye centres (image pixels): roll, scale and translation of
 // the frontal model whose eye centres land on them. Exposed for tests.
 Pose PoseFromEyes(const CandideModel& model, const cv::Point2d& right_eye, const cv::Point2d& left_eye);
+
+// How far apart two sets of the 68 points are: the mean distance over the
+// points inside the face (17-67; the jaw line depends on the outline) in
+// eye distances of `reference` (the means of its eye corners).
+double LandmarkDisagreement(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& reference);
 
 // The model's eye centres (subject's right, left): the means of the eye corners.
 Eigen::Vector3d ModelRightEye(const CandideModel& model);

@@ -15,6 +15,11 @@ bool LandmarkFitOptions::Check(std::string* error) const {
     *error = "landmark fit: prior and landmark standard deviations must be > 0";
     return false;
   }
+  if (!(robust_loss_px >= 0.0) || !(rotation_prior_deg >= 0.0)) {
+    *error = "landmark fit: robust_loss_px and rotation_prior_deg must be >= 0, got " +
+             std::to_string(robust_loss_px) + " and " + std::to_string(rotation_prior_deg);
+    return false;
+  }
   return solve.Check(error);
 }
 
@@ -44,7 +49,8 @@ Pose InitialPose(const CandideModel& model, const std::vector<Eigen::Vector2d>& 
 }  // namespace
 
 bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vector2d>& landmarks,
-                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error) {
+                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error,
+                         const Pose* start) {
   CHECK(fit != nullptr);
   CHECK(error != nullptr);
   if (!options.Check(error)) return false;
@@ -88,21 +94,30 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
     for (const auto& [vertex, delta] : unit.displacements) basis[vertex].col(j) += delta;
   }
 
-  Pose pose = InitialPose(model, landmarks);
+  Pose pose = start != nullptr ? *start : InitialPose(model, landmarks);
+  const Pose prior = pose;  // rx = ry = 0 without a start.
   Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(k);
   ceres::Problem problem;
   const double inv_sigma = 1.0 / options.landmark_stddev_px;
   for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
-    // Scale the residual by 1/sigma so the prior is weighed in the same units.
+    // Scale the residual by 1/sigma so the prior is weighed in the same units
+    // (Huber's loss, where asked for, on the distance in pixels before that).
+    ceres::LossFunction* robust =
+        options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
     problem.AddResidualBlock(
         DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex], CorrespondencePoint(c, landmarks),
                                     options.camera),
-        new ceres::ScaledLoss(nullptr, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(), coefficients.data());
+        new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(), coefficients.data());
   }
   Eigen::VectorXd stddev(k);
   for (int j = 0; j < k; ++j) stddev[j] = free[j].stddev;
   problem.AddResidualBlock(new CoefficientPriorCost(stddev), nullptr, coefficients.data());
+  if (options.rotation_prior_deg > 0.0) {
+    problem.AddResidualBlock(
+        TiltPriorCost::Create(prior.rx(), prior.ry(), options.rotation_prior_deg * M_PI / 180.0), nullptr, pose.data());
+  }
   problem.SetParameterLowerBound(pose.data(), Pose::kScale, 1e-6);
+  if (options.hold_tilt) problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
 
   fit->summary = Solve(options.solve, &problem);
   if (!fit->summary.usable) {

@@ -31,6 +31,17 @@ struct LandmarkFitOptions {
   double shape_prior_stddev = 0.5;      // Gaussian prior on each shape parameter, CANDIDE units. > 0.
   double animation_prior_stddev = 0.3;  // The same for each animation parameter. > 0.
   double landmark_stddev_px = 2.0;      // Landmark noise the prior is weighed against, pixels. > 0.
+  // Huber's loss on each landmark's distance beyond this many pixels (a
+  // detector's stray point, a jaw point the turned head hides); 0: plain
+  // least squares. >= 0.
+  double robust_loss_px = 0.0;
+  // A Gaussian prior on the head's tilt and turn (rx, ry) around the start's
+  // (0 without one), degrees; 0: none. One frame's 2D points hardly tell a
+  // turn from the face's own proportions (docs/placement.md). >= 0.
+  double rotation_prior_deg = 0.0;
+  // rx and ry held at the start's (0 without one): the placement's choice,
+  // as eq. 14-17 assume a frontal face (docs/placement.md).
+  bool hold_tilt = false;
   SolveOptions solve{50};               // The fit runs once per photo: more iterations than tracking.
   // The camera the landmarks were seen through: a photo's is unknown, and
   // weak perspective fits it; a video frame's is the pipeline's.
@@ -51,8 +62,10 @@ struct LandmarkFit {
 // landmarks through Ibug68ToCandide(), as one Ceres problem of
 // DeformablePointCost residuals and a CoefficientPriorCost. Started from the
 // 2D similarity that maps the model's eye corners onto the landmarks'.
-// Returns false with a message for bad options or not 68 landmarks.
+// With `start`, from that pose instead. Returns false with a message for bad
+// options or not 68 landmarks.
 bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vector2d>& landmarks,
-                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error);
+                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error,
+                         const Pose* start = nullptr);
 
 }  // namespace facetrack

@@ -10,6 +10,7 @@
 
 #include "core/frontal_raster.h"
 #include "core/image_sampling.h"
+#include "core/landmarks.h"
 
 namespace facetrack {
 namespace {
@@ -93,6 +94,13 @@ bool PipelineOptions::Check(std::string* error) const {
   }
   if (!(smooth_sigma_px >= 0.0 && smooth_sigma_px <= 10.0)) {
     *error = "smooth_sigma_px must be in 0..10";
+    return false;
+  }
+  if (drift_check_every < 0 || drift_check_soon < 1 || drift_checks < 1 || !(max_drift_eye_distances > 0.0) ||
+      !(drift_check_confidence >= 0.0 && drift_check_confidence <= 1.0)) {
+    *error = "drift checks: drift_check_every must be >= 0 (got " + std::to_string(drift_check_every) +
+             "), drift_check_soon and drift_checks >= 1 (got " + std::to_string(drift_check_soon) + ", " +
+             std::to_string(drift_checks) + "), max_drift_eye_distances > 0 and drift_check_confidence in [0, 1]";
     return false;
   }
   return true;
@@ -219,8 +227,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   }
   const std::optional<FaceInitialization> found =
       start_pose_ ? initializer_.PlaceAt(gray, camera_, *start_pose_)
-                  : initializer_.Detect(gray, model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
-                                        seen_before);
+                  : initializer_.Place(gray, model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
+                                       seen_before);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
     ++failed_detections_;
@@ -228,16 +236,28 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   }
   failed_detections_ = 0;
   seen_face_ = cv::Rect();
-  shape_params_.setZero();
-  shape_params_[mouth_shape_unit_] = found->mouth_shape;  // eq. 18
+  // For a later re-detection's size (a given start has no box: kept as it was).
+  if (!start_pose_) face_box_per_scale_ = found->face.width / found->pose.scale();
+  start_pose_.reset();
+  const bool placed = AdoptPlacement(*found, gray, smooth, result);
+  result->initialized = placed;
+  return placed;
+}
+
+bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth,
+                              FrameResult* result) {
+  // The landmarks' identity, or eq. 18's mouth unit alone.
+  if (found.shape.size() == shape_params_.size()) {
+    shape_params_ = found.shape;
+  } else {
+    shape_params_.setZero();
+    shape_params_[mouth_shape_unit_] = found.mouth_shape;  // eq. 18
+  }
   animation_params_.setZero();
   shape_ = model_.Deform(shape_params_, animation_params_);
-  pose_ = found->pose;
+  pose_ = found.pose;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
-  // For a later re-detection's size (a given start has no box: kept as it was).
-  if (!start_pose_) face_box_per_scale_ = found->face.width / pose_.scale();
-  start_pose_.reset();
   template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, camera_, options_.templ.grid,
                                   deformable_, options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
@@ -262,7 +282,8 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
     flow_reference_mean_ = mean[0];
     flow_reference_std_ = stddev[0];
   }
-  result->initialized = tracking_;
+  frames_to_drift_check_ = options_.drift_check_every;
+  drift_strikes_ = 0;
   result->success = tracking_;
   result->pose = pose_;
   result->confidence = tracking_ ? 1.0 : 0.0;
@@ -342,6 +363,30 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   pose_ = estimate.poses.back();
   result->pose = pose_;
   result->focal_updated = true;
+}
+
+void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
+  if (result->confidence < options_.drift_check_confidence) {
+    frames_to_drift_check_ = std::min(frames_to_drift_check_, options_.drift_check_soon);
+  }
+  if (--frames_to_drift_check_ > 0) return;
+  frames_to_drift_check_ = options_.drift_check_every;
+  const auto t0 = Clock::now();
+  const std::vector<Eigen::Vector2d> mesh = ProjectIbug68(shape_, model_.triangles, PoseCamera<double>(pose_.data(), camera_));
+  const std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(gray, mesh);
+  result->drift_checked = true;
+  result->drift = LandmarkDisagreement(mesh, seen);
+  drift_strikes_ = result->drift > options_.max_drift_eye_distances ? drift_strikes_ + 1 : 0;
+  if (drift_strikes_ >= options_.drift_checks) {
+    // Placed again on this frame's points, from the tracked pose.
+    if (const std::optional<FaceInitialization> found =
+            initializer_.PlaceOnPoints(model_, camera_, seen, last_face_, &pose_)) {
+      result->replaced = AdoptPlacement(*found, gray, smooth, result);
+      result->lost = !result->replaced;
+    }
+    drift_strikes_ = 0;
+  }
+  result->timings.detect_ms += MsSince(t0);
 }
 
 cv::Mat Pipeline::NeutralMouthImage() const {
@@ -535,8 +580,10 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       if (acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(&result);
       // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
       if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
+      // 5. The landmarks' drift check.
+      if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(gray, smooth, &result);
     } else {
-      // 5. Lost: re-locate the head in this same frame and restart both trackers.
+      // 6. Lost: re-locate the head in this same frame and restart both trackers.
       if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
         // The pyramid was brought to the old face's light; the new reference is this frame as it is.
         BuildFlowPyramidForFace(gray, FlowGain());

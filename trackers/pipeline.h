@@ -60,6 +60,20 @@ struct PipelineOptions {
   // (docs/camera.md).
   bool estimate_focal = false;
   FocalEstimatorOptions focal;
+  // Drift checks, with the landmark placement (init.use_landmarks;
+  // docs/placement.md): every drift_check_every-th tracked frame (0: never,
+  // the default: on the synthetic set the re-placements of turned heads
+  // cost more than the drift they mend),
+  // and within drift_check_soon frames of one whose confidence is below
+  // drift_check_confidence, the 68-point predictor runs in the tracked face's
+  // box; when the mesh's points are further from its points than
+  // max_drift_eye_distances (LandmarkDisagreement) in drift_checks checks
+  // in a row, the model is placed again on that frame's points.
+  int drift_check_every = 0;               // >= 0.
+  int drift_check_soon = 3;                // >= 1.
+  double drift_check_confidence = 0.8;     // In [0, 1].
+  double max_drift_eye_distances = 0.15;   // > 0.
+  int drift_checks = 2;                    // >= 1.
   bool Check(std::string* error) const;
 };
 
@@ -76,6 +90,9 @@ struct FrameResult {
   double motion_px = 0.0;       // d_optflow (eq. 36).
   bool reprojected = false;     // The flow points were re-projected from the refined pose.
   bool focal_updated = false;   // This frame's focal estimate was trusted: camera() has its focal length from now on.
+  bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
+  double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
+  bool replaced = false;        // The check re-placed the model on the landmarks (initialized is not set).
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
@@ -138,6 +155,11 @@ class Pipeline {
 
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  // The model, its templates and the flow's points made anew at a placement.
+  bool AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth,
+                      FrameResult* result);
+  // The drift check of a tracked frame (PipelineOptions::drift_check_every).
+  void CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
   // has turned far enough, estimates again and, when trusted, uses it.
   void UpdateFocalEstimate(FrameResult* result);
@@ -213,6 +235,8 @@ class Pipeline {
   int bad_frames_ = 0;
   std::optional<Pose> start_pose_;  // StartAt()'s pose, until the frame that places the model there.
   int failed_detections_ = 0;  // Detector frames without a face since the last placement (the search schedule).
+  int frames_to_drift_check_ = 0;  // Tracked frames until the next drift check.
+  int drift_strikes_ = 0;          // Drift checks in a row that found the mesh off the landmarks.
   cv::Rect seen_face_;         // A face the last (every-size) try found, its eyes not yet searched for.
   cv::Rect last_face_;
   // The Viola-Jones box's width per unit of pose scale when the model was

@@ -195,3 +195,16 @@ facetrack_cli_test(track_calibration_not_yaml 2 "not a calibration file OpenCV c
 facetrack_cli_test(track_calibration_and_fx 2 "--calibration gives the pinhole's intrinsics"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv
                    --calibration=${CMAKE_CURRENT_SOURCE_DIR}/data/calibration.yml --fx=500)
+# The placement: a name that is none of the three; a landmark model that is
+# not there is an error before any frame (without dlib: a build without it).
+facetrack_cli_test(track_init_unknown 2 "--init=eyes: use landmarks, viola_jones or default"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --init=eyes)
+if(FACETRACK_WITH_DLIB)
+  set(missing_model_message "/nonexistent/model.dat: no such landmark model file .Debian package libdlib-data")
+else()
+  set(missing_model_message "built without dlib")
+endif()
+facetrack_cli_test(track_landmark_model_missing 1 "${missing_model_message}"
+                   ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/no_model.csv
+                   --init=landmarks --landmark_model=/nonexistent/model.dat)
+set_tests_properties(cli:track_landmark_model_missing PROPERTIES FIXTURES_REQUIRED synth_video)

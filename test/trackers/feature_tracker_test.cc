@@ -317,6 +317,10 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
   for (const auto& [hold, glitch] : cases) {
     facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
+    // The eyes' placement and eq. 18's lip line, on which the hold's
+    // glitches were chosen: the landmarks' mouth unit starts the jaw
+    // elsewhere (docs/placement.md).
+    options.init.use_landmarks = false;
     if (!hold) options.mouth.hold_ratio = 0.0;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;

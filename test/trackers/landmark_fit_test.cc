@@ -109,3 +109,74 @@ TEST_CASE("The 68 surface points land on each annotated photo's landmarks once t
     CHECK(jaw[jaw.size() / 2] < 0.12);
   }
 }
+
+TEST_CASE("Through a pinhole the landmark fit recovers a pose from noisy landmarks with outliers",
+          "[trackers][landmarks]") {
+  // A detector's points: 1 px of noise, and four of the 37 used 25 px off
+  // (a hand over the jaw, a stray eyebrow point).
+  const facetrack::CandideModel& m = Candide();
+  const facetrack::Camera camera = facetrack::Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
+  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m.shape_units.size());
+  sigma[m.FindShapeUnit("mouth_vertical_position")] = 0.3;
+  const Eigen::VectorXd alpha = Eigen::VectorXd::Zero(m.animation_units.size());
+  const facetrack::Pose truth(0.12, -0.25, 0.1, 150.0, 360.0, 220.0);
+  const Eigen::Matrix3Xd shape = m.Deform(sigma, alpha);
+  std::vector<Eigen::Vector2d> landmarks(68, Eigen::Vector2d::Zero());
+  const facetrack::PoseCamera<double> view(truth.data(), camera);
+  std::srand(7);
+  auto noise = [] { return (std::rand() / static_cast<double>(RAND_MAX) - 0.5) * 2.0 * 1.7; };  // sd 1 px
+  for (const facetrack::LandmarkCorrespondence& c : facetrack::Ibug68ToCandide()) {
+    const Eigen::Vector2d p = view.Project(Eigen::Vector3d(shape.col(c.vertex)));
+    for (int l : c.landmarks) {
+      if (l >= 0) landmarks[l] = p + Eigen::Vector2d(noise(), noise());
+    }
+  }
+  for (int l : {0, 2, 19, 57}) landmarks[l] += Eigen::Vector2d(25.0, -18.0);
+
+  facetrack::LandmarkFitOptions options;
+  options.camera = camera;
+  options.shape_units = {"mouth_vertical_position"};
+  options.landmark_stddev_px = 1.0;
+  auto error_of = [&](const facetrack::LandmarkFitOptions& o) {
+    facetrack::LandmarkFit fit;
+    std::string error;
+    REQUIRE(facetrack::FitModelToLandmarks(m, landmarks, o, &fit, &error));
+    double worst_deg = 0.0;
+    for (int k = 0; k < 3; ++k) worst_deg = std::max(worst_deg, std::abs(fit.pose.params[k] - truth.params[k]) * 57.2958);
+    INFO("worst axis " << worst_deg << " deg, scale " << fit.pose.scale() << ", mouth unit "
+                       << fit.shape[m.FindShapeUnit("mouth_vertical_position")]);
+    return std::make_pair(worst_deg, fit);
+  };
+  facetrack::LandmarkFitOptions robust = options;
+  robust.robust_loss_px = 3.0;
+  const auto [robust_deg, fit] = error_of(robust);
+  CHECK(robust_deg < 1.5);
+  CHECK(fit.pose.scale() == Approx(truth.scale()).epsilon(0.01));
+  CHECK(std::abs(fit.pose.tx() - truth.tx()) < 1.0);
+  CHECK(std::abs(fit.pose.ty() - truth.ty()) < 1.0);
+  // One unit moves the mouth 0.1 model units (15 px here): within 2 px.
+  CHECK(std::abs(fit.shape[m.FindShapeUnit("mouth_vertical_position")] - 0.3) < 0.15);
+  // Plain least squares follows the outliers further.
+  const auto [plain_deg, plain_fit] = error_of(options);
+  CHECK(plain_deg > robust_deg);
+
+  // Held tilt: rx and ry stay at the start's; the rest still fits.
+  facetrack::LandmarkFitOptions held = robust;
+  held.hold_tilt = true;
+  const facetrack::Pose start(0.12, -0.25, 0.0, 140.0, 350.0, 230.0);
+  facetrack::LandmarkFit held_fit;
+  std::string error;
+  REQUIRE(facetrack::FitModelToLandmarks(m, landmarks, held, &held_fit, &error, &start));
+  CHECK(held_fit.pose.rx() == start.rx());
+  CHECK(held_fit.pose.ry() == start.ry());
+  CHECK(held_fit.pose.scale() == Approx(truth.scale()).epsilon(0.01));
+}
+
+TEST_CASE("The landmark fit refuses absurd robust and prior settings, naming the value", "[trackers][landmarks]") {
+  facetrack::LandmarkFitOptions options;
+  std::string error;
+  options.robust_loss_px = -1.0;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("robust_loss_px") != std::string::npos);
+  CHECK(error.find("-1") != std::string::npos);
+}

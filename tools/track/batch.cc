@@ -47,7 +47,7 @@ std::string Quoted(const std::string& text) {
 
 constexpr char kSummaryHeader[] =
     "name,status,status_text,frames,tracked_share,head_losses,detections,ms_per_frame,decode_ms_per_frame,seconds,"
-    "input,message";
+    "input,message,drift_checks,replacements";
 
 // The summary row of one finished input.
 struct Row {
@@ -60,7 +60,8 @@ Row MakeRow(const BatchInput& in, const TrackReport& r, double seconds) {
   std::snprintf(numbers, sizeof(numbers), "%d,%s,%d,%.4f,%d,%d,%.3f,%.3f,%.2f", r.status, StatusText(r.status).c_str(),
                 r.frames, r.frames > 0 ? static_cast<double>(r.tracked) / r.frames : 0.0, r.head_losses, r.detections,
                 r.frames > 0 ? r.tracking_ms / r.frames : 0.0, r.frames > 0 ? r.decode_ms / r.frames : 0.0, seconds);
-  return {r.status, in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message)};
+  return {r.status, in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message) + "," +
+                       std::to_string(r.drift_checks) + "," + std::to_string(r.replacements)};
 }
 
 // Writes text to path through a temporary file and a rename.
@@ -97,15 +98,16 @@ std::string EncodeReport(const TrackReport& r) {
   std::ostringstream out;
   out.precision(17);
   out << r.status << ' ' << r.frames << ' ' << r.tracked << ' ' << r.head_losses << ' ' << r.detections << ' '
-      << r.csv_written << ' ' << r.tracking_ms << ' ' << r.decode_ms << '\n'
+      << r.drift_checks << ' ' << r.replacements << ' ' << r.csv_written << ' ' << r.tracking_ms << ' ' << r.decode_ms
+      << '\n'
       << r.message;
   return out.str();
 }
 
 bool DecodeReport(const std::string& text, TrackReport* r) {
   std::istringstream in(text);
-  if (!(in >> r->status >> r->frames >> r->tracked >> r->head_losses >> r->detections >> r->csv_written >>
-        r->tracking_ms >> r->decode_ms)) {
+  if (!(in >> r->status >> r->frames >> r->tracked >> r->head_losses >> r->detections >> r->drift_checks >>
+        r->replacements >> r->csv_written >> r->tracking_ms >> r->decode_ms)) {
     return false;
   }
   in.get();

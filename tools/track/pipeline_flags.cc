@@ -38,6 +38,18 @@ DEFINE_double(reproject_motion_px, 10.0, "4.2.4 d: re-project the flow points be
 DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of the flow distances.");
 DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
 DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
+DEFINE_string(init, "default",
+              "How the model is placed on the face: landmarks (dlib's 68 points and a fit of pose and shape, "
+              "docs/placement.md), viola_jones (the thesis's eyes, eq. 14-18), or default: landmarks where this "
+              "build has dlib.");
+DEFINE_string(landmark_model, facetrack::kDefaultLandmarkModel,
+              "dlib's 68-point shape predictor (Debian package libdlib-data), for --init=landmarks.");
+DEFINE_int32(drift_check_every, 0,
+             "With --init=landmarks: check the tracked mesh against the landmarks every this many frames, and place "
+             "it again when it has drifted (0: never; experimental, docs/placement.md).");
+DEFINE_double(drift_threshold, 0.15,
+              "A drift check finds the mesh off when its 68 points are this far from the landmarks on average, in "
+              "eye distances.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try and the one after "
@@ -193,6 +205,17 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->reproject_sigma_px2 = FLAGS_reproject_sigma_px2;
   options->templ.outlier_sigma = FLAGS_outlier_sigma;
   options->flow.outlier_c = FLAGS_flow_outlier_c;
+  if (FLAGS_init == "landmarks") {
+    options->init.use_landmarks = true;
+  } else if (FLAGS_init == "viola_jones") {
+    options->init.use_landmarks = false;
+  } else if (FLAGS_init != "default") {
+    *error = "--init=" + FLAGS_init + ": use landmarks, viola_jones or default";
+    return false;
+  }
+  options->init.landmark_model = FLAGS_landmark_model;
+  options->drift_check_every = FLAGS_drift_check_every;
+  options->max_drift_eye_distances = FLAGS_drift_threshold;
   options->init.min_face_px = FLAGS_min_face_px;
   options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;

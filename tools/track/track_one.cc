@@ -126,7 +126,8 @@ void ProjectPoints(const Pipeline& pipeline, const Pose& pose, TrackRequest::Poi
   if (points == TrackRequest::Points::kVertices) {
     for (Eigen::Index i = 0; i < shape.cols(); ++i) out->push_back(view.Project(shape.col(i)));
   } else if (points == TrackRequest::Points::kLandmarks) {
-    for (const SurfacePoint& s : Ibug68SurfacePoints()) out->push_back(view.Project(s.On(shape, pipeline.model().triangles)));
+    const std::vector<Eigen::Vector2d> landmarks = ProjectIbug68(shape, pipeline.model().triangles, view);
+    out->insert(out->end(), landmarks.begin(), landmarks.end());
   }
 }
 
@@ -220,6 +221,8 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     report.tracked += r.success;
     report.head_losses += r.lost;
     report.detections += r.initialized;
+    report.drift_checks += r.drift_checked;
+    report.replacements += r.replaced;
     if (r.initialized) report.template_points = r.template_points;
 
     TrackingRow row;
@@ -322,11 +325,12 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
 std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {
   char text[512];
   std::snprintf(text, sizeof(text),
-                "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points); tracking "
+                "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d drift "
+                "checks, %d re-placements; tracking "
                 "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
                 request.input.Name().c_str(), report.frames, report.tracked,
                 100.0 * report.tracked / std::max(1, report.frames), report.head_losses, report.detections,
-                report.template_points, report.tracking_ms / std::max(1, report.frames), report.median_ms,
+                report.template_points, report.drift_checks, report.replacements, report.tracking_ms / std::max(1, report.frames), report.median_ms,
                 report.decode_ms / std::max(1, report.frames), report.camera.c_str(), request.out_csv.c_str(),
                 request.overlay.empty() ? "" : ", ", request.overlay.c_str());
   return text;

@@ -1,0 +1,150 @@
+// The landmark placement (trackers/face_initializer.h, landmark_detector.h)
+// and the pipeline's drift checks. The cases that need dlib's predictor
+// say so and pass without it only where the build has none.
+#include "test/catch.h"  // First: see the header.
+
+#include "trackers/face_initializer.h"
+
+#include "core/landmarks.h"
+#include "test/trackers/render_helpers.h"
+#include "trackers/landmark_detector.h"
+#include "trackers/pipeline.h"
+
+using facetrack::Pose;
+using facetrack::test::Candide;
+
+namespace {
+
+std::string Describe(const Pose& p) {
+  std::string text;
+  for (double v : p.params) text += std::to_string(v) + " ";
+  return text;
+}
+
+constexpr double kDegree = M_PI / 180.0;
+
+// The truth of the rendered frames: a pinhole 0.9 frame widths long.
+const facetrack::Camera kPinhole = facetrack::Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
+
+}  // namespace
+
+TEST_CASE("A missing landmark model is an error naming the path and the package", "[trackers][placement]") {
+  facetrack::FaceInitializerOptions options;
+  options.use_landmarks = true;
+  options.landmark_model = "/nonexistent/shape_predictor.dat";
+  facetrack::FaceInitializer init;
+  std::string error;
+  CHECK_FALSE(init.Load(options, &error));
+  if (facetrack::LandmarkDetector::Available()) {
+    CHECK(error.find("/nonexistent/shape_predictor.dat") != std::string::npos);
+    CHECK(error.find("libdlib-data") != std::string::npos);
+  } else {
+    CHECK(error.find("without dlib") != std::string::npos);
+  }
+  // Through the pipeline: Init fails with the message, Track is never reached.
+  facetrack::PipelineOptions pipeline_options;
+  pipeline_options.init = options;
+  facetrack::Pipeline pipeline(Candide(), pipeline_options);
+  std::string pipeline_error;
+  CHECK_FALSE(pipeline.Init(&pipeline_error));
+  CHECK(pipeline_error == error);
+}
+
+TEST_CASE("A file that is not a shape predictor is refused, not a crash", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // Nothing to read without dlib.
+  facetrack::LandmarkDetector detector;
+  std::string error;
+  const std::string not_a_model = std::string(FACETRACK_TEST_DATA_DIR) + "/models/candide3.wfm";
+  CHECK_FALSE(detector.Load(not_a_model, &error));
+  CHECK(error.find("candide3.wfm") != std::string::npos);
+  CHECK_FALSE(detector.loaded());
+}
+
+TEST_CASE("LandmarkDisagreement is the mean distance inside the face in eye distances", "[trackers][placement]") {
+  std::vector<Eigen::Vector2d> reference(68, Eigen::Vector2d::Zero());
+  reference[36] = {100, 100};
+  reference[39] = {120, 100};
+  reference[42] = {150, 100};
+  reference[45] = {170, 100};  // Eye centres 110 and 160: 50 px apart.
+  std::vector<Eigen::Vector2d> moved = reference;
+  for (int i = 17; i < 68; ++i) moved[i] += Eigen::Vector2d(3.0, 4.0);  // 5 px.
+  for (int i = 0; i < 17; ++i) moved[i] += Eigen::Vector2d(100.0, 0.0);  // The jaw line: not counted.
+  CHECK(facetrack::LandmarkDisagreement(moved, reference) == Approx(0.1));
+  CHECK(facetrack::LandmarkDisagreement(reference, reference) == 0.0);
+}
+
+TEST_CASE("The predictor's box follows from a cascade's box and from 68 points", "[trackers][placement]") {
+  const cv::Rect2d from_cascade = facetrack::LandmarkBoxFromCascade(cv::Rect(100, 80, 216, 216));
+  CHECK(from_cascade.width == Approx(200.0));  // 8 % narrower,
+  CHECK(from_cascade.x + 0.5 * from_cascade.width == Approx(208.0));
+  CHECK(from_cascade.y + 0.5 * from_cascade.height == Approx(188.0 + 18.0));  // its centre 9 % of it lower.
+  std::vector<Eigen::Vector2d> points(68, Eigen::Vector2d(200.0, 200.0));
+  points[0] = {150.0, 180.0};
+  points[16] = {250.0, 180.0};
+  points[8] = {200.0, 270.0};  // Extent 100 x 90.
+  const cv::Rect2d from_points = facetrack::LandmarkBoxFromPoints(points);
+  CHECK(from_points.width == Approx(112.0));
+  CHECK(from_points.x + 0.5 * from_points.width == Approx(204.0));
+  CHECK(from_points.y + 0.5 * from_points.height == Approx(225.0 - 10.0));
+}
+
+TEST_CASE("The landmark placement puts the model on a rendered face through a pinhole", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // The eyes' placement is tested in head_tracker_test.
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  REQUIRE(init.uses_landmarks());
+  const Pose truth(0.0, 0.0, 5 * kDegree, 130.0, 335.0, 245.0);
+  const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth, kPinhole));
+  const auto found = init.Place(gray, Candide(), kPinhole);
+  REQUIRE(found.has_value());
+  REQUIRE(found->landmarks.size() == 68);
+  INFO("placed at " << Describe(found->pose) << ", landmark RMS " << found->landmark_rms);
+  // On this face the predictor's points and the table place the model 2 %
+  // large and 7 px high (docs/placement.md); the eyes' placement was 6 % and
+  // 8 px off in its own test.
+  CHECK(found->pose.scale() == Approx(truth.scale()).epsilon(0.04));
+  CHECK(std::abs(found->pose.rz() - truth.rz()) < 2.5 * kDegree);
+  CHECK(std::abs(found->pose.tx() - truth.tx()) < 4.0);
+  CHECK(std::abs(found->pose.ty() - truth.ty()) < 10.0);
+  CHECK(found->pose.rx() == 0.0);  // Held (LandmarkFitOptions::hold_tilt).
+  CHECK(found->landmark_rms < 0.12);
+  // No face: nothing.
+  cv::Mat empty;
+  facetrack::test::Face().background.convertTo(empty, CV_8UC3);
+  CHECK_FALSE(init.Place(facetrack::test::Gray(empty), Candide(), kPinhole).has_value());
+}
+
+TEST_CASE("A drift check places a drifted model again within its checks", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // No drift checks without the predictor.
+  facetrack::PipelineOptions options;
+  options.drift_check_every = 3;
+  options.drift_checks = 2;
+  options.max_drift_eye_distances = 0.1;
+  facetrack::Pipeline pipeline(Candide(), options);
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  // Started 12 % small and 10 px right: the template tracks that wrong
+  // placement as well as the right one, so only the landmarks can tell.
+  const Pose truth(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+  pipeline.StartAt(Pose(0.0, 0.0, 0.0, 114.0, 330.0, 240.0));
+  int checks = 0, checks_to_replace = -1;
+  std::string drifts;
+  facetrack::FrameResult r;
+  for (int f = 0; f < 12; ++f) {
+    r = pipeline.Track(facetrack::test::RenderAt(truth, kPinhole));
+    REQUIRE(r.success);
+    checks += r.drift_checked;
+    if (r.drift_checked) drifts += std::to_string(r.drift) + " ";
+    if (r.replaced && checks_to_replace < 0) checks_to_replace = checks;
+  }
+  INFO("drifts " << drifts << "; re-placed after " << checks_to_replace << " checks; pose " << Describe(r.pose));
+  // Two checks in a row beyond the threshold: the second re-places.
+  REQUIRE(checks_to_replace == 2);
+  CHECK(r.pose.scale() == Approx(truth.scale()).epsilon(0.04));
+  CHECK(std::abs(r.pose.tx() - truth.tx()) < 4.0);
+  // A model on the face is left alone: no re-placement after that.
+  int later = 0;
+  for (int f = 0; f < 12; ++f) later += pipeline.Track(facetrack::test::RenderAt(truth, kPinhole)).replaced;
+  CHECK(later == 0);
+}
