@@ -4,8 +4,9 @@
 # truth_k_no_flow, truth_k_no_outliers: --true_camera --start_csv=build/synth),
 # from the truth as a user would (truth: no intrinsics; truth_est:
 # --estimate_focal; truth_weak: --camera_model=weak), and from the
-# detector (full: the defaults; full_k, full_est, no_flow, no_outliers,
-# full_weak):
+# detector (full: the defaults, the landmark placement; full_vj:
+# --init=viola_jones, the thesis's eyes; full_k, full_est, no_flow,
+# no_outliers, full_weak):
 # the thesis's tables 4 to 9 on the standard synthetic set, the camera's
 # rows, and the real videos.
 set -euo pipefail
@@ -75,6 +76,9 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "  does not subtract away: it turns and scales with the head, and under a pinhole it also puts the"
   echo "  model at the wrong depth."
   echo "- **Detector start, absolute**: the same run against the truth as rendered."
+  echo "- The detector's start is the landmark placement (\`docs/placement.md\`); \`full_vj\` is the thesis's"
+  echo "  placement from the eyes (\`--init=viola_jones\`). The set's heads have CANDIDE's mean shape with the"
+  echo "  photos' textures warped onto them, which the eyes' placement matches by construction."
   echo
   echo "## Normal speed, each movement type (tables 4, 5)"
   echo
@@ -128,7 +132,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
       table "$run" "$folder"
       echo
     done
-    for run in full_k full full_est full_weak; do
+    for run in full_k full full_vj full_est full_weak; do
       [ -d "$runs/$run" ] || continue
       echo "Detector start, aligned, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
       echo
@@ -196,7 +200,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth_k truth_k_no_flow truth_k_no_outliers truth truth_est truth_weak full full_k full_est \
+  for run in truth_k truth_k_no_flow truth_k_no_outliers truth truth_est truth_weak full full_vj full_k full_est \
     full_weak no_flow no_outliers mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")

@@ -207,7 +207,10 @@ std::optional<cv::Rect> FaceInitializer::FindFace(const cv::Mat& gray, const cv:
   };
   const bool redetection = !roi.empty() && expected_face_px > 0.0;
   if (!redetection) {
-    if (search({frame, 0.0, 0, false, 0})) return face;
+    // The LBP cascade first, in a third of the Haar cascades' time: the
+    // landmark placement confirms its box with dlib's detector, so its
+    // looser boxes do no harm. The Haar cascades where it finds none.
+    if (search({frame, 0.0, 0, true, 0}) || search({frame, 0.0, 0, false, 0})) return face;
     return std::nullopt;
   }
   if ((failed_tries + 1) % options_.redetect_full_search_every == 0) {
@@ -230,7 +233,17 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Ma
   // in the background) are refused here (docs/placement.md).
   const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face);
   if (!box) return std::nullopt;
-  return PlaceOnPoints(model, camera, landmarks_.Predict(gray, *box), face);
+  std::optional<FaceInitialization> init = PlaceOnPoints(model, camera, landmarks_.Predict(gray, *box), face);
+  if (init) {
+    // The mouth unit from eq. 18's lip line at the landmarks' pose: the
+    // mouth tracker's templates are cut at that line (with the landmarks'
+    // unit, lenna's jaw drop correlated 0.70 with the truth, against 0.96;
+    // docs/placement.md).
+    LocateMouth(gray, camera, &*init);
+    const int mouth_unit = model.FindShapeUnit("mouth_vertical_position");
+    if (mouth_unit >= 0) init->shape[mouth_unit] = init->mouth_shape;
+  }
+  return init;
 }
 
 std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const CandideModel& model, const Camera& camera,

@@ -122,7 +122,7 @@ class FaceInitializer {
                                           bool seen_before = false);
 
   // The largest face in an 8-bit grey frame, its Viola-Jones box: the whole
-  // frame at every size without roi; with roi and expected_face_px, a
+  // frame at every size without roi (the LBP cascade, then the Haar ones); with roi and expected_face_px, a
   // re-detection: roi at about that size, then the whole frame at about that
   // size, the whole frame at every size on every redetect_full_search_every-th try.
   std::optional<cv::Rect> FindFace(const cv::Mat& gray, const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,

@@ -158,6 +158,46 @@ TEST_CASE("An occluder's covered share of the face is measured", "[tools][synth]
   CHECK(truth.occluded.value() < 0.15);
 }
 
+TEST_CASE("The standard set's textured occluders cover up to about a third of the face, not flat",
+          "[tools][synth]") {
+  // A textured background, so that the occluders take its structure.
+  cv::Mat background(480, 640, CV_8UC3);
+  cv::randu(background, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::GaussianBlur(background, background, cv::Size(0, 0), 3.0);
+  const DotHead dot(5);
+  const facetrack::TexturedHead head(Model(), dot.photo, Model().vertices, dot.photo_pose);
+  for (const facetrack::SequenceSpec& standard : facetrack::StandardSet()) {
+    if (standard.name != "takeo_occlusion_photo" && standard.name != "takeo_occlusion_hand") continue;
+    facetrack::SequenceSpec spec = standard;
+    spec.noise_sigma = 0.0;
+    facetrack::SequenceRenderer renderer(spec, Model(), head, Eigen::VectorXd::Zero(Model().shape_units.size()),
+                                         background);
+    facetrack::TrackingRow truth;
+    double most = 0.0;
+    int most_at = 0;
+    cv::Mat middle;
+    for (int f = 0; f < spec.frames; f += 5) {
+      const cv::Mat frame = renderer.Render(f, &truth);
+      if (truth.occluded.value() > most) {
+        most = truth.occluded.value();
+        most_at = f;
+        middle = frame;
+      }
+    }
+    INFO(spec.name << ": at most " << most << " of the face covered");
+    CHECK(most > 0.25);
+    CHECK(most < 0.36);
+    // The occluder's middle has the background's structure: not one colour.
+    const cv::Point2d c =
+        spec.occluder_from + most_at / (spec.frames - 1.0) * (spec.occluder_to - spec.occluder_from);
+    cv::Mat grey;
+    cv::cvtColor(middle(cv::Rect(cvRound(c.x) - 10, cvRound(c.y) + 5, 20, 20)), grey, cv::COLOR_BGR2GRAY);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(grey, mean, stddev);
+    CHECK(stddev[0] > 1.0);  // A flat paint has 0 (no grain is added to these two).
+  }
+}
+
 TEST_CASE("The evaluator gives zeros on the truth and a known offset on a shifted copy", "[tools][eval]") {
   const auto truth = Series(50, 0.0, 0.0);
   const facetrack::SequenceErrors same = facetrack::Evaluate("s", truth, truth);

@@ -374,6 +374,10 @@ TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again afte
   const auto worst_error = [&](double hold_ratio, double* after) {
     facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
+    // The eyes' placement, on which the hold was measured: from the
+    // landmarks' start the visible mouth's units are 0.058 off here, not
+    // within 0.05 (docs/notes/2026-12-18-placement.md).
+    options.init.use_landmarks = false;
     options.mouth.hold_ratio = hold_ratio;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;

@@ -112,15 +112,56 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
                     255, cv::FILLED, cv::LINE_AA);
         color = cv::Scalar(120, 150, 200);
         break;
+      case OccluderShape::kPhoto:  // An upright picture, a little taller than wide.
+        cv::rectangle(mask,
+                      cv::Rect(cv::Point(cvRound(c.x - 0.8 * r), cvRound(c.y - r)),
+                               cv::Point(cvRound(c.x + 0.8 * r), cvRound(c.y + r))),
+                      255, cv::FILLED);
+        break;
+      case OccluderShape::kHand:  // A palm and four fingers, pointing up and to the side.
+        cv::ellipse(mask, cv::Point(cvRound(c.x), cvRound(c.y + 0.35 * r)), cv::Size(cvRound(0.55 * r), cvRound(0.6 * r)),
+                    -15.0, 0, 360, 255, cv::FILLED, cv::LINE_AA);
+        for (int finger = 0; finger < 4; ++finger) {
+          const double angle = (-35.0 + 20.0 * finger) * kPi / 180.0;
+          const double length = (finger == 0 || finger == 3 ? 0.55 : 0.7) * r;
+          const cv::Point2d base(c.x + 0.3 * r * std::sin(angle), c.y - 0.1 * r);
+          const cv::Point2d tip(base.x + length * std::sin(angle), base.y - length * std::cos(angle));
+          cv::line(mask, base, tip, 255, std::max(3, cvRound(0.2 * r)), cv::LINE_AA);
+        }
+        color = cv::Scalar(110, 145, 195);
+        break;
       case OccluderShape::kNone:
         break;
     }
     cv::Mat paint(image.size(), CV_32FC3, color);
-    // A little texture so the occluder is not a flat patch.
-    cv::Mat grain(image.size(), CV_32FC3);
-    rng_.fill(grain, cv::RNG::NORMAL, 0.0, 12.0);
-    paint += grain;
-    cv::GaussianBlur(paint, paint, cv::Size(5, 5), 0);
+    if (spec_.occluder == OccluderShape::kPhoto || spec_.occluder == OccluderShape::kHand) {
+      // A part of the background photo moves with the occluder: for the
+      // photo its top right (a hand on a yellow sleeve), for the hand's light
+      // and shade the rope on its left, both away from the face's path.
+      const cv::Point2d source = spec_.occluder == OccluderShape::kPhoto ? cv::Point2d(0.75 * image.cols, 0.2 * image.rows)
+                                                                       : cv::Point2d(0.3 * image.cols, 0.55 * image.rows);
+      const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, source.x - c.x, 0, 1, source.y - c.y);
+      cv::Mat patch;
+      cv::warpAffine(background_, patch, shift, image.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                     cv::BORDER_REFLECT);
+      if (spec_.occluder == OccluderShape::kPhoto) {
+        paint = patch;
+      } else {
+        // Skin: the colour above, its light and shade from the patch.
+        cv::Mat grey;
+        cv::cvtColor(patch, grey, cv::COLOR_BGR2GRAY);
+        cv::Mat shade = grey / 128.0;
+        cv::Mat shade3;
+        cv::merge(std::vector<cv::Mat>{shade, shade, shade}, shade3);
+        paint = paint.mul(0.6 + 0.4 * shade3);
+      }
+    } else {
+      // A little texture so the occluder is not a flat patch.
+      cv::Mat grain(image.size(), CV_32FC3);
+      rng_.fill(grain, cv::RNG::NORMAL, 0.0, 12.0);
+      paint += grain;
+      cv::GaussianBlur(paint, paint, cv::Size(5, 5), 0);
+    }
     paint.copyTo(image, mask);
     const double face_pixels = cv::countNonZero(face_mask);
     occluded = face_pixels > 0 ? cv::countNonZero(face_mask & mask) / face_pixels : 0.0;
@@ -221,6 +262,18 @@ std::vector<SequenceSpec> StandardSet() {
       s.occluder_size_px = shape == OccluderShape::kBox ? 70.0 : 95.0;
       s.occluder_from = {80, 300};
       s.occluder_to = {560, 220};
+      s.pose[Pose::kRy].waves.push_back({10 * kDeg, 120.0, 0.0});
+      set.push_back(s);
+    }
+    // Textured occluders (issue 18): a photo and a hand cross the face,
+    // covering up to about 35 % of it at the middle of their path.
+    for (OccluderShape shape : {OccluderShape::kPhoto, OccluderShape::kHand}) {
+      SequenceSpec s = base(shape == OccluderShape::kPhoto ? "occlusion_photo" : "occlusion_hand");
+      s.frames = 150;
+      s.occluder = shape;
+      s.occluder_size_px = shape == OccluderShape::kPhoto ? 110.0 : 150.0;
+      s.occluder_from = {60, 320};
+      s.occluder_to = {580, 230};
       s.pose[Pose::kRy].waves.push_back({10 * kDeg, 120.0, 0.0});
       set.push_back(s);
     }

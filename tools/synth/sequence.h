@@ -24,7 +24,11 @@ struct ParameterTrack {
   double Value(double frame) const;
 };
 
-enum class OccluderShape { kNone, kBox, kSquare, kBlob };
+// kPhoto: a photo's patch (a picture held up, a magazine), kHand: a palm
+// and four fingers in skin tones with the photo's structure on them. Both
+// are textured, so that the tracker's outlier removal cannot tell them from
+// the face by their flatness.
+enum class OccluderShape { kNone, kBox, kSquare, kBlob, kPhoto, kHand };
 
 // Everything that defines one synthetic sequence; deterministic given `seed`.
 struct SequenceSpec {
