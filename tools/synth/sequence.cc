@@ -254,26 +254,25 @@ std::vector<SequenceSpec> StandardSet() {
       s.pose[Pose::kRx].waves.push_back({10 * kDeg, 140.0, 0.0});
       set.push_back(s);
     }
-    // Occlusion (section 5.1.4): a box and a hand-sized blob crossing the face.
-    for (OccluderShape shape : {OccluderShape::kBox, OccluderShape::kBlob}) {
-      SequenceSpec s = base(shape == OccluderShape::kBox ? "occlusion_box" : "occlusion_blob");
+    // Occlusion (section 5.1.4): a box and a hand-sized blob crossing the
+    // face; then the textured ones (issue 18), a photo and a hand, on a
+    // lower path, covering up to about a third of it.
+    struct Occlusion {
+      const char* name;
+      OccluderShape shape;
+      double size_px;
+      cv::Point2d from, to;
+    };
+    for (const Occlusion& o : {Occlusion{"occlusion_box", OccluderShape::kBox, 70.0, {80, 300}, {560, 220}},
+                               Occlusion{"occlusion_blob", OccluderShape::kBlob, 95.0, {80, 300}, {560, 220}},
+                               Occlusion{"occlusion_photo", OccluderShape::kPhoto, 110.0, {60, 320}, {580, 230}},
+                               Occlusion{"occlusion_hand", OccluderShape::kHand, 150.0, {60, 320}, {580, 230}}}) {
+      SequenceSpec s = base(o.name);
       s.frames = 150;
-      s.occluder = shape;
-      s.occluder_size_px = shape == OccluderShape::kBox ? 70.0 : 95.0;
-      s.occluder_from = {80, 300};
-      s.occluder_to = {560, 220};
-      s.pose[Pose::kRy].waves.push_back({10 * kDeg, 120.0, 0.0});
-      set.push_back(s);
-    }
-    // Textured occluders (issue 18): a photo and a hand cross the face,
-    // covering up to about 35 % of it at the middle of their path.
-    for (OccluderShape shape : {OccluderShape::kPhoto, OccluderShape::kHand}) {
-      SequenceSpec s = base(shape == OccluderShape::kPhoto ? "occlusion_photo" : "occlusion_hand");
-      s.frames = 150;
-      s.occluder = shape;
-      s.occluder_size_px = shape == OccluderShape::kPhoto ? 110.0 : 150.0;
-      s.occluder_from = {60, 320};
-      s.occluder_to = {580, 230};
+      s.occluder = o.shape;
+      s.occluder_size_px = o.size_px;
+      s.occluder_from = o.from;
+      s.occluder_to = o.to;
       s.pose[Pose::kRy].waves.push_back({10 * kDeg, 120.0, 0.0});
       set.push_back(s);
     }
