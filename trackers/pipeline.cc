@@ -386,7 +386,7 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
     }
     drift_strikes_ = 0;
   }
-  result->timings.detect_ms += MsSince(t0);
+  result->timings.drift_ms = MsSince(t0);
 }
 
 cv::Mat Pipeline::NeutralMouthImage() const {

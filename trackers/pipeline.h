@@ -98,6 +98,7 @@ struct FrameResult {
   struct Timings {
     double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, mouth_ms = 0,
            eyebrows_ms = 0, total_ms = 0;
+    double drift_ms = 0;  // The drift check, and a re-placement it made.
   } timings;
 };
 

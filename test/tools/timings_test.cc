@@ -36,3 +36,19 @@ TEST_CASE("Stage timings keep the first detection apart from re-detections", "[t
   CHECK(md.find("| first detection: frames until the face is first placed | 2 |") != std::string::npos);
   CHECK(md.find("| re-detection frames: the detector after a loss | 2 |") != std::string::npos);
 }
+
+TEST_CASE("A drift check's frame stays a tracking frame, its check timed in a row of its own", "[tools][timings]") {
+  facetrack::StageTimings t;
+  t.Add(Frame(50.0, 45.0, true));  // Placed.
+  for (int i = 0; i < 4; ++i) t.Add(Frame(2.0, 0.0, false));
+  facetrack::FrameResult checked = Frame(4.0, 0.0, false);
+  checked.drift_checked = true;
+  checked.timings.drift_ms = 1.8;
+  t.Add(checked);
+  CHECK(t.Stats("total").count == 5);
+  CHECK(t.Stats("total").max == 4.0);
+  CHECK(t.Stats("detect_frames").count == 0);
+  CHECK(t.Stats("drift").count == 1);
+  CHECK(t.Stats("drift").median == 1.8);
+  CHECK(t.Markdown().find("| drift checks (the frames with one) | 1 |") != std::string::npos);
+}

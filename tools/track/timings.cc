@@ -27,6 +27,7 @@ const std::vector<std::pair<std::string, std::string>>& StageTimings::Rows() {
       {"template refinement", "template"},
       {"mouth", "mouth"},
       {"eyebrows (both)", "eyebrows"},
+      {"drift checks (the frames with one)", "drift"},
       {"total tracking, without decoding", "total"},
       {"first detection: frames until the face is first placed", "first_detect"},
       {"re-detection frames: the detector after a loss", "detect_frames"},
@@ -51,6 +52,7 @@ void StageTimings::Add(const FrameResult& r) {
   templ_.push_back(r.timings.template_ms);
   mouth_.push_back(r.timings.mouth_ms);
   eyebrows_.push_back(r.timings.eyebrows_ms);
+  if (r.drift_checked) drift_.push_back(r.timings.drift_ms);
   total_.push_back(r.timings.total_ms);
 }
 
@@ -62,6 +64,7 @@ const std::vector<double>& StageTimings::Series(const std::string& key) const {
   if (key == "template") return templ_;
   if (key == "mouth") return mouth_;
   if (key == "eyebrows") return eyebrows_;
+  if (key == "drift") return drift_;
   if (key == "total") return total_;
   if (key == "detector") return detector_;
   if (key == "first_detect") return first_detect_;

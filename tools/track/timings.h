@@ -17,7 +17,8 @@ TimingStats ComputeStats(std::vector<double> ms);
 // Milliseconds per frame of each pipeline stage, as the rows of the thesis's
 // table 10: the tracking frames apart from the frames that ran the detector,
 // and of those the first detection (every size, once per input) apart from
-// the re-detections after a loss. One input's frames, in order.
+// the re-detections after a loss. A tracking frame with a drift check stays a
+// tracking frame; the check's own time has a row. One input's frames, in order.
 class StageTimings {
  public:
   // The rows in print order, as (label, CSV key).
@@ -35,8 +36,8 @@ class StageTimings {
 
  private:
   const std::vector<double>& Series(const std::string& key) const;
-  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, total_, detect_, detector_, decode_,
-      first_detect_;
+  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, drift_, total_, detect_, detector_,
+      decode_, first_detect_;
   bool placed_ = false;  // The face was placed once: later detector frames are re-detections.
 };
 
