@@ -14,7 +14,7 @@ add_library(facetrack_tools_common STATIC
 target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs opencv_videoio
                                              gflags Threads::Threads)
 target_compile_definitions(facetrack_tools_common PRIVATE
-  FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}")
+  FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}" FACETRACK_VERSION="${PROJECT_VERSION}")
 facetrack_warnings(facetrack_tools_common)
 
 # The synthetic sequence generator as a library, for facetrack-synth and for

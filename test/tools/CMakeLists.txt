@@ -208,3 +208,16 @@ facetrack_cli_test(track_landmark_model_missing 1 "${missing_model_message}"
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/no_model.csv
                    --init=landmarks --landmark_model=/nonexistent/model.dat)
 set_tests_properties(cli:track_landmark_model_missing PROPERTIES FIXTURES_REQUIRED synth_video)
+# Help and version: stdout, exit 0, the tool's own flags first; an unknown flag is a bad flag (2).
+facetrack_cli_test(track_help 0 "Tracks the head pose in a video.*Flags:.*  --video: "
+                   ${track_tool} --help)
+facetrack_cli_test(track_helpshort 0 "Flags:.*  --init: "
+                   ${track_tool} --helpshort)
+facetrack_cli_test(track_helpfull 0 "alsologtostderr"
+                   ${track_tool} --helpfull)
+facetrack_cli_test(track_version 0 "facetrack-track [0-9]+[.][0-9]+[.][0-9]+"
+                   ${track_tool} --version)
+facetrack_cli_test(track_unknown_flag 2 "facetrack-track: unknown flag --no_such_flag .--help lists the flags."
+                   ${track_tool} --no_such_flag=3)
+facetrack_cli_test(synth_unknown_flag 2 "unknown flag --bogus"
+                   $<TARGET_FILE:facetrack-synth> --bogus)
