@@ -203,7 +203,10 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   constexpr int kSheetTiles = 12;
   std::vector<cv::Mat> sheet;
   ProgressLine progress(request.progress);
-  const int planned = request.max_frames > 0 ? request.max_frames : source.expected();
+  // The frames this run will track: --max_frames where it stops first.
+  const int planned = request.max_frames > 0 && (source.expected() <= 0 || request.max_frames < source.expected())
+                          ? request.max_frames
+                          : source.expected();
   const int sheet_every = std::max(1, planned / kSheetTiles);
   cv::Mat frame;  // One for the whole input: Read decodes into it again.
   while (request.max_frames == 0 || report.frames < request.max_frames) {
@@ -279,7 +282,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
         }
       }
     }
-    progress.Update(report.frames, source.expected(), report.tracked);
+    progress.Update(report.frames, planned, report.tracked);
   }
   if (overlay.isOpened()) {
     overlay.release();
