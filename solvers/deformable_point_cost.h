@@ -81,26 +81,4 @@ class CoefficientPriorCost : public ceres::CostFunction {
   const Eigen::VectorXd inverse_stddev_;
 };
 
-// A Gaussian prior on a pose's tilt and turn: residuals (rx - rx0) / stddev
-// and (ry - ry0) / stddev, unitless. Parameter block: pose (6).
-class TiltPriorCost {
- public:
-  TiltPriorCost(double rx0, double ry0, double stddev_rad) : rx0_(rx0), ry0_(ry0), inverse_stddev_(1.0 / stddev_rad) {}
-
-  template <typename T>
-  bool operator()(const T* const pose, T* residual) const {
-    residual[0] = (pose[Pose::kRx] - T(rx0_)) * inverse_stddev_;
-    residual[1] = (pose[Pose::kRy] - T(ry0_)) * inverse_stddev_;
-    return true;
-  }
-
-  // Ownership passes to the ceres::Problem. stddev_rad > 0.
-  static ceres::CostFunction* Create(double rx0, double ry0, double stddev_rad) {
-    return new ceres::AutoDiffCostFunction<TiltPriorCost, 2, Pose::kSize>(new TiltPriorCost(rx0, ry0, stddev_rad));
-  }
-
- private:
-  const double rx0_, ry0_, inverse_stddev_;
-};
-
 }  // namespace facetrack

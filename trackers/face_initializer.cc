@@ -233,20 +233,11 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Ma
   // in the background) are refused here (docs/placement.md).
   const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face);
   if (!box) return std::nullopt;
-  std::optional<FaceInitialization> init = PlaceOnPoints(model, camera, landmarks_.Predict(gray, *box), face);
-  if (init) {
-    // The mouth unit from eq. 18's lip line at the landmarks' pose: the
-    // mouth tracker's templates are cut at that line (with the landmarks'
-    // unit, lenna's jaw drop correlated 0.70 with the truth, against 0.96;
-    // docs/placement.md).
-    LocateMouth(gray, camera, &*init);
-    const int mouth_unit = model.FindShapeUnit("mouth_vertical_position");
-    if (mouth_unit >= 0) init->shape[mouth_unit] = init->mouth_shape;
-  }
-  return init;
+  return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face);
 }
 
-std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const CandideModel& model, const Camera& camera,
+std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& gray, const CandideModel& model,
+                                                                 const Camera& camera,
                                                                  const std::vector<Eigen::Vector2d>& points,
                                                                  const cv::Rect& face, const Pose* start) const {
   LandmarkFitOptions options = options_.landmark_fit;
@@ -262,9 +253,13 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const CandideMo
   if (init.landmark_rms > options_.max_landmark_rms) return std::nullopt;
   init.pose = fit.pose;
   init.shape = fit.shape;
+  // The mouth unit from eq. 18's lip line at the fitted pose, not the fit's:
+  // the mouth tracker's templates are cut at that line (with the fit's
+  // unit, lenna's mouth units correlated 0.70 with the truth, against 0.96;
+  // docs/placement.md).
+  LocateMouth(gray, camera, &init);
   const int mouth_unit = model.FindShapeUnit("mouth_vertical_position");
-  init.mouth_shape = mouth_unit >= 0 ? fit.shape[mouth_unit] : 0.0;
-  init.mouth_model_y = kModelLipLineY;
+  if (mouth_unit >= 0) init.shape[mouth_unit] = init.mouth_shape;
   init.face = face;
   init.landmarks = points;
   return init;

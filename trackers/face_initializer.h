@@ -133,10 +133,12 @@ class FaceInitializer {
   // the predictor in its box, then PlaceOnPoints(). Needs uses_landmarks().
   std::optional<FaceInitialization> PlaceOnLandmarks(const cv::Mat& gray, const CandideModel& model,
                                                      const Camera& camera, const cv::Rect& face) const;
-  // The model fitted to 68 points (from `start` when given, else from their
-  // eyes). Nothing when the fit does not converge or leaves the points too
-  // far (max_landmark_rms). face: the box to remember (may be empty).
-  std::optional<FaceInitialization> PlaceOnPoints(const CandideModel& model, const Camera& camera,
+  // The model fitted to 68 points of the 8-bit grey frame (from `start` when
+  // given, else from their eyes), eq. 18's mouth unit located there at the
+  // fitted pose. Nothing when the fit does not converge or leaves the points
+  // too far (max_landmark_rms). face: the box to remember (may be empty).
+  std::optional<FaceInitialization> PlaceOnPoints(const cv::Mat& gray, const CandideModel& model,
+                                                  const Camera& camera,
                                                   const std::vector<Eigen::Vector2d>& points, const cv::Rect& face,
                                                   const Pose* start = nullptr) const;
   // The predictor alone, in the box of 68 points (the tracked mesh's).

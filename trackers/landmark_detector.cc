@@ -5,16 +5,11 @@
 namespace facetrack {
 namespace {
 
-// The predictor's box against other boxes (docs/placement.md, "The
+// The predictor's box against the points' extent (docs/placement.md, "The
 // predictor's box"): medians over the sample photos and videos and the
 // synthetic set's first frames, with dlib's own face detector as the truth.
-// A cascade's box is kCascadeWidth times as wide, its centre kCascadeRise of
-// the predictor's box's width higher.
-constexpr double kCascadeWidth = 1.08;
-constexpr double kCascadeRise = 0.09;
-// The predictor's box is kPointsWidth times the points' extent (the wider of
-// x and y), its centre kPointsShift of that extent right and kPointsRise up
-// from the extent's centre.
+// It is kPointsWidth times the extent (the wider of x and y), its centre
+// kPointsShift of the extent right and kPointsRise up from the extent's centre.
 constexpr double kPointsWidth = 1.12;
 constexpr double kPointsShift = 0.04;
 constexpr double kPointsRise = 0.10;
@@ -24,11 +19,6 @@ cv::Rect2d Square(double cx, double cy, double width) {
 }
 
 }  // namespace
-
-cv::Rect2d LandmarkBoxFromCascade(const cv::Rect& face) {
-  const double width = face.width / kCascadeWidth;
-  return Square(face.x + 0.5 * face.width, face.y + 0.5 * face.height + kCascadeRise * width, width);
-}
 
 cv::Rect2d LandmarkBoxFromPoints(const std::vector<Eigen::Vector2d>& points) {
   Eigen::Vector2d lo = points.front(), hi = points.front();

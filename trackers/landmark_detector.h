@@ -35,8 +35,8 @@ class LandmarkDetector {
   std::optional<cv::Rect2d> Confirm(const cv::Mat& gray, const cv::Rect& face) const;
 
   // The 68 iBUG points (0-based, image pixels) of the face in `box`, given
-  // in the predictor's own convention (LandmarkBoxFromCascade,
-  // LandmarkBoxFromPoints). gray: 8-bit, one channel. Needs loaded().
+  // in the predictor's own convention (Confirm, LandmarkBoxFromPoints).
+  // gray: 8-bit, one channel. Needs loaded().
   std::vector<Eigen::Vector2d> Predict(const cv::Mat& gray, const cv::Rect2d& box) const;
 
  private:
@@ -45,12 +45,9 @@ class LandmarkDetector {
 };
 
 // The box the predictor expects (the box of dlib's own face detector, on
-// which it was trained) from other boxes, with the relations measured on the
-// sample photos, videos and synthetic set (docs/placement.md):
-// - from a Viola-Jones face box (OpenCV's frontal Haar and LBP cascades,
-//   whose boxes are about 8 % wider and reach higher);
-cv::Rect2d LandmarkBoxFromCascade(const cv::Rect& face);
-// - from 68 points (a first prediction, or the tracked mesh's).
+// which it was trained) for 68 points of a face (the tracked mesh's), with
+// the relation measured on the sample photos, videos and synthetic set
+// (docs/placement.md).
 cv::Rect2d LandmarkBoxFromPoints(const std::vector<Eigen::Vector2d>& points);
 
 }  // namespace facetrack

@@ -14,8 +14,9 @@ namespace facetrack {
 
 struct LandmarkDetector::Model {
   dlib::shape_predictor predictor;
-  // The detector the predictor was trained on; its scanner keeps buffers,
-  // so each call copies it (a few kilobytes) and the model stays read-only.
+  // The detector the predictor was trained on. Running it changes its
+  // scanner's buffers, so each call runs a copy and the model stays
+  // read-only (shared between threads).
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
 };
 

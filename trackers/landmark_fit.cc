@@ -15,9 +15,8 @@ bool LandmarkFitOptions::Check(std::string* error) const {
     *error = "landmark fit: prior and landmark standard deviations must be > 0";
     return false;
   }
-  if (!(robust_loss_px >= 0.0) || !(rotation_prior_deg >= 0.0)) {
-    *error = "landmark fit: robust_loss_px and rotation_prior_deg must be >= 0, got " +
-             std::to_string(robust_loss_px) + " and " + std::to_string(rotation_prior_deg);
+  if (!(robust_loss_px >= 0.0)) {
+    *error = "landmark fit: robust_loss_px must be >= 0, got " + std::to_string(robust_loss_px);
     return false;
   }
   return solve.Check(error);
@@ -95,7 +94,6 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   }
 
   Pose pose = start != nullptr ? *start : InitialPose(model, landmarks);
-  const Pose prior = pose;  // rx = ry = 0 without a start.
   Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(k);
   ceres::Problem problem;
   const double inv_sigma = 1.0 / options.landmark_stddev_px;
@@ -112,10 +110,6 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   Eigen::VectorXd stddev(k);
   for (int j = 0; j < k; ++j) stddev[j] = free[j].stddev;
   problem.AddResidualBlock(new CoefficientPriorCost(stddev), nullptr, coefficients.data());
-  if (options.rotation_prior_deg > 0.0) {
-    problem.AddResidualBlock(
-        TiltPriorCost::Create(prior.rx(), prior.ry(), options.rotation_prior_deg * M_PI / 180.0), nullptr, pose.data());
-  }
   problem.SetParameterLowerBound(pose.data(), Pose::kScale, 1e-6);
   if (options.hold_tilt) problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
 

@@ -35,10 +35,6 @@ struct LandmarkFitOptions {
   // detector's stray point, a jaw point the turned head hides); 0: plain
   // least squares. >= 0.
   double robust_loss_px = 0.0;
-  // A Gaussian prior on the head's tilt and turn (rx, ry) around the start's
-  // (0 without one), degrees; 0: none. One frame's 2D points hardly tell a
-  // turn from the face's own proportions (docs/placement.md). >= 0.
-  double rotation_prior_deg = 0.0;
   // rx and ry held at the start's (0 without one): the placement's choice,
   // as eq. 14-17 assume a frontal face (docs/placement.md).
   bool hold_tilt = false;

@@ -380,7 +380,7 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   if (drift_strikes_ >= options_.drift_checks) {
     // Placed again on this frame's points, from the tracked pose.
     if (const std::optional<FaceInitialization> found =
-            initializer_.PlaceOnPoints(model_, camera_, seen, last_face_, &pose_)) {
+            initializer_.PlaceOnPoints(gray, model_, camera_, seen, last_face_, &pose_)) {
       result->replaced = AdoptPlacement(*found, gray, smooth, result);
       result->lost = !result->replaced;
     }

@@ -79,17 +79,3 @@ TEST_CASE("SolveOptions::Check rejects absurd values", "[solvers]") {
   options.function_tolerance = -1.0;
   CHECK_FALSE(options.Check(&error));
 }
-
-TEST_CASE("TiltPriorCost has the Jacobian of finite differences and weighs rx, ry only", "[solvers]") {
-  std::unique_ptr<ceres::CostFunction> cost(facetrack::TiltPriorCost::Create(0.1, -0.2, 0.05));
-  const double pose[6] = {0.15, -0.1, 0.3, 150.0, 320.0, 240.0};
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose}, &log);
-  INFO(log);
-  CHECK(agrees);
-  double residuals[2];
-  const double* params[] = {pose};
-  REQUIRE(cost->Evaluate(params, residuals, nullptr));
-  CHECK(residuals[0] == Approx(1.0));  // (0.15 - 0.1) / 0.05
-  CHECK(residuals[1] == Approx(2.0));  // (-0.1 + 0.2) / 0.05
-}

@@ -73,11 +73,7 @@ TEST_CASE("LandmarkDisagreement is the mean distance inside the face in eye dist
   CHECK(facetrack::LandmarkDisagreement(reference, reference) == 0.0);
 }
 
-TEST_CASE("The predictor's box follows from a cascade's box and from 68 points", "[trackers][placement]") {
-  const cv::Rect2d from_cascade = facetrack::LandmarkBoxFromCascade(cv::Rect(100, 80, 216, 216));
-  CHECK(from_cascade.width == Approx(200.0));  // 8 % narrower,
-  CHECK(from_cascade.x + 0.5 * from_cascade.width == Approx(208.0));
-  CHECK(from_cascade.y + 0.5 * from_cascade.height == Approx(188.0 + 18.0));  // its centre 9 % of it lower.
+TEST_CASE("The predictor's box follows from 68 points", "[trackers][placement]") {
   std::vector<Eigen::Vector2d> points(68, Eigen::Vector2d(200.0, 200.0));
   points[0] = {150.0, 180.0};
   points[16] = {250.0, 180.0};
