@@ -9,6 +9,7 @@
 #include "core/camera.h"
 #include "core/pose.h"
 #include "core/scalar.h"
+#include "solvers/robust_residual.h"
 
 namespace facetrack {
 
@@ -47,36 +48,45 @@ class PointRegistrationCost {
 // The per-point residuals of PointRegistrationCost for a whole set of
 // points in one cost function (residuals 2N, pose (6)): the same problem as N
 // blocks, but Ceres evaluates one block instead of N (28 % faster in
-// facetrack-solver-bench, docs/solver_benchmark.md). For a robust loss, which
-// Ceres applies per block, use PointRegistrationCost per point.
+// facetrack-solver-bench, docs/solver_benchmark.md). loss: a robust loss on
+// each point's distance, pixels (solvers/robust_residual.h); none: least
+// squares.
 class PointSetRegistrationCost {
  public:
   PointSetRegistrationCost(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                           const Camera& camera)
-      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), camera_(camera) {}
+                           const Camera& camera, const RobustLoss& loss = RobustLoss())
+      : vertices_(std::move(vertices)), tracked_px_(std::move(tracked_px)), camera_(camera), loss_(loss) {}
 
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
     const PoseCamera<T> view(pose, camera_);
     for (size_t i = 0; i < vertices_.size(); ++i) {
       const Eigen::Matrix<T, 2, 1> projected = view.Project(Eigen::Matrix<T, 3, 1>(vertices_[i].cast<T>()));
-      residual[2 * i] = projected.x() - T(tracked_px_[i].x());  // eq. 20, per point
-      residual[2 * i + 1] = projected.y() - T(tracked_px_[i].y());
+      T du = projected.x() - T(tracked_px_[i].x());  // eq. 20, per point
+      T dv = projected.y() - T(tracked_px_[i].y());
+      if (loss_.active()) {
+        const T factor = loss_.Factor(du * du + dv * dv);
+        du *= factor;
+        dv *= factor;
+      }
+      residual[2 * i] = du;
+      residual[2 * i + 1] = dv;
     }
     return true;
   }
 
   static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector2d> tracked_px,
-                                     const Camera& camera) {
+                                     const Camera& camera, const RobustLoss& loss = RobustLoss()) {
     const int residuals = 2 * static_cast<int>(vertices.size());
     return new ceres::AutoDiffCostFunction<PointSetRegistrationCost, ceres::DYNAMIC, 6>(
-        new PointSetRegistrationCost(std::move(vertices), std::move(tracked_px), camera), residuals);
+        new PointSetRegistrationCost(std::move(vertices), std::move(tracked_px), camera, loss), residuals);
   }
 
  private:
   const std::vector<Eigen::Vector3d> vertices_;
   const std::vector<Eigen::Vector2d> tracked_px_;
   const Camera camera_;
+  const RobustLoss loss_;
 };
 
 // The thesis's own form of the registration (eq. 20, 21): one residual, the

@@ -10,6 +10,7 @@
 #include "core/image_sampling.h"
 #include "core/camera.h"
 #include "core/pose.h"
+#include "solvers/robust_residual.h"
 
 namespace facetrack {
 
@@ -27,7 +28,9 @@ struct ZssdNormalization {
 // template point x_i (a 3D point on the model), the zero-mean template
 // intensity minus the zero-mean image intensity at the projected point,
 // divided by sqrt(v) (eq. 28, 30), times the point's weight (1 when no
-// weights are given; docs/decisions.md, "Expression points weighted").
+// weights are given; docs/decisions.md, "Expression points weighted"), then
+// through a robust loss (none: the thesis's least squares;
+// docs/robust_fitting.md) whose scale is in the residual's units.
 // Parameter blocks: pose (6): [rx, ry, rz,
 // s, tx, ty]; depth gain (1): multiplies the points' z before projection,
 // unitless, 1 for the model as it is (lets a wrong initial scale, which
@@ -43,14 +46,16 @@ class TemplateCost {
   // must outlive the solve. points and intensities have one entry per point,
   // and so do weights unless empty.
   TemplateCost(const cv::Mat& image, std::vector<Eigen::Vector3d> points, std::vector<double> template_intensities,
-               const ZssdNormalization& normalization, const Camera& camera, std::vector<double> weights = {})
+               const ZssdNormalization& normalization, const Camera& camera, std::vector<double> weights = {},
+               const RobustLoss& loss = RobustLoss())
       : image_(image),
         points_(std::move(points)),
         template_(std::move(template_intensities)),
         weights_(std::move(weights)),
         norm_(normalization),
         inv_sqrt_v_(1.0 / std::sqrt(normalization.v)),
-        camera_(camera) {
+        camera_(camera),
+        loss_(loss) {
     LOG_IF(FATAL, !weights_.empty() && weights_.size() != points_.size()) << "one weight per template point";
   }
 
@@ -66,6 +71,7 @@ class TemplateCost {
           (T(template_[i] - norm_.template_mean) - T(norm_.image_gain) * (intensity - T(norm_.image_mean))) *
           T(inv_sqrt_v_);
       if (!weights_.empty()) residual[i] *= T(weights_[i]);
+      if (loss_.active()) residual[i] *= loss_.Factor(residual[i] * residual[i]);
     }
     return true;
   }
@@ -75,11 +81,12 @@ class TemplateCost {
   // Ownership passes to the ceres::Problem.
   static ceres::CostFunction* Create(const cv::Mat& image, std::vector<Eigen::Vector3d> points,
                                      std::vector<double> template_intensities, const ZssdNormalization& normalization,
-                                     const Camera& camera, std::vector<double> weights = {}) {
+                                     const Camera& camera, std::vector<double> weights = {},
+                                     const RobustLoss& loss = RobustLoss()) {
     const int n = static_cast<int>(points.size());
     return new ceres::AutoDiffCostFunction<TemplateCost, ceres::DYNAMIC, 6, 1>(
         new TemplateCost(image, std::move(points), std::move(template_intensities), normalization, camera,
-                         std::move(weights)),
+                         std::move(weights), loss),
         n);
   }
 
@@ -91,6 +98,7 @@ class TemplateCost {
   const ZssdNormalization norm_;
   const double inv_sqrt_v_;
   const Camera camera_;
+  const RobustLoss loss_;
 };
 
 }  // namespace facetrack

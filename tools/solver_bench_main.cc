@@ -266,7 +266,13 @@ std::vector<VariantStats> BenchRegistration(const facetrack::CandideModel& model
                                               new ceres::CauchyLoss(2.0), pose);
                   }
                 });
-  ceres_variant("per point, one block of all points, autodiff (default)",
+  ceres_variant("per point, one block, Cauchy loss (0.5 px) in the functor, autodiff (default)",
+                [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
+                  const facetrack::RobustLoss loss{facetrack::RobustLoss::Kind::kCauchy, 0.5};
+                  problem->AddResidualBlock(
+                      facetrack::PointSetRegistrationCost::Create(p.vertices, p.tracked, kWeak, loss), nullptr, pose);
+                });
+  ceres_variant("per point, one block of all points, autodiff",
                 [](const RegistrationProblem& p, double* pose, ceres::Problem* problem) {
                   auto* functor = new AllPoints{&p};
                   problem->AddResidualBlock(

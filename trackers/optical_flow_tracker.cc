@@ -16,6 +16,31 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The pose fit to the used points' tracked positions from *pose (eq. 20, 21).
+SolveSummary FitPose(const Eigen::Matrix3Xd& vertices, const std::vector<Eigen::Vector2d>& tracked,
+                     const std::vector<bool>& used, const Camera& camera, const OpticalFlowOptions& options,
+                     Pose* pose) {
+  std::vector<Eigen::Vector3d> fit_vertices;
+  std::vector<Eigen::Vector2d> fit_points;
+  for (size_t i = 0; i < used.size(); ++i) {
+    if (!used[i]) continue;
+    fit_vertices.push_back(vertices.col(i));
+    fit_points.push_back(tracked[i]);
+  }
+  ceres::Problem problem;
+  switch (options.residual) {
+    case RegistrationResidual::kSummedDistance:
+      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points, camera), nullptr, pose->data());
+      break;
+    case RegistrationResidual::kPerPoint:
+      problem.AddResidualBlock(PointSetRegistrationCost::Create(fit_vertices, fit_points, camera, options.loss),
+                               nullptr, pose->data());
+      break;
+  }
+  problem.SetParameterLowerBound(pose->data(), Pose::kScale, 1e-3);
+  return Solve(options.solve, &problem);
+}
+
 }  // namespace
 
 bool OpticalFlowOptions::Check(std::string* error) const {
@@ -27,8 +52,12 @@ bool OpticalFlowOptions::Check(std::string* error) const {
     *error = "optical flow pyramid_levels must be in 0..6";
     return false;
   }
-  if (!(outlier_c > 0.0) || !(robust_scale_px > 0.0)) {
-    *error = "optical flow outlier_c and robust_scale_px must be > 0";
+  if (!(outlier_c > 0.0)) {
+    *error = "optical flow outlier_c must be > 0, got " + std::to_string(outlier_c);
+    return false;
+  }
+  if (loss.active() && !(loss.scale > 0.0)) {
+    *error = "optical flow loss scale must be > 0 px, got " + std::to_string(loss.scale);
     return false;
   }
   return solve.Check(error);
@@ -110,41 +139,21 @@ OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid,
   result.flow_ms = MsSince(t0);
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<Eigen::Vector3d> fit_vertices;
-  std::vector<Eigen::Vector2d> fit_points;
+  std::vector<bool> used(n, false);
   for (size_t i = 0; i < n; ++i) {
     if (!result.tracked_ok[i]) continue;
     if (options.remove_outliers && outliers[i]) {
       ++result.points_dropped;
       continue;
     }
-    fit_vertices.push_back(vertices.col(i));
-    fit_points.push_back(result.tracked[i]);
+    used[i] = true;
   }
-  result.points_used = static_cast<int>(fit_points.size());
+  result.points_used = static_cast<int>(std::count(used.begin(), used.end(), true));
   if (result.points_used < 6) {
     result.fit_ms = MsSince(t0);
     return result;  // Not enough to fit six parameters.
   }
-  ceres::Problem problem;
-  switch (options.residual) {
-    case RegistrationResidual::kSummedDistance:
-      problem.AddResidualBlock(SummedDistanceCost::Create(fit_vertices, fit_points, camera), nullptr,
-                               result.pose.data());
-      break;
-    case RegistrationResidual::kPerPoint:
-      problem.AddResidualBlock(PointSetRegistrationCost::Create(fit_vertices, fit_points, camera), nullptr,
-                               result.pose.data());
-      break;
-    case RegistrationResidual::kPerPointCauchy:
-      for (size_t k = 0; k < fit_points.size(); ++k) {
-        problem.AddResidualBlock(PointRegistrationCost::Create(fit_vertices[k], fit_points[k], camera),
-                                 new ceres::CauchyLoss(options.robust_scale_px), result.pose.data());
-      }
-      break;
-  }
-  problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
-  result.summary = Solve(options.solve, &problem);
+  result.summary = FitPose(vertices, result.tracked, used, camera, options, &result.pose);
   result.ok = result.summary.usable;
 
   // Distances at the fit, for the next frame's outliers (eq. 23) and the

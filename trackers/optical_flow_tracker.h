@@ -8,6 +8,7 @@
 
 #include "core/camera.h"
 #include "core/pose.h"
+#include "solvers/robust_residual.h"
 #include "solvers/solve.h"
 
 namespace facetrack {
@@ -15,8 +16,7 @@ namespace facetrack {
 // The residual form of the optical-flow registration (docs/solvers.md compares them).
 enum class RegistrationResidual {
   kSummedDistance,  // The thesis's eq. 20, 21: one residual, the sum of the distances.
-  kPerPoint,        // Two residuals per point (u, v): squared distances summed.
-  kPerPointCauchy,  // Per point with a Cauchy loss, robust to flow outliers.
+  kPerPoint,        // Two residuals per point (u, v), each point's distance through `loss`.
 };
 
 struct OpticalFlowOptions {
@@ -25,7 +25,11 @@ struct OpticalFlowOptions {
   bool remove_outliers = true;   // eq. 23 with the previous frame's distances.
   double outlier_c = 2.0;        // eq. 23: c. > 0.
   RegistrationResidual residual = RegistrationResidual::kPerPoint;
-  double robust_scale_px = 2.0;  // The Cauchy loss's scale. > 0.
+  // kPerPoint's loss on each point's distance, scale in pixels: points that
+  // moved with an occluder, not with the head, stop dominating the fit in
+  // the frame they go wrong, before eq. 23 can drop them in the next
+  // (docs/robust_fitting.md). Kind::kNone: least squares, as the thesis.
+  RobustLoss loss{RobustLoss::Kind::kCauchy, 0.5};
   SolveOptions solve;            // Thesis table 1: at most 10 iterations.
   bool Check(std::string* error) const;
 };

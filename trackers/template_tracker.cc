@@ -27,12 +27,28 @@ std::vector<Eigen::Vector3d> WithDepthGain(std::vector<Eigen::Vector3d> points, 
   return points;
 }
 
+// The loss of TemplateCost's residuals: its scale is options.loss_contrast
+// of the template's intensity spread, in the residual's units (divided by
+// sqrt(v), eq. 30).
+RobustLoss TemplateLoss(const HeadTemplate& head, const ZssdNormalization& norm,
+                        const TemplateTrackerOptions& options) {
+  RobustLoss loss;
+  loss.kind = options.loss;
+  const double template_sd = std::sqrt(head.sum_sq / std::max(1, head.size()));
+  loss.scale = std::max(1e-12, options.loss_contrast * template_sd / std::sqrt(norm.v));
+  return loss;
+}
+
 }  // namespace
 
 bool TemplateTrackerOptions::Check(std::string* error) const {
   if (!grid.Check(error)) return false;
   if (!(outlier_sigma > 0.0)) {
     *error = "template outlier_sigma must be > 0";
+    return false;
+  }
+  if (loss != RobustLoss::Kind::kNone && !(loss_contrast > 0.0)) {
+    *error = "template loss_contrast must be > 0, got " + std::to_string(loss_contrast);
     return false;
   }
   if (!(depth_gain_stddev >= 0.0)) {
@@ -107,9 +123,9 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   result.pose = start;
   double depth_gain = state.depth_gain;
   ceres::Problem problem;
-  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, camera, used_weights),
-                           nullptr,
-                           result.pose.data(), &depth_gain);
+  problem.AddResidualBlock(TemplateCost::Create(image, used_points, used_intensities, norm, camera, used_weights,
+                                                TemplateLoss(head, norm, options)),
+                           nullptr, result.pose.data(), &depth_gain);
   problem.SetParameterLowerBound(result.pose.data(), Pose::kScale, 1e-3);
   if (options.depth_gain_stddev > 0.0) {
     // A prior that holds the gain near its last value: it moves only where the

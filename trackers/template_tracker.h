@@ -18,6 +18,14 @@ struct TemplateTrackerOptions {
   bool remove_outliers = true;   // eq. 33-35: drop the previous frame's occluded points.
   double outlier_sigma = 1.0;    // eq. 33: a point is an outlier when e^2 > this * sigma_x (thesis: 1). > 0.
   double max_outlier_share = 0.5;  // At most this share of the points is dropped (the worst first). 0..0.9.
+  // A robust loss on each point's residual, so that points an occluder
+  // covers in this frame stop pulling the pose before eq. 33 drops them in
+  // the next (docs/robust_fitting.md). Its scale is loss_contrast times the
+  // template's intensity spread (its standard deviation over the points):
+  // a point whose intensity is off by more than that counts less and less.
+  // Kind::kNone: least squares, as the thesis. loss_contrast > 0.
+  RobustLoss::Kind loss = RobustLoss::Kind::kGemanMcClure;
+  double loss_contrast = 0.25;
   // Where the image mean and spread of the residual (eq. 30) come from: the
   // previous fitted frame (the thesis: fails on sudden light changes), or
   // this frame at the starting pose (one more pass over the points; follows

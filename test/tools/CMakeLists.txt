@@ -195,6 +195,11 @@ facetrack_cli_test(track_calibration_not_yaml 2 "not a calibration file OpenCV c
 facetrack_cli_test(track_calibration_and_fx 2 "--calibration gives the pinhole's intrinsics"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv
                    --calibration=${CMAKE_CURRENT_SOURCE_DIR}/data/calibration.yml --fx=500)
+# The robust losses: a name that is none of the three; a scale that is no scale.
+facetrack_cli_test(track_flow_loss_unknown 2 "--flow_loss=huber: use cauchy, geman_mcclure or none"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --flow_loss=huber)
+facetrack_cli_test(track_template_loss_scale 2 "template loss_contrast must be > 0, got -1"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --template_loss_contrast=-1)
 # The placement: a name that is none of the three; a landmark model that is
 # not there is an error before any frame (without dlib: a build without it).
 facetrack_cli_test(track_init_unknown 2 "--init=eyes: use landmarks, viola_jones or default"

@@ -49,6 +49,15 @@ std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, co
   return points;
 }
 
+// A frontal face rendered at 130 px a model unit, and its head template.
+struct FrontalTemplate {
+  const Pose pose{0.0, 0.0, 0.0, 130.0, 320.0, 240.0};
+  const Eigen::Matrix3Xd shape = NeutralShape();
+  const cv::Mat frame = facetrack::test::RenderAt(pose);
+  const facetrack::HeadTemplate head =
+      facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape, Candide().triangles, pose, kWeak, {});
+};
+
 }  // namespace
 
 TEST_CASE(
@@ -384,9 +393,11 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
     return e;
   };
   const facetrack::OpticalFlowResult summed = track(facetrack::RegistrationResidual::kSummedDistance);
-  for (auto residual : {facetrack::RegistrationResidual::kPerPoint, facetrack::RegistrationResidual::kPerPointCauchy}) {
-    const facetrack::OpticalFlowResult r = track(residual);
-    INFO("residual form " << static_cast<int>(residual));
+  for (auto loss : {facetrack::RobustLoss::Kind::kNone, facetrack::RobustLoss::Kind::kCauchy,
+                    facetrack::RobustLoss::Kind::kGemanMcClure}) {
+    options.loss.kind = loss;
+    const facetrack::OpticalFlowResult r = track(facetrack::RegistrationResidual::kPerPoint);
+    INFO("per-point loss " << static_cast<int>(loss));
     REQUIRE(r.ok);
     CHECK(r.points_used > 60);
     CHECK(rotation_error(r) < 0.5);
@@ -505,11 +516,7 @@ TEST_CASE("Through a pinhole camera the template stage needs the camera's focal 
 }
 
 TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][template]") {
-  const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
-  const Eigen::Matrix3Xd shape = NeutralShape();
-  const cv::Mat frame = facetrack::test::RenderAt(pose);
-  const facetrack::HeadTemplate head =
-      facetrack::ExtractHeadTemplate(facetrack::test::SmoothFloat(frame), shape, Candide().triangles, pose, kWeak, {});
+  const auto& [pose, shape, frame, head] = FrontalTemplate();
   cv::Mat occluded = frame.clone();
   const cv::Rect patch(330, 200, 60, 60);  // Over the subject's left eye.
   occluded(patch).setTo(cv::Scalar(10, 10, 10));
@@ -534,6 +541,37 @@ TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][
   // from the face (not where black covers the dark eye and brow) and nothing else.
   CHECK(in_patch_outliers > 0.5 * in_patch);
   CHECK(outside_outliers < 0.05 * (head.size() - in_patch));
+}
+
+TEST_CASE("The template's robust loss keeps the pose under a textured occluder that least squares follows",
+          "[trackers][template]") {
+  // Not a structured binding: C++17 lambdas cannot capture one.
+  const FrontalTemplate frontal;
+  const Pose& pose = frontal.pose;
+  const facetrack::HeadTemplate& head = frontal.head;
+  // A picture held over the subject's right half of the face (a third of
+  // it): the face itself, shifted 12 px, so that its texture is a face's.
+  cv::Mat occluded = frontal.frame.clone();
+  const cv::Rect patch(220, 150, 95, 190);
+  frontal.frame(patch + cv::Point(12, 4)).copyTo(occluded(patch));
+  const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, frontal.shape, Candide().triangles);
+  const Pose start(0.5 * kDeg, -0.5 * kDeg, 0.0, 130.5, 321.0, 239.5);  // As the optical flow leaves it.
+  auto refine = [&](facetrack::RobustLoss::Kind loss) {
+    facetrack::TemplateTrackerOptions options;
+    options.loss = loss;
+    return facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points,
+                                 facetrack::InitialTemplateState(head), start, kWeak, options);
+  };
+  auto error_px = [&](const Pose& p) {
+    return std::max({std::abs(p.tx() - pose.tx()), std::abs(p.ty() - pose.ty()), std::abs(p.scale() - pose.scale())});
+  };
+  const facetrack::TemplateResult robust = refine(facetrack::RobustLoss::Kind::kGemanMcClure);
+  const facetrack::TemplateResult least_squares = refine(facetrack::RobustLoss::Kind::kNone);
+  INFO("Geman-McClure " << error_px(robust.pose) << " px, least squares " << error_px(least_squares.pose) << " px");
+  REQUIRE(robust.summary.usable);
+  CHECK(error_px(robust.pose) < 0.3);
+  for (int k = 0; k < 3; ++k) CHECK(std::abs(Deg(robust.pose.params[k] - pose.params[k])) < 0.5);
+  CHECK(error_px(least_squares.pose) > 2.0 * error_px(robust.pose));
 }
 
 TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]") {

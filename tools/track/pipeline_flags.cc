@@ -25,7 +25,20 @@ DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
 DEFINE_string(template_normalization, "start",
               "Template residual normalisation: start (this frame at the start pose, with a contrast gain) or previous "
               "(the thesis's eq. 30: the previous fitted frame).");
-DEFINE_string(flow_residual, "per_point", "Registration residual: summed (eq. 20), per_point, or cauchy.");
+DEFINE_string(flow_residual, "per_point",
+              "Optical-flow pose fit: per_point (each point's distance, through --flow_loss) or summed (the thesis's "
+              "eq. 20: one sum of distances, least squares).");
+DEFINE_string(flow_loss, "cauchy",
+              "Robust loss on each optical-flow point's distance: cauchy, geman_mcclure, or none (least squares, as "
+              "the thesis). docs/robust_fitting.md.");
+DEFINE_double(flow_loss_px, 0.5, "Where --flow_loss leaves least squares: a distance in pixels.");
+DEFINE_string(template_loss, "geman_mcclure",
+              "Robust loss on each template point's intensity difference: geman_mcclure (a point that differs a lot, "
+              "as an occluder does, stops pulling), cauchy, or none (least squares, as the thesis). "
+              "docs/robust_fitting.md.");
+DEFINE_double(template_loss_contrast, 0.25,
+              "Where --template_loss leaves least squares: an intensity difference, as a share of the template's "
+              "own intensity spread (its standard deviation).");
 DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
 DEFINE_int32(flow_window_px, 13, "Lucas-Kanade window, pixels (odd).");
 DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
@@ -166,6 +179,22 @@ bool CameraOptionsFromFlags(CameraOptions* camera, std::string* error) {
   return camera->Check(error);
 }
 
+
+bool RobustLossFromName(const std::string& flag, const std::string& name, RobustLoss::Kind* kind,
+                        std::string* error) {
+  if (name == "cauchy") {
+    *kind = RobustLoss::Kind::kCauchy;
+  } else if (name == "geman_mcclure") {
+    *kind = RobustLoss::Kind::kGemanMcClure;
+  } else if (name == "none") {
+    *kind = RobustLoss::Kind::kNone;
+  } else {
+    *error = flag + "=" + name + ": use cauchy, geman_mcclure or none";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
@@ -180,12 +209,14 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
     options->flow.residual = RegistrationResidual::kSummedDistance;
   } else if (FLAGS_flow_residual == "per_point") {
     options->flow.residual = RegistrationResidual::kPerPoint;
-  } else if (FLAGS_flow_residual == "cauchy") {
-    options->flow.residual = RegistrationResidual::kPerPointCauchy;
   } else {
-    *error = "--flow_residual=" + FLAGS_flow_residual + ": use summed, per_point or cauchy";
+    *error = "--flow_residual=" + FLAGS_flow_residual + ": use per_point or summed";
     return false;
   }
+  if (!RobustLossFromName("--flow_loss", FLAGS_flow_loss, &options->flow.loss.kind, error)) return false;
+  options->flow.loss.scale = FLAGS_flow_loss_px;
+  if (!RobustLossFromName("--template_loss", FLAGS_template_loss, &options->templ.loss, error)) return false;
+  options->templ.loss_contrast = FLAGS_template_loss_contrast;
   if (FLAGS_template_normalization == "start") {
     options->templ.normalization = TemplateTrackerOptions::Normalization::kStartPose;
   } else if (FLAGS_template_normalization == "previous") {
