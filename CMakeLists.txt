@@ -31,7 +31,7 @@ if(FACETRACK_SANITIZE)
   # libceres (not sanitized) trusts it: without this, memory Ceres allocates
   # is freed by our code as if Eigen had aligned it by hand.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-  # What a consumer of this build (test/consumer) must compile and link with.
+  # What a consumer of this build (examples/, built by the tests) must compile and link with.
   set(FACETRACK_CONSUMER_FLAGS ${FACETRACK_SANITIZE_FLAGS} -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(${FACETRACK_SANITIZE_FLAGS})
 endif()

@@ -7,7 +7,7 @@
 
 namespace facetrack {
 
-// Reads a CANDIDE .wfm model (format in docs/conventions.md): the sections
+// Reads a CANDIDE .wfm model (format in ../shared/docs/conventions.md): the sections
 // VERTEX LIST, FACE LIST, ANIMATION UNITS LIST, SHAPE UNITS LIST, ANIMATION
 // PARAMETERS, SHAPE PARAMETERS, TEXTURE and GLOBAL MOTION, in that order, then
 // "# END OF FILE". On malformed input returns false and sets *error to

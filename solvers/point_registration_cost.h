@@ -15,7 +15,7 @@ namespace facetrack {
 
 // Optical-flow registration residual for one tracked vertex (thesis eq. 20,
 // per point). Parameter block pose (6): [rx, ry, rz, s, tx, ty], see
-// docs/conventions.md. Residuals (2): projected model vertex minus the point
+// ../shared/docs/conventions.md. Residuals (2): projected model vertex minus the point
 // that optical flow tracked, pixels (u, v). camera: the one
 // the pose projects through (core/camera.h).
 class PointRegistrationCost {

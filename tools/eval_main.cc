@@ -1,5 +1,5 @@
 // facetrack-eval: scores tracked CSVs against ground truth with the measures
-// of docs/conventions.md (thesis eq. 49, 50), in the layout of the thesis's
+// of ../shared/docs/conventions.md (thesis eq. 49, 50), in the layout of the thesis's
 // tables 3 to 9, with a plot per sequence.
 //
 //   facetrack-eval --tracked=run/ --truth=synth/ --out_md=errors.md --plots_dir=plots/

@@ -64,8 +64,8 @@ using facetrack::kExitBadInput;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
+using facetrack::kDegreesPerRadian;
+using facetrack::kPi;
 // The thesis's camera: the benchmark compares solvers, not cameras.
 const facetrack::Camera kWeak = facetrack::Camera::WeakPerspective();
 
@@ -135,7 +135,7 @@ std::vector<VariantStats> RunAll(const std::string& stage, const Variants& varia
 void PoseError(const facetrack::Pose& estimate, const facetrack::Pose& truth, Outcome* o) {
   const Eigen::Matrix3d d = facetrack::RotationMatrix(estimate.rx(), estimate.ry(), estimate.rz()) *
                             facetrack::RotationMatrix(truth.rx(), truth.ry(), truth.rz()).transpose();
-  o->rotation_deg = std::acos(std::clamp((d.trace() - 1.0) / 2.0, -1.0, 1.0)) * kDeg;
+  o->rotation_deg = std::acos(std::clamp((d.trace() - 1.0) / 2.0, -1.0, 1.0)) * kDegreesPerRadian;
   o->translation_px = std::hypot(estimate.tx() - truth.tx(), estimate.ty() - truth.ty());
 }
 
@@ -198,7 +198,7 @@ std::vector<RegistrationProblem> MakeRegistrationProblems(const facetrack::Candi
       p.tracked.push_back(uv);
     }
     p.start = p.truth;
-    for (int a = 0; a < 3; ++a) p.start.params[a] += perturb(rng) * 3.0 / kDeg;
+    for (int a = 0; a < 3; ++a) p.start.params[a] += perturb(rng) * 3.0 / kDegreesPerRadian;
     p.start.params[3] *= 1.0 + 0.03 * perturb(rng);
     p.start.params[4] += 3.0 * perturb(rng);
     p.start.params[5] += 3.0 * perturb(rng);
@@ -351,7 +351,7 @@ bool MakeTemplateProblems(const facetrack::CandideModel& model, const facetrack:
   for (int k = 0; k <= count; ++k) {
     // At most 0.6 deg and 1 px a frame, turning back every 20 frames.
     const double phase = std::sin(2 * kPi * k / 40.0) * 40.0 / (2 * kPi);
-    const facetrack::Pose pose(0.6 / kDeg * phase, 0.6 / kDeg * phase * 0.8, 0.6 / kDeg * phase * 0.5, 130.0,
+    const facetrack::Pose pose(0.6 / kDegreesPerRadian * phase, 0.6 / kDegreesPerRadian * phase * 0.8, 0.6 / kDegreesPerRadian * phase * 0.5, 130.0,
                                320.0 + phase, 240.0 + 0.5 * phase);
     cv::Mat grey, smooth;
     cv::Mat bgr = head->Render(shape, pose, kWeak, background).bgr;

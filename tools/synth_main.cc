@@ -5,7 +5,7 @@
 // optional motion blur, noise, illumination changes, occluders and video
 // compression. Writes <out_dir>/<name>.avi (or .mp4, or a folder of PNGs) and
 // <out_dir>/<name>.csv, the ground truth in the columns of
-// docs/conventions.md plus `occluded`.
+// ../shared/docs/conventions.md plus `occluded`.
 //
 //   facetrack-synth --out_dir=build/synth                 # the standard set
 //   facetrack-synth --out_dir=/tmp/s --only=yrot --frames=30 --contact_sheet=/tmp/s/sheet.png

@@ -1,6 +1,6 @@
 // facetrack-track: tracks the head (and the eyebrows, optionally the mouth)
 // in a video, a folder of images or a camera, and writes the pose per frame
-// as a CSV in OpenFace's column names (docs/conventions.md), optionally with
+// as a CSV in OpenFace's column names (../shared/docs/conventions.md), optionally with
 // an overlay video. With --out_dir it tracks a batch of inputs, in parallel,
 // resumably, and in shards for a cluster.
 //
@@ -56,6 +56,9 @@ DEFINE_string(contact_sheet, "",
 DEFINE_string(mouth_figure, "",
               "Optional PNG (with --mouth): the mouth units over time above a strip of 10 rectified mouths.");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
+DEFINE_double(fps, 0.0,
+              "Frames per second of the input, for the CSV's timestamps and the overlay video (0: the video's own; "
+              "25 for --images and for a video that gives none).");
 DEFINE_int32(restart_every, 0,
              "Forget the head every N frames, so the next frame re-detects it as after a head loss: to measure "
              "re-detection against the ground truth (0: never).");
@@ -99,6 +102,7 @@ int main(int argc, char** argv) {
   if (!facetrack::PipelineOptionsFromFlags(&options, &error)) return Fail(kExitBadFlags, error);
   facetrack::TrackRequest request;
   request.max_frames = FLAGS_max_frames;
+  request.fps = FLAGS_fps;
   request.restart_every = FLAGS_restart_every;
   if (FLAGS_vertices && FLAGS_landmarks) {
     return Fail(kExitBadFlags, "--vertices and --landmarks both write x_i, y_i columns: give one of them");
@@ -148,6 +152,9 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!(FLAGS_fps >= 0.0 && FLAGS_fps <= 1000.0)) {
+    return Fail(kExitBadFlags, "--fps must be in 0..1000 frames per second, got " + std::to_string(FLAGS_fps));
+  }
   facetrack::DataPaths data;
   if (!facetrack::DataPathsFromFlags(&data, &error)) return Fail(kExitBadInput, error);
   facetrack::CandideModel model;

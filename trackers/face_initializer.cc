@@ -143,7 +143,7 @@ Pose PoseFromEyes(const CandideModel& model, const Camera& camera, const cv::Poi
   // eq. 14 with image v pointing down: e = (right - left) / |right - left|,
   // rz = -(acos(e_y) - pi/2), positive counter-clockwise in the image.
   const Eigen::Vector2d e = (r - l).normalized();
-  const double rz = -(std::acos(std::clamp(e.y(), -1.0, 1.0)) - M_PI / 2.0);
+  const double rz = -(std::acos(std::clamp(e.y(), -1.0, 1.0)) - kPi / 2.0);
   // eq. 15: pixels of eye distance per model unit of eye distance.
   const double s = (r - l).norm() / (ModelLeftEye(model) - ModelRightEye(model)).head<2>().norm();
   // eq. 16, 17: the translation that puts the model's eye midpoint on the

@@ -15,14 +15,13 @@
 namespace facetrack {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 // The angle of the rotation between two poses, degrees.
 double AngleBetweenDeg(const Pose& a, const Pose& b) {
   const Eigen::Matrix3d ra = RotationMatrix(a.rx(), a.ry(), a.rz());
   const Eigen::Matrix3d rb = RotationMatrix(b.rx(), b.ry(), b.rz());
   const double c = std::clamp(((ra.transpose() * rb).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * kRadToDeg;
+  return std::acos(c) * kDegreesPerRadian;
 }
 
 // The focal length's standard deviation at the solution, from the

@@ -13,7 +13,7 @@
 
 namespace facetrack {
 
-// The residual form of the optical-flow registration (docs/solvers.md compares them).
+// The residual form of the optical-flow registration (docs/solver_benchmark.md compares them).
 enum class RegistrationResidual {
   kSummedDistance,  // The thesis's eq. 20, 21: one residual, the sum of the distances.
   kPerPoint,        // Two residuals per point (u, v), each point's distance through `loss`.

@@ -17,7 +17,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns in one frame.
+constexpr double kMaxFlowTurnRad = 0.5;          // 29 degrees: more than any head turns in one frame.
 constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
 constexpr int kFocalTrackWindowPx = 13;          // The focal tracks' Lucas-Kanade window, started at a guess.
 
@@ -26,24 +26,25 @@ double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 // Any supported frame as 8-bit grey.
 // The frame as 8-bit grey, in *buffer unless it is one already (a buffer of
 // the right size is reused, not allocated).
+// Why Track() cannot take a frame; empty when it can.
+std::string FrameProblem(const cv::Mat& frame) {
+  if (frame.empty()) return "the frame is empty";
+  if (frame.depth() != CV_8U && frame.depth() != CV_16U) {
+    return "the frame is not 8-bit or 16-bit (OpenCV depth " + std::to_string(frame.depth()) + ")";
+  }
+  if (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4) {
+    return "the frame has " + std::to_string(frame.channels()) + " channels, not 1, 3 or 4";
+  }
+  return "";
+}
+
+// A frame FrameProblem() accepts, as 8-bit grey.
 cv::Mat ToGray8(const cv::Mat& frame, cv::Mat* buffer) {
   cv::Mat eight = frame;
   if (frame.depth() == CV_16U) frame.convertTo(eight, CV_8U, 1.0 / 257.0);
-  CHECK_EQ(eight.depth(), CV_8U) << "frames must be 8-bit or 16-bit";
-  cv::Mat& gray = *buffer;
-  switch (eight.channels()) {
-    case 1:
-      return eight;
-    case 3:
-      cv::cvtColor(eight, gray, cv::COLOR_BGR2GRAY);
-      break;
-    case 4:
-      cv::cvtColor(eight, gray, cv::COLOR_BGRA2GRAY);
-      break;
-    default:
-      LOG(FATAL) << "frames must have 1, 3 or 4 channels";
-  }
-  return gray;
+  if (eight.channels() == 1) return eight;
+  cv::cvtColor(eight, *buffer, eight.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  return *buffer;
 }
 
 // The box of the projected model, for the re-detection's region of interest.
@@ -142,8 +143,9 @@ bool Pipeline::Init(std::string* error) {
 
 void Pipeline::ResetFlowPoints(const Pose& pose) {
   const PoseCamera<double> view(pose.data(), camera_);
-  const std::vector<bool> visible = VisibleVertices(
-      model_.NumVertices(), model_.triangles, FrontFacingTriangles(shape_, model_.triangles, view.rotation, view.Viewer()));
+  const std::vector<bool> visible =
+      VisibleVertices(model_.NumVertices(), model_.triangles,
+                      FrontFacingTriangles(shape_, model_.triangles, view.rotation, view.Viewer()));
   flow_points_.resize(model_.NumVertices());
   flow_active_.assign(model_.NumVertices(), false);
   for (int i = 0; i < model_.NumVertices(); ++i) {
@@ -240,7 +242,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   if (!start_pose_) face_box_per_scale_ = found->face.width / found->pose.scale();
   start_pose_.reset();
   const bool placed = AdoptPlacement(*found, gray, smooth, result);
-  result->initialized = placed;
+  if (placed) result->status = FrameStatus::kPlaced;
   return placed;
 }
 
@@ -258,16 +260,15 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gr
   pose_ = found.pose;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
-  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, camera_, options_.templ.grid,
-                                  deformable_, options_.expression_point_weight);
+  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, camera_, options_.templ.grid, deformable_,
+                                  options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
-  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, camera_, options_.mouth)
-                              : MouthModel();
+  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, camera_, options_.mouth) : MouthModel();
   mouth_history_ = MouthMatchHistory();
   for (int side = 0; side < 2; ++side) {
-    eyebrows_[side] = options_.use_eyebrows ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_,
-                                                               camera_, options_.eyebrows)
-                                            : EyebrowModel();
+    eyebrows_[side] = options_.use_eyebrows
+                          ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_, camera_, options_.eyebrows)
+                          : EyebrowModel();
   }
   ResetFlowPoints(pose_);
   if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
@@ -284,7 +285,6 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gr
   }
   frames_to_drift_check_ = options_.drift_check_every;
   drift_strikes_ = 0;
-  result->success = tracking_;
   result->pose = pose_;
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
@@ -324,9 +324,9 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   for (int i = 0; i < model_.NumVertices(); ++i) {
     // A track lost, rejected by eq. 23 at its vertex, or far from where the
     // flow took the vertex (occluded, or slid along an edge) ends.
-    focal_track_ok_[i] = focal_track_ok_[i] && focal_tracked_ok_[i] && flow.tracked_ok[i] && !flow.outliers_next[i] &&
-                         (focal_tracked_[i] - flow.tracked[i]).squaredNorm() <=
-                             kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
+    focal_track_ok_[i] =
+        focal_track_ok_[i] && focal_tracked_ok_[i] && flow.tracked_ok[i] && !flow.outliers_next[i] &&
+        (focal_tracked_[i] - flow.tracked[i]).squaredNorm() <= kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
     if (focal_track_ok_[i]) focal_tracks_[i] = focal_tracked_[i];
   }
   // Tracks die out; a few above the points a key frame needs, new ones
@@ -372,7 +372,8 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   if (--frames_to_drift_check_ > 0) return;
   frames_to_drift_check_ = options_.drift_check_every;
   const auto t0 = Clock::now();
-  const std::vector<Eigen::Vector2d> mesh = ProjectIbug68(shape_, model_.triangles, PoseCamera<double>(pose_.data(), camera_));
+  const std::vector<Eigen::Vector2d> mesh =
+      ProjectIbug68(shape_, model_.triangles, PoseCamera<double>(pose_.data(), camera_));
   const std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(gray, mesh);
   result->drift_checked = true;
   result->drift = LandmarkDisagreement(mesh, seen);
@@ -382,7 +383,8 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
     if (const std::optional<FaceInitialization> found =
             initializer_.PlaceOnPoints(gray, model_, camera_, seen, last_face_, &pose_)) {
       result->replaced = AdoptPlacement(*found, gray, smooth, result);
-      result->lost = !result->replaced;
+      result->head_lost = !result->replaced;
+      if (!result->replaced) result->status = FrameStatus::kNoPose;
     }
     drift_strikes_ = 0;
   }
@@ -407,8 +409,7 @@ void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   t0 = Clock::now();
   for (const EyebrowModel& brow : eyebrows_) {
     if (brow.valid) {
-      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, camera_, options_.eyebrows,
-                   &animation_params_);
+      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, camera_, options_.eyebrows, &animation_params_);
     }
   }
   result->timings.eyebrows_ms = MsSince(t0);
@@ -448,7 +449,11 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   const auto t_start = Clock::now();
   FrameResult result;
   result.frame = ++frame_;
-  CHECK(!frame.empty());
+  result.error = FrameProblem(frame);
+  if (!result.error.empty()) {
+    result.status = FrameStatus::kBadFrame;
+    return result;
+  }
   if (frame.size() != frame_size_) {
     tracking_ = false;  // A new size: start over.
     previous_pyramid_.clear();
@@ -458,8 +463,8 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     failed_detections_ = 0;
     frame_size_ = frame.size();
     camera_ = options_.camera.Resolve(frame_size_.width, frame_size_.height);
-    estimating_focal_ = options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 &&
-                        options_.use_optical_flow;
+    estimating_focal_ =
+        options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_optical_flow;
     focal_key_frames_.clear();
     focal_estimate_ = FocalEstimate();
   }
@@ -549,7 +554,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
       // Fast motion may excuse a few poor frames; slow motion does not.
       if (!plausible || result.motion_px < options_.reproject_motion_px || bad_frames_ > options_.max_bad_frames) {
         tracking_ = false;
-        result.lost = true;
+        result.head_lost = true;
       } else {
         pose_ = refined;  // Kept to go on from, but not reported: the frame is not acceptable.
       }
@@ -566,7 +571,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     }
     if (options_.use_optical_flow) flow_outliers_ = flow.outliers_next;
     if (tracking_) {
-      result.success = acceptable;
+      result.status = acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
       result.pose = pose_;
       result.confidence =
           acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;

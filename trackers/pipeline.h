@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/candide_model.h"
 #include "core/camera.h"
+#include "core/candide_model.h"
 #include "core/pose.h"
 #include "solvers/solve.h"
 #include "trackers/eyebrow_tracker.h"
@@ -22,22 +22,22 @@
 namespace facetrack {
 
 struct PipelineOptions {
-  FaceInitializerOptions init;        // Viola-Jones initialisation (4.2.1).
-  OpticalFlowOptions flow;            // Pre-estimation (4.2.2).
-  TemplateTrackerOptions templ;       // Refinement (4.2.3).
-  MouthTrackerOptions mouth;          // Mouth (4.3.2).
-  EyebrowTrackerOptions eyebrows;     // Eyebrows (4.3.3).
-  bool use_eyebrows = true;           // Run the eyebrow tracker after the head.
+  FaceInitializerOptions init;     // Viola-Jones initialisation (4.2.1).
+  OpticalFlowOptions flow;         // Pre-estimation (4.2.2).
+  TemplateTrackerOptions templ;    // Refinement (4.2.3).
+  MouthTrackerOptions mouth;       // Mouth (4.3.2).
+  EyebrowTrackerOptions eyebrows;  // Eyebrows (4.3.3).
+  bool use_eyebrows = true;        // Run the eyebrow tracker after the head.
   // Run the mouth tracker after the head. Off by default: it follows the jaw
   // only with an exact pose and mouth shape unit so far (docs/feature_tracking.md).
   bool use_mouth = false;
-  bool use_optical_flow = true;       // Ablation: false starts the template from the previous pose.
-  bool use_template = true;           // Ablation: false keeps the optical-flow estimate.
-  double reproject_motion_px = 10.0;  // 4.2.4: d, re-project the flow points when d_optflow <= d (eq. 36).
-  double reproject_sigma_px2 = 100.0; // 4.2.4: c, ... or when sigma_optflow > c.
-  double max_template_error = 0.6;    // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
-  int max_bad_frames = 3;             // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
-  double smooth_sigma_px = 1.0;       // Gaussian smoothing of the frame for the template, pixels. >= 0.
+  bool use_optical_flow = true;        // Ablation: false starts the template from the previous pose.
+  bool use_template = true;            // Ablation: false keeps the optical-flow estimate.
+  double reproject_motion_px = 10.0;   // 4.2.4: d, re-project the flow points when d_optflow <= d (eq. 36).
+  double reproject_sigma_px2 = 100.0;  // 4.2.4: c, ... or when sigma_optflow > c.
+  double max_template_error = 0.6;     // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
+  int max_bad_frames = 3;        // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
+  double smooth_sigma_px = 1.0;  // Gaussian smoothing of the frame for the template, pixels. >= 0.
   // While tracking, the frame is smoothed only within the last face box
   // grown by this share of its size on every side (the template and the
   // feature trackers sample nowhere else). >= 0.25.
@@ -69,22 +69,33 @@ struct PipelineOptions {
   // box; when the mesh's points are further from its points than
   // max_drift_eye_distances (LandmarkDisagreement) in drift_checks checks
   // in a row, the model is placed again on that frame's points.
-  int drift_check_every = 0;               // >= 0.
-  int drift_check_soon = 3;                // >= 1.
-  double drift_check_confidence = 0.8;     // In [0, 1].
-  double max_drift_eye_distances = 0.15;   // > 0.
-  int drift_checks = 2;                    // >= 1.
+  int drift_check_every = 0;              // >= 0.
+  int drift_check_soon = 3;               // >= 1.
+  double drift_check_confidence = 0.8;    // In [0, 1].
+  double max_drift_eye_distances = 0.15;  // > 0.
+  int drift_checks = 2;                   // >= 1.
   bool Check(std::string* error) const;
 };
 
-// What one frame gave: the pose when tracked, how far to trust it, how long
+// What a frame's pose is (FrameResult::status).
+enum class FrameStatus {
+  kNoPose,    // No acceptable pose: no face found, a poor frame the tracker goes on from, or the head lost and not
+              // found again in this frame.
+  kTracked,   // Followed from the previous frame (4.2), or placed again by a drift check (`replaced`).
+  kPlaced,    // Placed on the face by the detector in this frame: the first placement, or one after a loss
+              // (`head_lost` says so).
+  kBadFrame,  // Not a frame Track() takes: `error` says why; the tracker's state is as it was.
+};
+
+// What one frame gave: its status and pose, how far to trust it, how long
 // each stage took and what its solver did.
 struct FrameResult {
-  int frame = 0;                // 1-based, in the order Track() was called.
-  bool success = false;         // The pose is tracked in this frame.
-  bool initialized = false;     // Viola-Jones (re)placed the model in this frame.
-  bool lost = false;            // The head was lost in this frame (4.2.4).
-  double confidence = 0.0;      // 0..1: 1 - ZSSD-N / 2, the template's correlation with the frame.
+  int frame = 0;  // 1-based, in the order Track() was called.
+  FrameStatus status = FrameStatus::kNoPose;
+  bool head_lost = false;  // The tracker lost the head in this frame (4.2.4), whatever it found after.
+  std::string error;       // kBadFrame: what is wrong with the frame.
+  bool has_pose() const { return status == FrameStatus::kTracked || status == FrameStatus::kPlaced; }
+  double confidence = 0.0;  // 0..1: 1 - ZSSD-N / 2, the template's correlation with the frame.
   Pose pose;
   double template_error = 0.0;  // ZSSD-N (eq. 26) of the refined pose.
   double motion_px = 0.0;       // d_optflow (eq. 36).
@@ -115,7 +126,8 @@ class Pipeline {
   bool Init(std::string* error);
 
   // One frame: 8-bit or 16-bit, grey, BGR or BGRA. Frames must keep one size
-  // (a change of size restarts the tracker).
+  // (a change of size restarts the tracker). Any other frame (empty, float,
+  // two channels) is refused with FrameStatus::kBadFrame and a message.
   FrameResult Track(const cv::Mat& frame);
 
   // The mouth's rectified image (eq. 41, CV_32FC1, grey levels) in the last
@@ -157,8 +169,7 @@ class Pipeline {
  private:
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // The model, its templates and the flow's points made anew at a placement.
-  bool AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth,
-                      FrameResult* result);
+  bool AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).
   void CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
@@ -184,7 +195,7 @@ class Pipeline {
   // This frame's pyramid (pyramid_, flow_region_) of gray within region.
   void BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain);
   void BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain);  // Around last_face_, a fresh size.
-  void Smooth(const cv::Mat& gray, const cv::Rect& region);  // smooth_ within region (eq. 24's I).
+  void Smooth(const cv::Mat& gray, const cv::Rect& region);                 // smooth_ within region (eq. 24's I).
   // The region smoothed for a face box: grown by smooth_region_margin of its size on each side, in the frame.
   cv::Rect SmoothRegion(const cv::Rect& face) const;
   void ResetFlowPoints(const Pose& pose);
@@ -202,13 +213,13 @@ class Pipeline {
   Camera camera_;  // options_.camera resolved for frame_size_, its focal length estimated later when not given.
   bool estimating_focal_ = false;  // camera_'s focal length is estimated from the video (not given).
   std::vector<FocalKeyFrame> focal_key_frames_;
-  Eigen::Matrix3Xd focal_track_points_;             // The shape when the tracks started, model units.
-  std::vector<Eigen::Vector2d> focal_tracks_;       // Per vertex: its image point now.
-  std::vector<bool> focal_track_ok_;                // Per vertex: followed without a break since then.
-  int focal_track_generation_ = 0;                  // Tracks started anew get new ids in the key frames.
-  std::vector<Eigen::Vector2d> focal_tracked_;      // This frame's Lucas-Kanade of them (buffers kept).
+  Eigen::Matrix3Xd focal_track_points_;         // The shape when the tracks started, model units.
+  std::vector<Eigen::Vector2d> focal_tracks_;   // Per vertex: its image point now.
+  std::vector<bool> focal_track_ok_;            // Per vertex: followed without a break since then.
+  int focal_track_generation_ = 0;              // Tracks started anew get new ids in the key frames.
+  std::vector<Eigen::Vector2d> focal_tracked_;  // This frame's Lucas-Kanade of them (buffers kept).
   std::vector<bool> focal_tracked_ok_;
-  std::vector<Eigen::Vector2d> focal_guesses_;      // Where this frame's searches start.
+  std::vector<Eigen::Vector2d> focal_guesses_;  // Where this frame's searches start.
   FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;
@@ -231,14 +242,14 @@ class Pipeline {
   HeadTemplate template_;
   MouthModel mouth_;
   MouthMatchHistory mouth_history_;  // How well the mouth's parts matched lately (since initialisation).
-  EyebrowModel eyebrows_[2];  // The subject's left, right.
+  EyebrowModel eyebrows_[2];         // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;
   std::optional<Pose> start_pose_;  // StartAt()'s pose, until the frame that places the model there.
-  int failed_detections_ = 0;  // Detector frames without a face since the last placement (the search schedule).
-  int frames_to_drift_check_ = 0;  // Tracked frames until the next drift check.
-  int drift_strikes_ = 0;          // Drift checks in a row that found the mesh off the landmarks.
-  cv::Rect seen_face_;         // A face the last (every-size) try found, its eyes not yet searched for.
+  int failed_detections_ = 0;       // Detector frames without a face since the last placement (the search schedule).
+  int frames_to_drift_check_ = 0;   // Tracked frames until the next drift check.
+  int drift_strikes_ = 0;           // Drift checks in a row that found the mesh off the landmarks.
+  cv::Rect seen_face_;              // A face the last (every-size) try found, its eyes not yet searched for.
   cv::Rect last_face_;
   // The Viola-Jones box's width per unit of pose scale when the model was
   // last placed: the face's expected box at the current scale.

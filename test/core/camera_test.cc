@@ -19,7 +19,7 @@ using facetrack::PoseCamera;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 
 }  // namespace
 

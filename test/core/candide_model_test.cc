@@ -13,7 +13,7 @@ TEST_CASE("CANDIDE-3.1.6 loads with its vertices, triangles and named units", "[
   CHECK(m.NumTriangles() == 184);
   CHECK(m.animation_units.size() == 65);  // 11 AUVs and 54 FAPs.
   CHECK(m.shape_units.size() == 14);
-  // Model frame (docs/conventions.md): vertex 17, the left inner eyebrow, at x = +0.13.
+  // Model frame (../shared/docs/conventions.md): vertex 17, the left inner eyebrow, at x = +0.13.
   CHECK(m.vertices(0, 17) == Approx(0.13));
   CHECK(m.animation_units[1].name == "AUV11 Jaw drop (AU26/27)");
   CHECK(m.animation_units[1].column_name == "jaw_drop");

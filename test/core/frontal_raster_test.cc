@@ -2,6 +2,7 @@
 
 #include "core/frontal_raster.h"
 
+#include <Eigen/Geometry>
 
 #include "core/pose.h"
 #include "test/core/test_data.h"
@@ -48,15 +49,31 @@ TEST_CASE("Intersect finds nothing off the model and the front surface on it", "
   CHECK(chin->On(open, m.triangles).y() < -0.85);
 }
 
-TEST_CASE("Every triangle faces the camera in the frontal view", "[core][raster]") {
+TEST_CASE("A triangle faces the camera until its outside turns past 90 degrees from the line of sight",
+          "[core][raster]") {
   const facetrack::CandideModel& m = Candide();
-  const std::vector<bool> front = facetrack::FrontFacingTriangles(m.vertices, m.triangles, Eigen::Matrix3d::Identity());
-  CHECK(std::count(front.begin(), front.end(), true) == m.NumTriangles());
+  for (int t = 0; t < m.NumTriangles(); ++t) {
+    const Eigen::Vector3i& tri = m.triangles[t];
+    Eigen::Vector3d outside =
+        (m.vertices.col(tri[1]) - m.vertices.col(tri[0])).cross(m.vertices.col(tri[2]) - m.vertices.col(tri[0]));
+    if (outside.z() < 0.0) outside = -outside;  // The mask's outside faces the frontal camera.
+    outside.normalize();
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d axis = z.cross(outside).norm() > 1e-6 ? z.cross(outside).normalized() : Eigen::Vector3d::UnitX();
+    const double angle = std::acos(std::clamp(outside.z(), -1.0, 1.0));
+    INFO("triangle " << t << ", " << angle * facetrack::kDegreesPerRadian << " deg from the line of sight");
+    for (double to_deg : {80.0, 100.0}) {
+      // Turned about the axis that takes the outside away from the camera, to to_deg from it.
+      const Eigen::Matrix3d turn(Eigen::AngleAxisd(to_deg * facetrack::kRadiansPerDegree - angle, axis));
+      const std::vector<bool> front = facetrack::FrontFacingTriangles(m.vertices, m.triangles, turn);
+      CHECK(front[t] == (to_deg < 90.0));
+    }
+  }
 }
 
 TEST_CASE("A face turned 90 degrees hides its far side", "[core][raster]") {
   const facetrack::CandideModel& m = Candide();
-  constexpr double kPi = 3.14159265358979323846;
+  using facetrack::kPi;
   for (double sign : {1.0, -1.0}) {
     // ry = +90 degrees turns the nose to the image right: the subject's left (x > 0) goes away.
     const Eigen::Matrix3d r = facetrack::RotationMatrix(0.0, sign * kPi / 2, 0.0);

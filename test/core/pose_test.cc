@@ -13,8 +13,8 @@ using facetrack::ProjectWeakPerspective;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using facetrack::kPi;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 
 Eigen::Vector2d Project(double rx, double ry, double rz, const Eigen::Vector3d& g) {
   return ProjectWeakPerspective(Pose(rx, ry, rz, 100.0, 320.0, 240.0), g);

@@ -115,5 +115,5 @@ TEST_CASE("A robust point registration keeps the pose when a third of the points
   CHECK(std::abs(least_squares.tx() - truth.tx()) > 1.0);
   CHECK(std::abs(cauchy.tx() - truth.tx()) < 0.15);
   CHECK(std::abs(cauchy.ty() - truth.ty()) < 0.15);
-  for (int k = 0; k < 3; ++k) CHECK(std::abs(cauchy.params[k] - truth.params[k]) < 0.2 * 3.14159265 / 180.0);
+  for (int k = 0; k < 3; ++k) CHECK(std::abs(cauchy.params[k] - truth.params[k]) < 0.2 * facetrack::kRadiansPerDegree);
 }

@@ -195,6 +195,8 @@ facetrack_cli_test(track_calibration_not_yaml 2 "not a calibration file OpenCV c
 facetrack_cli_test(track_calibration_and_fx 2 "--calibration gives the pinhole's intrinsics"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv
                    --calibration=${CMAKE_CURRENT_SOURCE_DIR}/data/calibration.yml --fx=500)
+facetrack_cli_test(track_fps_negative 2 "--fps must be in 0..1000 frames per second, got -3"
+                   ${track_tool} --images=${cli_out} --out_csv=${cli_out}/x.csv --fps=-3)
 # The robust losses: a name that is none of the three; a scale that is no scale.
 facetrack_cli_test(track_flow_loss_unknown 2 "--flow_loss=huber: use cauchy, geman_mcclure or none"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --flow_loss=huber)

@@ -14,7 +14,7 @@
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 
 const facetrack::CandideModel& Model() {
   static const facetrack::CandideModel model = [] {
@@ -126,7 +126,7 @@ TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips
     for (int k = 0; k < 6; ++k) CHECK(read[i].pose.params[k] == Approx(written[i].pose.params[k]).margin(1e-6));
     CHECK(read[i].occluded.value() == Approx(written[i].occluded.value()).margin(1e-5));
   }
-  CHECK(written[1].pose.ry() == Approx(30 * kDeg * std::sin(2 * 3.14159265358979323846 / 100.0)).margin(1e-9));
+  CHECK(written[1].pose.ry() == Approx(30 * kDeg * std::sin(2 * facetrack::kPi / 100.0)).margin(1e-9));
 }
 
 TEST_CASE("Every sequence of the standard set starts frontal and neutral", "[tools][synth]") {

@@ -10,8 +10,8 @@ facetrack::FrameResult Frame(double total_ms, double detect_ms, bool initialized
   facetrack::FrameResult r;
   r.timings.total_ms = total_ms;
   r.timings.detect_ms = detect_ms;
-  r.initialized = initialized;
-  r.success = initialized || detect_ms == 0.0;
+  r.status = initialized ? facetrack::FrameStatus::kPlaced
+                         : (detect_ms == 0.0 ? facetrack::FrameStatus::kTracked : facetrack::FrameStatus::kNoPose);
   return r;
 }
 

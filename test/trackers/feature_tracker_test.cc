@@ -20,7 +20,7 @@ using facetrack::test::SmoothFloat;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 const Pose kFrontal(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
 
 Eigen::Matrix3Xd Identity() {
@@ -277,8 +277,8 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
                                             {"raise_r_m_eyebrow", 0.05},
                                             {"raise_r_o_eyebrow", 0.05}});
   const int unit = Candide().FindAnimationUnit("raise_l_m_eyebrow");
-  for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
-  for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, raised)).success);
+  for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).has_pose());
+  for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, raised)).has_pose());
   CHECK(pipeline.animation()[unit] == Approx(0.05).margin(0.015));
   // One wrong frame: the brows flash far down for a single frame (a glitch of
   // the video) and drag the estimate with them.
@@ -325,8 +325,8 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
-    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
-    for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, open)).success);
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).has_pose());
+    for (int f = 0; f < 6; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal, kWeak, open)).has_pose());
     CHECK(pipeline.animation()[jaw] == Approx(0.2).margin(0.05));
     pipeline.Track(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", glitch}})));
     const double off = std::abs(pipeline.animation()[jaw] - 0.2);
@@ -382,8 +382,8 @@ TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again afte
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
-    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).success);
-    for (int f = 0; f < 20; ++f) REQUIRE(pipeline.Track(visible).success);
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).has_pose());
+    for (int f = 0; f < 20; ++f) REQUIRE(pipeline.Track(visible).has_pose());
     const auto unit_error = [&] {
       double e = 0.0;
       for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {

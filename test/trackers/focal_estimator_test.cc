@@ -14,7 +14,7 @@ using facetrack::Pose;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 
 // Key frames of the neutral model seen through `truth` at poses turning by
 // up to `turn_deg` on each axis, their points with Gaussian noise of
@@ -142,7 +142,7 @@ TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and
     Run out;
     for (int f = 0; f < 90; ++f) {
       const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), truth));
-      REQUIRE(r.success);
+      REQUIRE(r.has_pose());
       if (r.focal_updated && out.updated_at < 0) out.updated_at = f;
       for (int k = 0; k < 3 && f >= 60; ++k) {
         out.late_error_deg = std::max(out.late_error_deg, std::abs(r.pose.params[k] - pose_at(f).params[k]) / kDeg);

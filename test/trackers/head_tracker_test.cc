@@ -22,7 +22,7 @@ using facetrack::test::kWeak;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 // A pinhole whose principal point is away from the poses' origins, with
 // unequal focal lengths: every term of the projection is exercised.
 const facetrack::Camera kOffCentre = facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0);
@@ -42,8 +42,9 @@ Eigen::Matrix3Xd NeutralShape() {
 std::vector<Eigen::Vector2d> ProjectedVertices(const Eigen::Matrix3Xd& shape, const Pose& pose,
                                                std::vector<bool>* visible) {
   const facetrack::PoseCamera<double> view(pose.data(), kWeak);
-  *visible = facetrack::VisibleVertices(shape.cols(), Candide().triangles,
-                                        facetrack::FrontFacingTriangles(shape, Candide().triangles, view.rotation, view.Viewer()));
+  *visible = facetrack::VisibleVertices(
+      shape.cols(), Candide().triangles,
+      facetrack::FrontFacingTriangles(shape, Candide().triangles, view.rotation, view.Viewer()));
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i < shape.cols(); ++i) points.push_back(view.Project(shape.col(i)));
   return points;
@@ -96,8 +97,8 @@ TEST_CASE("SummedDistanceCost stays finite when a point sits exactly on its targ
   const double pose[6] = {0.0, 0.0, 0.0, 100.0, 300.0, 200.0};
   const Eigen::Vector3d v(0.1, 0.2, 0.0);
   const Eigen::Vector2d exact = facetrack::ProjectWeakPerspective(Pose::FromArray(pose), v);
-  std::unique_ptr<ceres::CostFunction> cost(
-      facetrack::SummedDistanceCost::Create({v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}, kWeak));
+  std::unique_ptr<ceres::CostFunction> cost(facetrack::SummedDistanceCost::Create(
+      {v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}, kWeak));
   double residual = 0.0, jacobian[6];
   double* jacobians[] = {jacobian};
   const double* params[] = {pose};
@@ -197,12 +198,15 @@ TEST_CASE("Under a pinhole the placement puts the model's eyes on the detected o
   const auto found = init.Detect(facetrack::test::Gray(facetrack::test::RenderAt(truth, camera)), Candide(), camera);
   REQUIRE(found.has_value());
   const facetrack::PoseCamera<double> view(found->pose.data(), camera);
-  auto eye = [](int a, int b) { return Eigen::Vector3d(0.5 * (Candide().vertices.col(a) + Candide().vertices.col(b))); };
+  auto eye = [](int a, int b) {
+    return Eigen::Vector3d(0.5 * (Candide().vertices.col(a) + Candide().vertices.col(b)));
+  };
   const Eigen::Vector2d right = view.Project(eye(53, 56)), left = view.Project(eye(23, 20));
   INFO("right eye " << right.transpose() << " detected " << found->right_eye << "; left " << left.transpose()
                     << " detected " << found->left_eye);
   CHECK((right - Eigen::Vector2d(found->right_eye.x, found->right_eye.y)).norm() +
-            (left - Eigen::Vector2d(found->left_eye.x, found->left_eye.y)).norm() < 0.05);
+            (left - Eigen::Vector2d(found->left_eye.x, found->left_eye.y)).norm() <
+        0.05);
   CHECK(std::abs(found->pose.tx() - truth.tx()) < 8.0);
 }
 
@@ -267,8 +271,7 @@ TEST_CASE("The lip line of closed lips is the upper lip's lower edge, of parted 
   };
   // Closed (as Lenna): skin, the upper lip, the lower lip's highlight, its
   // shaded lower half, skin. The line: the upper lip's lower edge.
-  CHECK(place({{-0.40, 180}, {-0.425, 110}, {-0.46, 170}, {-0.50, 135}, {-0.7, 160}}) ==
-        Approx(-0.425).margin(0.004));
+  CHECK(place({{-0.40, 180}, {-0.425, 110}, {-0.46, 170}, {-0.50, 135}, {-0.7, 160}}) == Approx(-0.425).margin(0.004));
   // Parted (as Takeo): the teeth between the upper lip and a dark line on
   // the lower lip's inner edge. The line: below the teeth.
   CHECK(place({{-0.40, 120}, {-0.425, 67}, {-0.455, 113}, {-0.47, 88}, {-0.51, 124}, {-0.7, 86}}) ==
@@ -406,7 +409,7 @@ TEST_CASE("The optical-flow stage recovers a known motion between rendered frame
     CHECK(std::abs(r.pose.ty() - to.ty()) < 0.5);
     CHECK(r.summary.iterations <= 10);
     // The thesis's summed distance (eq. 20) is one residual: Levenberg-Marquardt
-    // sees a rank-one J^T J and stops far off (docs/solvers.md).
+    // sees a rank-one J^T J and stops far off (docs/solver_benchmark.md).
     CHECK(rotation_error(summed) > rotation_error(r));
   }
   REQUIRE(summed.ok);
@@ -582,11 +585,11 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
   Eigen::Vector2d first_offset = Eigen::Vector2d::Zero();
   for (int f = 0; f < 40; ++f) {
     const double t = f / 40.0;
-    const Pose truth(6 * kDeg * std::sin(2 * M_PI * t), 15 * kDeg * std::sin(2 * M_PI * t), 0.0, 130.0,
-                     320.0 + 30.0 * std::sin(2 * M_PI * t), 240.0);
+    const Pose truth(6 * kDeg * std::sin(2 * facetrack::kPi * t), 15 * kDeg * std::sin(2 * facetrack::kPi * t), 0.0, 130.0,
+                     320.0 + 30.0 * std::sin(2 * facetrack::kPi * t), 240.0);
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
-    REQUIRE(r.success);
-    CHECK(r.initialized == (f == 0));
+    REQUIRE(r.has_pose());
+    CHECK((r.status == facetrack::FrameStatus::kPlaced) == (f == 0));
     for (int k = 0; k < 3; ++k)
       max_rotation_error_deg = std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
     const Eigen::Vector2d offset(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty());
@@ -604,8 +607,8 @@ TEST_CASE("A pipeline started at a given pose tracks from it, without the detect
   REQUIRE(pipeline.Init(&error));
   auto truth_at = [](int f) {
     const double t = f / 40.0;
-    return Pose(6 * kDeg * std::sin(2 * M_PI * t), 15 * kDeg * std::sin(2 * M_PI * t), 0.0, 130.0,
-                320.0 + 30.0 * std::sin(2 * M_PI * t), 240.0);
+    return Pose(6 * kDeg * std::sin(2 * facetrack::kPi * t), 15 * kDeg * std::sin(2 * facetrack::kPi * t), 0.0, 130.0,
+                320.0 + 30.0 * std::sin(2 * facetrack::kPi * t), 240.0);
   };
   // A start the detector could not give: a third of the way into the motion.
   pipeline.StartAt(truth_at(5));
@@ -613,8 +616,8 @@ TEST_CASE("A pipeline started at a given pose tracks from it, without the detect
   for (int f = 5; f < 45; ++f) {
     const Pose truth = truth_at(f);
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
-    REQUIRE(r.success);
-    CHECK(r.initialized == (f == 5));
+    REQUIRE(r.has_pose());
+    CHECK((r.status == facetrack::FrameStatus::kPlaced) == (f == 5));
     if (f == 5) {
       for (int k = 0; k < Pose::kSize; ++k) CHECK(r.pose.params[k] == truth.params[k]);
     }
@@ -631,7 +634,7 @@ TEST_CASE("A pipeline started at a given pose tracks from it, without the detect
   // left of the start given.
   pipeline.Restart();
   const facetrack::FrameResult again = pipeline.Track(facetrack::test::RenderAt(Pose(0, 0, 0, 130.0, 320.0, 240.0)));
-  REQUIRE(again.initialized);
+  REQUIRE(again.status == facetrack::FrameStatus::kPlaced);
   CHECK(std::abs(again.pose.tx() - 320.0) < 5.0);
 }
 
@@ -650,8 +653,8 @@ TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trac
     const Pose truth = truth_at(f);
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
     INFO("frame " << f);
-    REQUIRE(r.success);
-    CHECK(r.initialized == (f == 0));
+    REQUIRE(r.has_pose());
+    CHECK((r.status == facetrack::FrameStatus::kPlaced) == (f == 0));
     if (f >= 2) {
       // eq. 36's motion from the optical flow against the vertices' true motion.
       const facetrack::PoseCamera<double> now(truth.data(), kWeak), before(truth_at(f - 1).data(), kWeak);
@@ -683,18 +686,18 @@ TEST_CASE("A face that leaves the picture is re-acquired within a few frames of 
   facetrack::test::Face().background.convertTo(empty, CV_8UC3);
   const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
   int f = 0;
-  for (; f < 5; ++f) REQUIRE(pipeline.Track(facetrack::test::RenderAt(pose)).success);
+  for (; f < 5; ++f) REQUIRE(pipeline.Track(facetrack::test::RenderAt(pose)).has_pose());
   // Gone for ten frames.
   bool lost = false;
-  for (int k = 0; k < 10; ++k) lost = !pipeline.Track(empty).success || lost;
+  for (int k = 0; k < 10; ++k) lost = !pipeline.Track(empty).has_pose() || lost;
   CHECK(lost);
-  CHECK_FALSE(pipeline.Track(empty).success);
+  CHECK_FALSE(pipeline.Track(empty).has_pose());
   // Back, a little elsewhere.
   const Pose back(0.0, 5 * kDeg, 0.0, 125.0, 300.0, 250.0);
   int frames_to_reacquire = -1;
   for (int k = 0; k < 10; ++k) {
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(back));
-    if (r.success) {
+    if (r.has_pose()) {
       frames_to_reacquire = k;
       break;
     }
@@ -718,14 +721,14 @@ TEST_CASE("A face back at another size is re-acquired by the search at every siz
     std::string error;
     REQUIRE(pipeline.Init(&error));
     const cv::Mat near = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 160.0, 320.0, 240.0));
-    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(near).success);
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(near).has_pose());
     for (int k = 0; k < 5; ++k) pipeline.Track(empty);
     REQUIRE_FALSE(pipeline.tracking());
     const Pose back(0.0, 0.0, 0.0, 80.0, 430.0, 180.0);
     int frames_to_reacquire = -1;
     for (int k = 0; k < 10 && frames_to_reacquire < 0; ++k) {
       const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(back));
-      if (r.success) {
+      if (r.has_pose()) {
         frames_to_reacquire = k;
         CHECK(r.pose.scale() == Approx(back.scale()).epsilon(0.08));
         CHECK(std::abs(r.pose.tx() - back.tx()) < 6.0);
@@ -748,11 +751,35 @@ TEST_CASE("The pipeline takes grey, colour, BGRA and 16-bit frames", "[trackers]
     std::string error;
     REQUIRE(pipeline.Init(&error));
     INFO("channels " << frame->channels() << ", depth " << frame->depth());
-    CHECK(pipeline.Track(*frame).success);
+    CHECK(pipeline.Track(*frame).has_pose());
     const facetrack::FrameResult r = pipeline.Track(*frame);
-    CHECK(r.success);
+    CHECK(r.has_pose());
     CHECK(r.pose.scale() == Approx(130.0).epsilon(0.1));
   }
+}
+
+TEST_CASE("The pipeline refuses an empty, a float and a two-channel frame with a message, and tracks on",
+          "[trackers][pipeline]") {
+  const cv::Mat bgr = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0));
+  facetrack::Pipeline pipeline(Candide(), facetrack::test::WeakOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  REQUIRE(pipeline.Track(bgr).status == facetrack::FrameStatus::kPlaced);
+  cv::Mat floats, two(bgr.size(), CV_8UC2, cv::Scalar(0, 0));
+  bgr.convertTo(floats, CV_32FC3);
+  const std::pair<cv::Mat, std::string> bad[] = {{cv::Mat(), "the frame is empty"},
+                                                 {floats, "the frame is not 8-bit or 16-bit (OpenCV depth 5)"},
+                                                 {two, "the frame has 2 channels, not 1, 3 or 4"}};
+  for (const auto& [frame, message] : bad) {
+    const facetrack::FrameResult r = pipeline.Track(frame);
+    CHECK(r.status == facetrack::FrameStatus::kBadFrame);
+    CHECK_FALSE(r.has_pose());
+    CHECK(r.error == message);
+  }
+  // The head is still held: the next good frame is tracked, not placed again.
+  const facetrack::FrameResult next = pipeline.Track(bgr);
+  CHECK(next.status == facetrack::FrameStatus::kTracked);
+  CHECK(next.frame == 5);
 }
 
 TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {

@@ -21,7 +21,7 @@ std::string Describe(const Pose& p) {
   return text;
 }
 
-constexpr double kDegree = M_PI / 180.0;
+constexpr double kDegree = facetrack::kRadiansPerDegree;
 
 // The truth of the rendered frames: a pinhole 0.9 frame widths long.
 const facetrack::Camera kPinhole = facetrack::Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
@@ -129,7 +129,7 @@ TEST_CASE("A drift check places a drifted model again within its checks", "[trac
   facetrack::FrameResult r;
   for (int f = 0; f < 12; ++f) {
     r = pipeline.Track(facetrack::test::RenderAt(truth, kPinhole));
-    REQUIRE(r.success);
+    REQUIRE(r.has_pose());
     checks += r.drift_checked;
     if (r.drift_checked) drifts += std::to_string(r.drift) + " ";
     if (r.replaced && checks_to_replace < 0) checks_to_replace = checks;

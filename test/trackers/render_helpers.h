@@ -83,6 +83,6 @@ inline cv::Mat SmoothFloat(const cv::Mat& bgr) {
   return f;
 }
 
-inline double Deg(double rad) { return rad * 180.0 / 3.14159265358979323846; }
+inline double Deg(double rad) { return rad * facetrack::kDegreesPerRadian; }
 
 }  // namespace facetrack::test

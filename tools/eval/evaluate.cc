@@ -11,8 +11,6 @@
 namespace facetrack {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
 constexpr double kHalfWidth = 0.61;        // Model units: the face's half width (conventions).
 constexpr double kLostRotationDeg = 15.0;  // Conventions: a frame with a larger rotation error is lost.
 
@@ -50,7 +48,7 @@ SequenceErrors Evaluate(const std::string& name, const std::vector<TrackingRow>&
     double d[6] = {0, 0, 0, 0, 0, 0};
     if (!lost) {
       const Pose& v = it->second->pose;
-      for (int k = 0; k < 3; ++k) d[k] = (v.params[k] - g.pose.params[k]) * kRadToDeg;
+      for (int k = 0; k < 3; ++k) d[k] = (v.params[k] - g.pose.params[k]) * kDegreesPerRadian;
       d[3] = (v.scale() - g.pose.scale()) * kHalfWidth;
       d[4] = v.tx() - g.pose.tx();
       d[5] = v.ty() - g.pose.ty();
@@ -181,7 +179,7 @@ bool ReadBostonGroundTruth(const std::string& path, const double signs[3], std::
     r.success = true;
     r.confidence = 1.0;
     const double roll = v[4], pitch = v[5], yaw = v[6];
-    r.pose = Pose(signs[0] * pitch / kRadToDeg, signs[1] * yaw / kRadToDeg, signs[2] * roll / kRadToDeg, 0, 0, 0);
+    r.pose = Pose(signs[0] * pitch / kDegreesPerRadian, signs[1] * yaw / kDegreesPerRadian, signs[2] * roll / kDegreesPerRadian, 0, 0, 0);
     rows->push_back(r);
   }
   if (rows->empty()) {

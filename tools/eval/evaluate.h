@@ -7,7 +7,7 @@
 
 namespace facetrack {
 
-// The error measures of docs/conventions.md (thesis eq. 49, 50) for one
+// The error measures of ../shared/docs/conventions.md (thesis eq. 49, 50) for one
 // sequence. Rotations in degrees, scale and translation in pixels.
 struct SequenceErrors {
   std::string name;

@@ -14,7 +14,7 @@ cv::Mat PlotSequence(const std::string& title, const std::vector<TrackingRow>& t
   cv::Mat canvas(kTitle + 2 * (kPanelH + kMargin), 3 * (kPanelW + kMargin), CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(canvas, title, cv::Point(10, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   const char* names[6] = {"rx (deg)", "ry (deg)", "rz (deg)", "s (px/unit)", "tx (px)", "ty (px)"};
-  const double factor[6] = {180.0 / M_PI, 180.0 / M_PI, 180.0 / M_PI, 1.0, 1.0, 1.0};
+  const double factor[6] = {kDegreesPerRadian, kDegreesPerRadian, kDegreesPerRadian, 1.0, 1.0, 1.0};
   std::map<int, const TrackingRow*> by_frame;
   for (const TrackingRow& r : tracked) by_frame[r.frame] = &r;
   int max_frame = 1;

@@ -8,8 +8,7 @@
 namespace facetrack {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 constexpr double kStandardFocalWidths = 0.9;  // The standard set's lens, focal length per frame width.
 
 }  // namespace

@@ -43,7 +43,7 @@ void StageTimings::Add(const FrameResult& r) {
     } else {
       first_detect_.push_back(r.timings.total_ms);
     }
-    placed_ = placed_ || r.initialized;
+    placed_ = placed_ || r.status == FrameStatus::kPlaced;
     return;
   }
   convert_.push_back(r.timings.convert_ms);

@@ -32,9 +32,9 @@ constexpr int kDecodeAheadFrames = 2;
 // overlay of a run is reproducible.
 void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingRow& row, bool landmarks,
                  cv::Mat* canvas) {
-  if (r.success) {
+  if (r.has_pose()) {
     DrawWireframe(pipeline.shape(), pipeline.model().triangles, r.pose, pipeline.camera(),
-                  r.initialized ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
+                  r.status == FrameStatus::kPlaced ? cv::Scalar(255, 200, 0) : cv::Scalar(60, 230, 60), true, canvas);
     DrawPoseAxes(r.pose, pipeline.camera(), 0.4, canvas);
     if (landmarks) {
       for (const Eigen::Vector2d& p : row.points_px) {
@@ -47,7 +47,8 @@ void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingR
                 cv::LINE_AA);
   }
   char text[128];
-  std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence, r.initialized ? "  (detected)" : "");
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence,
+                r.status == FrameStatus::kPlaced ? "  (detected)" : "");
   cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
               cv::LINE_AA);
   cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
@@ -172,7 +173,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
   const int num_points = request.points == TrackRequest::Points::kVertices    ? model.NumVertices()
                          : request.points == TrackRequest::Points::kLandmarks ? 68
-                                                                               : 0;
+                                                                              : 0;
   TrackingCsvWriter csv(request.out_csv, request.au_names, false, true, num_points);
   if (!csv.Open(&error)) return Failed(report, kInputBad, error);
   cv::VideoWriter overlay;
@@ -188,8 +189,8 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   } overlay_guard{&overlay, overlay_temp};
 
   std::vector<double> track_ms;
-  std::vector<TrackingRow> mouth_rows;            // For the mouth figure: the mouth units per frame,
-  std::vector<std::pair<int, cv::Mat>> mouths;     // and the neutral rectified mouth at 10 frames.
+  std::vector<TrackingRow> mouth_rows;          // For the mouth figure: the mouth units per frame,
+  std::vector<std::pair<int, cv::Mat>> mouths;  // and the neutral rectified mouth at 10 frames.
   std::vector<std::string> mouth_units;
   std::vector<int> mouth_columns;
   for (size_t k = 0; k < request.au_names.size(); ++k) {
@@ -208,6 +209,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
                           ? request.max_frames
                           : source.expected();
   const int sheet_every = std::max(1, planned / kSheetTiles);
+  const double fps = request.fps > 0.0 ? request.fps : source.fps();
   cv::Mat frame;  // One for the whole input: Read decodes into it again.
   while (request.max_frames == 0 || report.frames < request.max_frames) {
     double decode = 0.0;
@@ -216,32 +218,35 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     report.stages.AddDecode(decode);
     if (report.frames == 0) size = frame.size();
     const FrameResult r = pipeline->Track(frame);
+    if (r.status == FrameStatus::kBadFrame) {
+      return Failed(report, kInputBad, source.name() + ": frame " + std::to_string(r.frame) + ": " + r.error);
+    }
     ++report.frames;
     if (request.restart_every > 0 && report.frames % request.restart_every == 0) pipeline->Restart();
     track_ms.push_back(r.timings.total_ms);
     report.tracking_ms += r.timings.total_ms;
     report.stages.Add(r);
-    report.tracked += r.success;
-    report.head_losses += r.lost;
-    report.detections += r.initialized;
+    report.tracked += r.has_pose();
+    report.head_losses += r.head_lost;
+    report.detections += r.status == FrameStatus::kPlaced;
     report.drift_checks += r.drift_checked;
     report.replacements += r.replaced;
-    if (r.initialized) report.template_points = r.template_points;
+    if (r.status == FrameStatus::kPlaced) report.template_points = r.template_points;
 
     TrackingRow row;
     row.frame = report.frames;
-    row.timestamp_s = (report.frames - 1) / source.fps();
+    row.timestamp_s = (report.frames - 1) / fps;
     row.confidence = r.confidence;
-    row.success = r.success;
+    row.success = r.has_pose();
     row.pose = r.pose;
     for (int index : au_index) row.aus.push_back(pipeline->animation()[index]);
-    if (r.success) SetCameraPose(PinholeFor(pipeline->camera(), frame.size()), &row);
+    if (r.has_pose()) SetCameraPose(PinholeFor(pipeline->camera(), frame.size()), &row);
     if (r.focal_updated) {
       progress.Interrupt();
       std::fprintf(stderr, "%s: frame %d: %s\n", source.name().c_str(), r.frame,
                    pipeline->focal_estimate().Describe().c_str());
     }
-    if (r.success) ProjectPoints(*pipeline, r.pose, request.points, &row.points_px);
+    if (r.has_pose()) ProjectPoints(*pipeline, r.pose, request.points, &row.points_px);
     csv.Write(row);
     if (!request.mouth_figure.empty()) {
       TrackingRow mouth_row = row;
@@ -250,7 +255,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
       mouth_rows.push_back(mouth_row);
       constexpr int kMouthTiles = 10;
       const int every = std::max(1, planned / kMouthTiles);
-      if (r.success && (report.frames - 1) % every == every / 2 && static_cast<int>(mouths.size()) < kMouthTiles) {
+      if (r.has_pose() && (report.frames - 1) % every == every / 2 && static_cast<int>(mouths.size()) < kMouthTiles) {
         const cv::Mat image = pipeline->NeutralMouthImage();
         if (!image.empty()) mouths.emplace_back(report.frames, image.clone());
       }
@@ -274,7 +279,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
             const bool avi = std::filesystem::path(request.overlay).extension() == ".avi";
             const int fourcc =
                 avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-            if (!overlay.open(overlay_temp, fourcc, source.fps(), size)) {
+            if (!overlay.open(overlay_temp, fourcc, fps, size)) {
               return Failed(report, kInputBad, request.overlay + ": cannot open the overlay video for writing");
             }
           }
@@ -317,25 +322,27 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   if (source.expected() > 0 && report.frames < source.expected() - 1 && request.max_frames == 0) {
     return Failed(report, kInputBad,
                   source.name() + ": the video ended after " + std::to_string(report.frames) + " of its " +
-                      std::to_string(source.expected()) + " frames (truncated or corrupt); the CSV holds the frames read");
+                      std::to_string(source.expected()) +
+                      " frames (truncated or corrupt); the CSV holds the frames read");
   }
   report.camera = pipeline->camera().Describe();
-  if (pipeline->camera().pinhole() && pipeline->estimates_focal()) report.camera += "; " + pipeline->focal_estimate().Describe();
+  if (pipeline->camera().pinhole() && pipeline->estimates_focal())
+    report.camera += "; " + pipeline->focal_estimate().Describe();
   if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
   return report;
 }
 
 std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {
   char text[512];
-  std::snprintf(text, sizeof(text),
-                "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d drift "
-                "checks, %d re-placements; tracking "
-                "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
-                request.input.Name().c_str(), report.frames, report.tracked,
-                100.0 * report.tracked / std::max(1, report.frames), report.head_losses, report.detections,
-                report.template_points, report.drift_checks, report.replacements, report.tracking_ms / std::max(1, report.frames), report.median_ms,
-                report.decode_ms / std::max(1, report.frames), report.camera.c_str(), request.out_csv.c_str(),
-                request.overlay.empty() ? "" : ", ", request.overlay.c_str());
+  std::snprintf(
+      text, sizeof(text),
+      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d drift "
+      "checks, %d re-placements; tracking "
+      "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
+      request.input.Name().c_str(), report.frames, report.tracked, 100.0 * report.tracked / std::max(1, report.frames),
+      report.head_losses, report.detections, report.template_points, report.drift_checks, report.replacements,
+      report.tracking_ms / std::max(1, report.frames), report.median_ms, report.decode_ms / std::max(1, report.frames),
+      report.camera.c_str(), request.out_csv.c_str(), request.overlay.empty() ? "" : ", ", request.overlay.c_str());
   return text;
 }
 

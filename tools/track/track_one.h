@@ -23,6 +23,8 @@ struct TrackRequest {
   std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
   std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
   int max_frames = 0;         // 0: all.
+  double fps = 0.0;           // Frames per second of the timestamps and the overlay: 0 takes the input's (25 where
+                              // it gives none, as a folder of images). >= 0.
   int restart_every = 0;      // Pipeline::Restart() after every N frames (0: never).
   // Optional CSV of the conventions (a ground truth): the pose of its frame 1
   // starts the tracker (Pipeline::StartAt) instead of the face detector.
