@@ -14,9 +14,11 @@
 // face). A batch: 0 when every input ended 0, 1 otherwise (out_dir/summary.csv
 // has each input's status and message), 2 bad flags.
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -81,6 +83,33 @@ using facetrack::Fail;
 using facetrack::kExitBadFlags;
 using facetrack::kExitBadInput;
 
+namespace {
+
+// The flags given that can change a result, as "name=value" lines in name
+// order, after the version: not those that choose the inputs, the outputs'
+// pictures, the jobs or the progress line, nor glog's and gflags' own.
+std::string ResultSettings() {
+  static const std::set<std::string> kNotResults = {
+      "video",        "images",   "input_dir",       "input_list", "out_dir",        "out_csv", "jobs",
+      "resume",       "shard",    "input_timeout_s", "overlays",   "contact_sheets", "overlay", "contact_sheet",
+      "mouth_figure", "progress", "decode_ahead",    "timings",    "camera"};
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  std::vector<std::string> lines;
+  for (const gflags::CommandLineFlagInfo& f : flags) {
+    if (f.is_default || kNotResults.count(f.name) || f.filename.find("gflags") != std::string::npos ||
+        f.filename.find("glog") != std::string::npos || f.filename.find("logging") != std::string::npos) {
+      continue;
+    }
+    lines.push_back(f.name + "=" + f.current_value);
+  }
+  std::sort(lines.begin(), lines.end());
+  std::string text = std::string("facetrack ") + gflags::VersionString() + "\n";
+  for (const std::string& line : lines) text += line + "\n";
+  return text;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const std::vector<std::string> videos = facetrack::RepeatedFlagValues(argc, argv, "video");
@@ -107,7 +136,7 @@ int main(int argc, char** argv) {
   if (FLAGS_vertices && FLAGS_landmarks) {
     return Fail(kExitBadFlags, "--vertices and --landmarks both write x_i, y_i columns: give one of them");
   }
-  request.points = FLAGS_landmarks ? facetrack::TrackRequest::Points::kLandmarks
+  request.points = FLAGS_landmarks  ? facetrack::TrackRequest::Points::kLandmarks
                    : FLAGS_vertices ? facetrack::TrackRequest::Points::kVertices
                                     : facetrack::TrackRequest::Points::kNone;
   request.au_names = facetrack::TrackedUnitsFromFlags();
@@ -175,11 +204,13 @@ int main(int argc, char** argv) {
     }
     facetrack::NameOutputs(&inputs);
     batch_options.out_dir = FLAGS_out_dir;
-    batch_options.jobs = FLAGS_jobs > 0 ? FLAGS_jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    batch_options.jobs =
+        FLAGS_jobs > 0 ? FLAGS_jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     batch_options.resume = FLAGS_resume;
     batch_options.overlays = FLAGS_overlays;
     batch_options.contact_sheets = FLAGS_contact_sheets;
     batch_options.input_timeout_s = FLAGS_input_timeout_s;
+    batch_options.settings = ResultSettings();
     request.decode_ahead = FLAGS_decode_ahead && batch_options.jobs >= 2;
     batch_options.base = request;
     // One core per input: OpenCV's own threads would only compete with the

@@ -22,7 +22,8 @@ std::vector<std::string> Names(const std::vector<std::string>& paths) {
 
 }  // namespace
 
-TEST_CASE("Batch outputs are named after the inputs' paths from their common folder", "[tools][batch]") {
+TEST_CASE("Batch outputs are named after the inputs' file names, with folders only to tell them apart",
+          "[tools][batch]") {
   CHECK(Names({"/study/s1/clip.mp4", "/study/s2/clip.mp4"}) == std::vector<std::string>{"s1__clip", "s2__clip"});
   CHECK(Names({"/study/a.mp4", "/study/b.avi"}) == std::vector<std::string>{"a", "b"});
   // The same stem twice in one folder: the second gets its extension.
@@ -30,6 +31,17 @@ TEST_CASE("Batch outputs are named after the inputs' paths from their common fol
   // Characters a shell or a CSV would trip on become '_'; a leading dot is kept visible.
   CHECK(Names({"/x/my clip, take 2.mp4", "/x/.hidden.mp4"}) ==
         std::vector<std::string>{"my_clip__take_2", "_.hidden"});
+  // An input from another folder renames none of the others, unless it shares a name.
+  CHECK(Names({"/study/s1/a.mp4", "/study/s1/b.mp4", "/elsewhere/c.mp4"}) == std::vector<std::string>{"a", "b", "c"});
+  CHECK(Names({"/study/s1/a.mp4", "/study/s1/b.mp4", "/elsewhere/s1/b.mp4"}) ==
+        std::vector<std::string>{"a", "study__s1__b", "elsewhere__s1__b"});
+  // A folder of images is named after the folder.
+  facetrack::BatchInput images;
+  images.input.kind = facetrack::InputSpec::Kind::kImages;
+  images.input.path = "/study/frames/";
+  std::vector<facetrack::BatchInput> inputs = {images};
+  facetrack::NameOutputs(&inputs);
+  CHECK(inputs[0].name == "frames");
 }
 
 TEST_CASE("A shard is K/N with K from 0 below N", "[tools][batch]") {

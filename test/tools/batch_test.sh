@@ -57,23 +57,23 @@ LIST
       echo "$message" | grep -q "in/" || fail "$name: message '$message' does not name the input"
     fi
   done <<EXPECT
-src__lenna_yrot_normal 0 -
-src__takeo_xrot_normal 0 -
-in__grey 0 -
-in__colour 0 -
-in__sixteen_bit 0 -
-in__missing 1 missing.mp4:.no.such.file
-in__not_a_video 1 not_a_video.mp4:.cannot.open.as.a.video
-in__zero_bytes 1 zero_bytes.mp4:.the.file.is.empty
-in__truncated 1 truncated.avi:.the.video.ended.after.[0-9]+.of.its.40.frames
-in__corrupt 1 corrupt.avi:.the.video.ended.after|corrupt.avi:.no.frame.could.be.read|corrupt.avi:.cannot
-in__empty_folder 1 empty_folder:.no.images.in.the.folder
-in__no_face 3 no_face.avi:.no.face.was.found
-in__size_change 0 -
-in__one_pixel 3 one_pixel:.no.face.was.found
-in__huge 0 -
+lenna_yrot_normal 0 -
+takeo_xrot_normal 0 -
+grey 0 -
+colour 0 -
+sixteen_bit 0 -
+missing 1 missing.mp4:.no.such.file
+not_a_video 1 not_a_video.mp4:.cannot.open.as.a.video
+zero_bytes 1 zero_bytes.mp4:.the.file.is.empty
+truncated 1 truncated.avi:.the.video.ended.after.[0-9]+.of.its.40.frames
+corrupt 1 corrupt.avi:.the.video.ended.after|corrupt.avi:.no.frame.could.be.read|corrupt.avi:.cannot
+empty_folder 1 empty_folder:.no.images.in.the.folder
+no_face 3 no_face.avi:.no.face.was.found
+size_change 0 -
+one_pixel 3 one_pixel:.no.face.was.found
+huge 0 -
 EXPECT
-  for name in src__lenna_yrot_normal src__takeo_xrot_normal in__grey in__colour in__sixteen_bit; do
+  for name in lenna_yrot_normal takeo_xrot_normal grey colour sixteen_bit; do
     frames=$(summary_field "$name" 4 "$summary")
     share=$(summary_field "$name" 5 "$summary")
     [ "$frames" = 40 ] || fail "$name: $frames frames, expected 40"
@@ -82,11 +82,11 @@ EXPECT
   done
   # The same frames as grey, colour and 16-bit give the same poses.
   for variant in grey sixteen_bit; do
-    cmp -s <(cut -d, -f6-11 "$work/out/in__colour.csv") <(cut -d, -f6-11 "$work/out/in__$variant.csv") ||
-      fail "in__$variant poses differ from in__colour's"
+    cmp -s <(cut -d, -f6-11 "$work/out/colour.csv") <(cut -d, -f6-11 "$work/out/$variant.csv") ||
+      fail "$variant poses differ from colour's"
   done
   # No CSV for inputs that gave no frame; no temporary file left.
-  for name in in__missing in__not_a_video in__zero_bytes in__empty_folder; do
+  for name in missing not_a_video zero_bytes empty_folder; do
     [ ! -e "$work/out/$name.csv" ] || fail "$name.csv written for an input without frames"
     [ -s "$work/out/$name.result.csv" ] || fail "$name.result.csv missing"
   done
@@ -194,6 +194,13 @@ kill_and_resume)
     case $name in summary.csv|*.result.csv) continue ;; esac
     cmp -s "$csv" "$work/child/$name" || fail "$name differs after the crash and resume"
   done
+
+  # Other settings: nothing is complete for them, every input is tracked again.
+  "$track" --input_list="$work/list.txt" --out_dir="$work/child" --jobs=2 --resume --max_frames=5 \
+    >"$work/child3.txt" 2>&1 || true
+  grep -q "6 inputs (0 skipped as complete)" "$work/child3.txt" || fail "a resume with other settings skipped inputs"
+  grep -q "tracked before with other settings, tracking it again" "$work/child3.txt" ||
+    fail "a resume with other settings did not say why it tracks again"
   echo "batch_test kill_and_resume: passed"
   ;;
 *) fail "unknown mode $mode" ;;

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -28,11 +28,16 @@ using Clock = std::chrono::steady_clock;
 
 std::string StatusText(int status) {
   switch (status) {
-    case kInputOk: return "ok";
-    case kInputBad: return "bad input";
-    case kInputNoFace: return "no face";
-    case kInputCrashed: return "crashed";
-    default: return "failed";
+    case kInputOk:
+      return "ok";
+    case kInputBad:
+      return "bad input";
+    case kInputNoFace:
+      return "no face";
+    case kInputCrashed:
+      return "crashed";
+    default:
+      return "failed";
   }
 }
 
@@ -47,21 +52,37 @@ std::string Quoted(const std::string& text) {
 
 constexpr char kSummaryHeader[] =
     "name,status,status_text,frames,tracked_share,head_losses,detections,ms_per_frame,decode_ms_per_frame,seconds,"
-    "input,message,drift_checks,replacements";
+    "input,message,drift_checks,replacements,settings";
 
 // The summary row of one finished input.
 struct Row {
   int status = kInputOk;
-  std::string text;  // The CSV line, without the newline.
+  std::string settings;  // SettingsId() of the run that tracked it.
+  std::string text;      // The CSV line, without the newline.
 };
 
-Row MakeRow(const BatchInput& in, const TrackReport& r, double seconds) {
+// 16 hex digits that change with the settings (FNV-1a, 64 bits): the same on
+// every machine and build, so that a later --resume can compare.
+std::string SettingsId(const std::string& settings) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : settings) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+Row MakeRow(const BatchInput& in, const TrackReport& r, double seconds, const std::string& settings) {
   char numbers[256];
   std::snprintf(numbers, sizeof(numbers), "%d,%s,%d,%.4f,%d,%d,%.3f,%.3f,%.2f", r.status, StatusText(r.status).c_str(),
                 r.frames, r.frames > 0 ? static_cast<double>(r.tracked) / r.frames : 0.0, r.head_losses, r.detections,
                 r.frames > 0 ? r.tracking_ms / r.frames : 0.0, r.frames > 0 ? r.decode_ms / r.frames : 0.0, seconds);
-  return {r.status, in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message) + "," +
-                       std::to_string(r.drift_checks) + "," + std::to_string(r.replacements)};
+  const std::string id = SettingsId(settings);
+  return {r.status, id,
+          in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message) + "," +
+              std::to_string(r.drift_checks) + "," + std::to_string(r.replacements) + "," + id};
 }
 
 // Writes text to path through a temporary file and a rename.
@@ -89,6 +110,7 @@ bool ReadResult(const std::string& path, Row* row) {
   const size_t comma = line.find(',');
   if (comma == std::string::npos) return false;
   row->status = std::atoi(line.c_str() + comma + 1);
+  row->settings = line.substr(line.rfind(',') + 1);
   row->text = line;
   return true;
 }
@@ -176,8 +198,8 @@ void RemoveStaleTemporaries(const std::string& out_dir, const std::set<std::stri
 
 }  // namespace
 
-bool CollectInputs(const std::vector<std::string>& videos, const std::string& input_dir,
-                   const std::string& input_list, std::vector<BatchInput>* inputs, std::string* error) {
+bool CollectInputs(const std::vector<std::string>& videos, const std::string& input_dir, const std::string& input_list,
+                   std::vector<BatchInput>* inputs, std::string* error) {
   std::vector<std::string> paths = videos;
   std::error_code ec;
   if (!input_dir.empty()) {
@@ -238,43 +260,67 @@ bool CollectInputs(const std::vector<std::string>& videos, const std::string& in
 
 void NameOutputs(std::vector<BatchInput>* inputs) {
   std::error_code ec;
-  // The common folder of all inputs.
-  std::vector<fs::path> absolute;
+  // Each input's path, its folders and its name without the extension.
+  std::vector<std::vector<std::string>> parts;
+  std::vector<std::string> extensions;
   for (const BatchInput& in : *inputs) {
     fs::path p = fs::absolute(in.input.path, ec).lexically_normal();
     if (!p.has_filename()) p = p.parent_path();  // A folder given with a trailing '/'.
-    absolute.push_back(p);
-  }
-  fs::path common = absolute.empty() ? fs::path() : absolute[0].parent_path();
-  for (const fs::path& p : absolute) {
-    while (!common.empty() && p.parent_path().lexically_relative(common).string().rfind("..", 0) == 0) {
-      if (common == common.root_path()) break;
-      common = common.parent_path();
-    }
-  }
-  std::set<std::string> taken;
-  for (size_t i = 0; i < inputs->size(); ++i) {
-    BatchInput& in = (*inputs)[i];
-    fs::path rel = absolute[i].lexically_relative(common);
     std::string ext;
     if (in.input.kind == InputSpec::Kind::kVideo) {
-      ext = rel.extension().string();
-      rel.replace_extension();
+      ext = p.extension().string();
+      p.replace_extension();
     }
+    std::vector<std::string> path;
+    for (const auto& part : p) {
+      if (part != p.root_path()) path.push_back(part.string());
+    }
+    parts.push_back(path);
+    extensions.push_back(ext);
+  }
+  // The last `depth` parts of the path, '/' as "__", other characters than
+  // letters, digits, '.', '-' and '_' as '_'.
+  auto name_of = [&](size_t i, size_t depth) {
+    const std::vector<std::string>& path = parts[i];
     std::string name;
-    for (const auto& part : rel) {
+    for (size_t k = path.size() - std::min(depth, path.size()); k < path.size(); ++k) {
       if (!name.empty()) name += "__";
-      name += part.string();
+      name += path[k];
     }
     for (char& c : name) {
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') c = '_';
     }
     if (name.empty() || name[0] == '.') name = "_" + name;
+    return name;
+  };
+  // Every input starts from its file name alone; inputs whose names collide
+  // take one more folder each, until none collide or the paths run out.
+  std::vector<size_t> depth(inputs->size(), 1);
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::map<std::string, std::vector<size_t>> by_name;
+    for (size_t i = 0; i < inputs->size(); ++i) by_name[name_of(i, depth[i])].push_back(i);
+    for (const auto& [name, same] : by_name) {
+      if (same.size() < 2) continue;
+      // Folders cannot tell apart one folder's a.mp4 and a.avi: their extensions will.
+      const bool one_path = std::all_of(same.begin(), same.end(), [&](size_t i) { return parts[i] == parts[same[0]]; });
+      if (one_path) continue;
+      for (size_t i : same) {
+        if (depth[i] < parts[i].size()) {
+          ++depth[i];
+          changed = true;
+        }
+      }
+    }
+  }
+  std::set<std::string> taken;
+  for (size_t i = 0; i < inputs->size(); ++i) {
+    const std::string name = name_of(i, depth[i]);
     std::string candidate = name;
-    if (taken.count(candidate) && ext.size() > 1) candidate = name + "_" + ext.substr(1);
+    if (taken.count(candidate) && extensions[i].size() > 1) candidate = name + "_" + extensions[i].substr(1);
     for (int n = 2; taken.count(candidate); ++n) candidate = name + "_" + std::to_string(n);
     taken.insert(candidate);
-    in.name = candidate;
+    (*inputs)[i].name = candidate;
   }
 }
 
@@ -311,8 +357,8 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
   for (size_t i = options.shard_k; i < all_inputs.size(); i += options.shard_n) inputs.push_back(all_inputs[i]);
   const std::string summary_path =
       (fs::path(options.out_dir) / (options.shard_n == 1 ? std::string("summary.csv")
-                                                          : "summary_" + std::to_string(options.shard_k) + "_of_" +
-                                                                std::to_string(options.shard_n) + ".csv"))
+                                                         : "summary_" + std::to_string(options.shard_k) + "_of_" +
+                                                               std::to_string(options.shard_n) + ".csv"))
           .string();
   if (inputs.empty()) {
     std::string error;
@@ -356,10 +402,13 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
     if (options.resume) {
       Row previous;
       if (ReadResult(o.result, &previous) && previous.status != kInputCrashed) {
-        rows[index] = previous;
-        done[index] = true;
-        ++skipped;
-        return false;
+        if (previous.settings == SettingsId(options.settings)) {
+          rows[index] = previous;
+          done[index] = true;
+          ++skipped;
+          return false;
+        }
+        std::fprintf(stderr, "batch: %s: tracked before with other settings, tracking it again\n", in.name.c_str());
       }
     }
     int pipe_fds[2];
@@ -394,7 +443,8 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
       request.overlay = o.overlay;
       request.contact_sheet = o.sheet;
       request.progress = false;
-      if (!options.start_csv_dir.empty()) request.start_csv = (fs::path(options.start_csv_dir) / (in.name + ".csv")).string();
+      if (!options.start_csv_dir.empty())
+        request.start_csv = (fs::path(options.start_csv_dir) / (in.name + ".csv")).string();
       TrackReport report;
       try {
         report = TrackOne(pipeline, request);
@@ -432,8 +482,8 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
         report.message = in.input.Name() + ": stopped after " + std::to_string(options.input_timeout_s) +
                          " s (--input_timeout_s): the input took too long, or its decoding hung";
       } else if (WIFSIGNALED(wait_status)) {
-        report.message += " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" +
-                          strsignal(WTERMSIG(wait_status)) + ")";
+        report.message +=
+            " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" + strsignal(WTERMSIG(wait_status)) + ")";
       } else if (WIFEXITED(wait_status)) {
         report.message += " with status " + std::to_string(WEXITSTATUS(wait_status)) + " and no report";
       }
@@ -461,7 +511,7 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
     }
     std::string error;
     if (!RenameIntoPlace(r.log_temp, o.log, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
-    rows[r.index] = MakeRow(in, report, seconds);
+    rows[r.index] = MakeRow(in, report, seconds, options.settings);
     if (!WriteAtomically(o.result, std::string(kSummaryHeader) + "\n" + rows[r.index].text + "\n", &error)) {
       std::fprintf(stderr, "batch: %s\n", error.c_str());
     }

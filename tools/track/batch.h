@@ -25,11 +25,14 @@ struct BatchInput {
 bool CollectInputs(const std::vector<std::string>& videos, const std::string& input_dir,
                    const std::string& input_list, std::vector<BatchInput>* inputs, std::string* error);
 
-// Gives each input a name that never collides: its path from the inputs'
-// common folder without the extension, '/' as "__", and characters other
-// than letters, digits, '.', '-' and '_' as '_'; a name taken already gets the
-// extension appended, then _2, _3, ... Depends only on the whole list, so
-// every shard of a batch names alike.
+// Gives each input a name that never collides: its file name without the
+// extension, and where two inputs would share one, as many of their folders
+// before it as tell them apart ("s1__clip" and "s2__clip"), '/' as "__",
+// characters other than letters, digits, '.', '-' and '_' as '_'; a name
+// taken already gets the extension appended, then _2, _3, ... An input
+// added from another folder renames none of the others unless it shares
+// their name. Depends only on the whole list, so every shard of a batch
+// names alike.
 void NameOutputs(std::vector<BatchInput>* inputs);
 
 // "K/N" with 0 <= K < N: the shard that takes inputs K, K+N, K+2N, ...
@@ -45,9 +48,14 @@ struct BatchOptions {
   TrackRequest base;            // max_frames, vertices, au_names for every input.
   std::string start_csv_dir;    // Optional: each input starts from the frame 1 of <dir>/<name>.csv (start_csv).
   int input_timeout_s = 0;      // An input's process is killed after this long (status 4); 0: no limit.
+  // What decides a result (the tracking flags given, the version), as text:
+  // each row's `settings` column is a digest of it, and --resume skips only
+  // the inputs tracked with the same.
+  std::string settings;
 };
 
-// Tracks the shard's inputs, `jobs` at a time (the largest files first), each in a child process
+// Tracks the shard's inputs (with resume, those without a result of the same
+// settings), `jobs` at a time (the largest files first), each in a child process
 // forked from this one (a crash or a kill costs that input alone), and
 // writes per input <name>.csv (when any frame was read), <name>.log (its
 // messages) and <name>.result.csv (its summary row, the last file written:

@@ -12,19 +12,27 @@
 #include "tools/common/csv.h"
 
 // Stage options (trackers/pipeline.h and the stage headers say what each means).
-DEFINE_bool(optical_flow, true, "Run the optical-flow pre-estimation (false: the table 6/7 ablation).");
-DEFINE_bool(template_refinement, true, "Run the template refinement.");
+DEFINE_bool(optical_flow, true,
+            "Estimate each frame's motion from Lucas-Kanade points before the template refines it (false: the "
+            "template starts from the last frame's pose, the ablation of the thesis's tables 6 and 7).");
+DEFINE_bool(template_refinement, true,
+            "Refine the pose against the face's appearance in the first frame (false: the optical flow's pose).");
 DEFINE_bool(eyebrows, true, "Track the eyebrows (the au_raise_* columns).");
 DEFINE_bool(mouth, false,
             "Track the mouth (the four mouth au_* columns). Experimental: docs/feature_tracking.md says how well.");
 DEFINE_double(expression_point_weight, 0.65,
               "Weight in the head pose fit of the template points the tracked expressions move (0..1; 0 leaves "
               "them out, 1 counts them as the rest).");
-DEFINE_bool(flow_outliers, true, "Remove optical-flow outliers (eq. 23).");
-DEFINE_bool(template_outliers, true, "Remove template outliers (eq. 33-35).");
+DEFINE_bool(flow_outliers, true,
+            "Leave out of each frame's motion the points that moved unlike the head in the frame before (occluded "
+            "or lost; the thesis's eq. 23).");
+DEFINE_bool(template_outliers, true,
+            "Leave out of the template fit the points that matched far worse than the rest in the frame before "
+            "(occluded; eq. 33-35).");
 DEFINE_string(template_normalization, "start",
-              "Template residual normalisation: start (this frame at the start pose, with a contrast gain) or previous "
-              "(the thesis's eq. 30: the previous fitted frame).");
+              "How the template fit takes the light of the frame: start (measured in this frame where the fit "
+              "starts, a change of contrast included) or previous (taken from the frame before, the thesis's eq. "
+              "30: fails on a sudden change of light).");
 DEFINE_string(flow_residual, "per_point",
               "Optical-flow pose fit: per_point (each point's distance, through --flow_loss) or summed (the thesis's "
               "eq. 20: one sum of distances, least squares).");
@@ -39,18 +47,30 @@ DEFINE_string(template_loss, "geman_mcclure",
 DEFINE_double(template_loss_contrast, 0.25,
               "Where --template_loss leaves least squares: an intensity difference, as a share of the template's "
               "own intensity spread (its standard deviation).");
-DEFINE_int32(grid_step_px, 8, "Template grid step, pixels at the initial scale.");
+DEFINE_int32(grid_step_px, 8,
+             "Spacing of the template's points on the face, pixels in the first frame (smaller: more points, "
+             "slower).");
 DEFINE_int32(flow_window_px, 13, "Lucas-Kanade window, pixels (odd).");
-DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels.");
-DEFINE_int32(flow_iterations, 10, "Pre-estimation iterations (table 1: 10).");
-DEFINE_int32(template_iterations, 10, "Template iterations (table 1: 10).");
+DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels above the frame (more: faster motion followed).");
+DEFINE_int32(flow_iterations, 10, "Most solver iterations of each frame's motion estimate (the thesis: 10).");
+DEFINE_int32(template_iterations, 10, "Most solver iterations of each frame's template fit (the thesis: 10).");
 DEFINE_double(template_tolerance, 1e-4,
               "Template solve: stop when an iteration lowers the cost by less than this share of it.");
-DEFINE_double(max_template_error, 0.6, "ZSSD-N above which a frame is not acceptable (4.2.4).");
-DEFINE_double(reproject_motion_px, 10.0, "4.2.4 d: re-project the flow points below this motion.");
-DEFINE_double(reproject_sigma_px2, 100.0, "4.2.4 c: ... or above this spread of the flow distances.");
-DEFINE_double(outlier_sigma, 1.0, "eq. 33: template outlier threshold in sigmas.");
-DEFINE_double(flow_outlier_c, 2.0, "eq. 23: c.");
+DEFINE_double(max_template_error, 0.6,
+              "A frame whose template mismatch (ZSSD-N, 0 perfect, 2 uncorrelated) is above this has no pose; a "
+              "slow head is then taken for lost and searched for again (section 4.2.4).");
+DEFINE_double(reproject_motion_px, 10.0,
+              "Lucas-Kanade's points are put back on the model's vertices after a frame in which the head moved "
+              "less than this, pixels on average (4.2.4's d).");
+DEFINE_double(reproject_sigma_px2, 100.0,
+              "... or in which the points' squared distances from the model spread more than this, pixels squared "
+              "(4.2.4's c).");
+DEFINE_double(outlier_sigma, 1.0,
+              "A template point is left out of the next frame when its squared mismatch is above this many times "
+              "the spread of all the points' (eq. 33-35; the thesis: 1).");
+DEFINE_double(flow_outlier_c, 2.0,
+              "A Lucas-Kanade point is left out when its squared distance from the model is more than this many "
+              "standard deviations from the median (eq. 23's c; the thesis: 2).");
 DEFINE_string(init, "default",
               "How the model is placed on the face: landmarks (dlib's 68 points and a fit of pose and shape, "
               "docs/placement.md), viola_jones (the thesis's eyes, eq. 14-18), or default: landmarks where this "
