@@ -5,6 +5,8 @@
 
 #include <glog/logging.h>
 
+#include "core/option_check.h"
+
 namespace facetrack {
 
 std::string Camera::Describe() const {
@@ -34,23 +36,17 @@ Camera CameraOptions::Resolve(int width, int height) const {
 }
 
 bool CameraOptions::Check(std::string* error) const {
+  OptionCheck check("camera", error);
   for (const auto& [name, f] : {std::pair{"fx", fx}, std::pair{"fy", fy}}) {
-    if (!(f == 0.0 || (f >= 50.0 && f <= 1e5))) {
-      *error = std::string("camera ") + name + " must be 0 (from the frame size) or in 50..100000 pixels, got " +
-               std::to_string(f);
-      return false;
-    }
+    check.That(f == 0.0 || (f >= 50.0 && f <= 1e5),
+               std::string(name) + " must be 0 (from the frame size) or in 50..100000 pixels, got " + OptionValue(f));
   }
-  if (!std::isfinite(cx) || !std::isfinite(cy) || cx > 1e5 || cy > 1e5) {
-    *error = "camera principal point must be < 0 (the frame's centre) or in 0..100000 pixels, got (" +
-             std::to_string(cx) + ", " + std::to_string(cy) + ")";
-    return false;
-  }
-  if (!(focal_prior >= 0.2 && focal_prior <= 5.0)) {
-    *error = "camera focal_prior must be in 0.2..5 frame widths, got " + std::to_string(focal_prior);
-    return false;
-  }
-  return true;
+  return check
+      .That(std::isfinite(cx) && std::isfinite(cy) && cx <= 1e5 && cy <= 1e5,
+            "principal point must be < 0 (the frame's centre) or in 0..100000 pixels, got (" + OptionValue(cx) + ", " +
+                OptionValue(cy) + ")")
+      .InRange("focal_prior", focal_prior, 0.2, 5.0)
+      .ok();
 }
 
 }  // namespace facetrack

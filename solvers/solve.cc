@@ -2,19 +2,18 @@
 
 #include <glog/logging.h>
 
+#include "core/option_check.h"
+
 namespace facetrack {
 
 bool SolveOptions::Check(std::string* error) const {
-  if (max_iterations <= 0) {
-    *error = "max_iterations must be > 0, got " + std::to_string(max_iterations);
-    return false;
-  }
-  if (!(function_tolerance >= 0.0 && function_tolerance < 1.0) || !(gradient_tolerance >= 0.0) ||
-      !(parameter_tolerance >= 0.0)) {
-    *error = "solver tolerances must be >= 0, and the function tolerance below 1";
-    return false;
-  }
-  return true;
+  return OptionCheck("solver", error)
+      .AtLeast("max_iterations", max_iterations, 1)
+      .AtLeast("function_tolerance", function_tolerance, 0.0)
+      .Below("function_tolerance", function_tolerance, 1.0)
+      .AtLeast("gradient_tolerance", gradient_tolerance, 0.0)
+      .AtLeast("parameter_tolerance", parameter_tolerance, 0.0)
+      .ok();
 }
 
 ceres::Solver::Options CeresSolverOptions(const SolveOptions& options) {

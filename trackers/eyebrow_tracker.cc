@@ -7,6 +7,7 @@
 
 #include <glog/logging.h>
 
+#include "core/option_check.h"
 #include "solvers/eyebrow_cost.h"
 
 namespace facetrack {
@@ -49,33 +50,24 @@ Eigen::Vector3d PartErrors(const EyebrowModel& brow, const cv::Mat& rectified, c
 }  // namespace
 
 bool EyebrowTrackerOptions::Check(std::string* error) const {
-  if (size_px < 16 || size_px > 500 || template_w_px < 3 || template_h_px < 3 || template_w_px > size_px / 2 ||
-      template_h_px > size_px / 2) {
-    *error = "eyebrow rectified image must be 16..500 pixels and the templates 3 pixels to half of it";
-    return false;
-  }
   // The corner parts sit this far inside the region's sides (pixel centres
   // at margin - 0.5 and size - margin - 0.5): their templates must fit.
   const double margin = 0.5 * size_px * (1.0 - 1.0 / kBrowRegionWidening);
-  if ((template_w_px - 1) / 2.0 > margin) {
-    *error = "eyebrow template_w_px " + std::to_string(template_w_px) + " does not fit the corners of a " +
-             std::to_string(size_px) + " px rectified eyebrow: at most " +
-             std::to_string(static_cast<int>(2.0 * margin + 1.0)) + " px";
-    return false;
-  }
-  if (!(shape_weight >= 0.0) || !(max_step_px > 0.0) || !(raise_min < raise_max)) {
-    *error = "eyebrow shape_weight must be >= 0, max_step_px > 0 and raise_min < raise_max";
-    return false;
-  }
-  if (!(outer_inset >= 0.0 && outer_inset <= 0.5)) {
-    *error = "eyebrow outer_inset must be in 0..0.5, got " + std::to_string(outer_inset);
-    return false;
-  }
-  if (!(neutral_recheck >= 0.0 && neutral_recheck <= 1.0)) {
-    *error = "eyebrow neutral_recheck must be in 0..1, got " + std::to_string(neutral_recheck);
-    return false;
-  }
-  return solve.Check(error);
+  return OptionCheck("eyebrow", error)
+             .InRange("size_px", size_px, 16, 500)
+             .InRange("template_w_px", template_w_px, 3, size_px / 2)
+             .InRange("template_h_px", template_h_px, 3, size_px / 2)
+             .That((template_w_px - 1) / 2.0 <= margin,
+                   "template_w_px " + std::to_string(template_w_px) + " does not fit the corners of a " +
+                       std::to_string(size_px) + " px rectified eyebrow: at most " +
+                       std::to_string(static_cast<int>(2.0 * margin + 1.0)) + " px")
+             .AtLeast("shape_weight", shape_weight, 0.0)
+             .Above("max_step_px", max_step_px, 0.0)
+             .Above("raise_max", raise_max, raise_min)
+             .InRange("outer_inset", outer_inset, 0.0, 0.5)
+             .InRange("neutral_recheck", neutral_recheck, 0.0, 1.0)
+             .ok() &&
+         solve.Check(error);
 }
 
 EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left, const cv::Mat& image,

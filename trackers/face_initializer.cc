@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/image_sampling.h"
+#include "core/option_check.h"
 
 namespace facetrack {
 namespace {
@@ -51,50 +52,26 @@ constexpr double kPairAgreement = 0.1;  // Face widths: a first detection's eye 
 }  // namespace
 
 bool FaceInitializerOptions::Check(std::string* error) const {
-  if (min_face_px <= 0) {
-    *error = "min_face_px must be > 0";
-    return false;
-  }
-  if (detect_width_px < 80) {
-    *error = "detect_width_px must be >= 80";
-    return false;
-  }
-  if (face_cascades.empty() || eye_cascades.empty()) {
-    *error = "at least one face and one eye cascade are needed";
-    return false;
-  }
-  if (!(redetect_size_range > 1.0) || redetect_face_px < 40 || redetect_wide_face_px < 40 ||
-      (redetect_eye_face_px != 0 && redetect_eye_face_px < 80)) {
-    *error =
-        "redetect_size_range must be > 1, redetect_face_px and redetect_wide_face_px >= 40, redetect_eye_face_px "
-        "0 or >= 80";
-    return false;
-  }
-  if (redetect_full_eye_face_px != 0 && redetect_full_eye_face_px < redetect_eye_face_px) {
-    *error = "redetect_full_eye_face_px must be 0 (full resolution) or >= redetect_eye_face_px (" +
-             std::to_string(redetect_eye_face_px) + "), got " + std::to_string(redetect_full_eye_face_px);
-    return false;
-  }
-  if (redetect_split_face_px < kSmallestFacePx) {
-    char got[32];
-    std::snprintf(got, sizeof(got), "%g", redetect_split_face_px);
-    *error = std::string("redetect_split_face_px must be >= 24, got ") + got;
-    return false;
-  }
-  if (redetect_full_search_every < 1 || redetect_full_eyes_every < 1) {
-    *error = "redetect_full_search_every and redetect_full_eyes_every must be >= 1, got " +
-             std::to_string(redetect_full_search_every) + " and " + std::to_string(redetect_full_eyes_every);
-    return false;
-  }
-  if (!(mouth_shape_factor > 0.0)) {
-    *error = "mouth_shape_factor must be > 0";
-    return false;
-  }
-  if (!(max_landmark_rms > 0.0)) {
-    *error = "max_landmark_rms must be > 0, got " + std::to_string(max_landmark_rms);
-    return false;
-  }
-  return landmark_fit.Check(error);
+  return OptionCheck("", error)
+             .AtLeast("min_face_px", min_face_px, 1)
+             .AtLeast("detect_width_px", detect_width_px, 80)
+             .That(!face_cascades.empty() && !eye_cascades.empty(), "at least one face and one eye cascade are needed")
+             .Above("redetect_size_range", redetect_size_range, 1.0)
+             .AtLeast("redetect_face_px", redetect_face_px, 40)
+             .AtLeast("redetect_wide_face_px", redetect_wide_face_px, 40)
+             .That(redetect_eye_face_px == 0 || redetect_eye_face_px >= 80,
+                   "redetect_eye_face_px must be 0 (full resolution) or >= 80, got " +
+                       std::to_string(redetect_eye_face_px))
+             .That(redetect_full_eye_face_px == 0 || redetect_full_eye_face_px >= redetect_eye_face_px,
+                   "redetect_full_eye_face_px must be 0 (full resolution) or >= redetect_eye_face_px (" +
+                       std::to_string(redetect_eye_face_px) + "), got " + std::to_string(redetect_full_eye_face_px))
+             .AtLeast("redetect_split_face_px", redetect_split_face_px, kSmallestFacePx)
+             .AtLeast("redetect_full_search_every", redetect_full_search_every, 1)
+             .AtLeast("redetect_full_eyes_every", redetect_full_eyes_every, 1)
+             .Above("mouth_shape_factor", mouth_shape_factor, 0.0)
+             .Above("max_landmark_rms", max_landmark_rms, 0.0)
+             .ok() &&
+         landmark_fit.Check(error);
 }
 
 LandmarkFitOptions FaceInitializerOptions::DefaultPlacementFit() {
@@ -130,8 +107,7 @@ void RefineEyePlacement(const CandideModel& model, const Camera& camera, const E
     const Eigen::Vector2d pr = view.Project(ModelRightEye(model)), pl = view.Project(ModelLeftEye(model));
     pose->params[Pose::kScale] *= (r - l).norm() / (pr - pl).norm();
     const PoseCamera<double> scaled(pose->data(), camera);
-    const Eigen::Vector2d mid =
-        0.5 * (scaled.Project(ModelRightEye(model)) + scaled.Project(ModelLeftEye(model)));
+    const Eigen::Vector2d mid = 0.5 * (scaled.Project(ModelRightEye(model)) + scaled.Project(ModelLeftEye(model)));
     pose->params[Pose::kTx] += 0.5 * (r + l).x() - mid.x();
     pose->params[Pose::kTy] += 0.5 * (r + l).y() - mid.y();
   }
@@ -266,17 +242,16 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
 }
 
 double LandmarkDisagreement(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& reference) {
-  const double eye_distance =
-      (0.5 * (reference[42] + reference[45]) - 0.5 * (reference[36] + reference[39])).norm();
+  const double eye_distance = (0.5 * (reference[42] + reference[45]) - 0.5 * (reference[36] + reference[39])).norm();
   double sum = 0.0;
   for (int i = 17; i < 68; ++i) sum += (points[i] - reference[i]).norm();
   return sum / 51.0 / std::max(eye_distance, 1.0);
 }
 
 std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, const CandideModel& model,
-                                                          const Camera& camera, const cv::Rect& roi, double expected_face_px,
-                                                          int failed_tries, cv::Rect* seen_face,
-                                                          bool seen_before) {
+                                                          const Camera& camera, const cv::Rect& roi,
+                                                          double expected_face_px, int failed_tries,
+                                                          cv::Rect* seen_face, bool seen_before) {
   CHECK_EQ(gray.type(), CV_8UC1);
   const cv::Rect frame(0, 0, gray.cols, gray.rows);
   bool face_found = false;
@@ -298,8 +273,8 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
         every_size.max_face_px = split;
       } else {
         every_size.min_face_px = split;
-        every_size.reduce = std::min(1.0, std::min(static_cast<double>(options_.detect_width_px) / frame.width,
-                                                   kSmallestFacePx / split));
+        every_size.reduce = std::min(
+            1.0, std::min(static_cast<double>(options_.detect_width_px) / frame.width, kSmallestFacePx / split));
       }
       every_size.seen_face = seen_face;
       if (small_half && options_.min_face_px >= split) return std::nullopt;  // Nothing that small is searched for.
@@ -312,8 +287,9 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
                                 : options_.redetect_eye_face_px;
     const cv::Rect region = roi & frame;
     if (region.width >= options_.min_face_px && region.height >= options_.min_face_px) {
-      if (auto found = DetectIn(gray, model, camera, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
-                                &face_found)) {
+      if (auto found =
+              DetectIn(gray, model, camera, {region, expected_face_px, options_.redetect_face_px, true, eye_face_px},
+                       &face_found)) {
         return found;
       }
     }
@@ -327,16 +303,18 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
 }
 
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
-                                                            const Camera& camera, const Search& search, bool* face_found) {
+                                                            const Camera& camera, const Search& search,
+                                                            bool* face_found) {
   // Faces on a reduced image: the cascade's cost grows with the pixel count
   // and with the number of sizes searched. A face of known size is searched
   // at that size only, on an image where it is search.reduced_face_px wide.
   const cv::Rect& region = search.region;
   const double expected_face_px = search.expected_face_px;
   const bool known_size = expected_face_px > 0.0;
-  const double reduce = known_size          ? std::min(1.0, search.reduced_face_px / expected_face_px)
-                       : search.reduce > 0.0 ? search.reduce
-                                             : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
+  const double reduce = known_size ? std::min(1.0, search.reduced_face_px / expected_face_px)
+                        : search.reduce > 0.0
+                            ? search.reduce
+                            : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
   cv::equalizeHist(small, small);
@@ -344,7 +322,7 @@ std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray,
   const int min_face = known_size
                            ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
                            : std::max(20, static_cast<int>(smallest * reduce));
-  const int max_face = known_size                 ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range)
+  const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range)
                        : search.max_face_px > 0.0 ? static_cast<int>(std::ceil(search.max_face_px * reduce))
                                                   : 0;
   // Each face cascade in turn (a re-detection's one), until a face of it

@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <map>
 
+#include "core/option_check.h"
 #include "solvers/deformable_point_cost.h"
 #include "solvers/focal_registration_cost.h"
 
 namespace facetrack {
 namespace {
-
 
 // The angle of the rotation between two poses, degrees.
 double AngleBetweenDeg(const Pose& a, const Pose& b) {
@@ -42,28 +42,20 @@ double FocalSd(ceres::Problem* problem, double* focal, double variance) {
 }  // namespace
 
 bool FocalEstimatorOptions::Check(std::string* error) const {
-  auto fail = [error](const std::string& what) {
-    *error = "focal estimate: " + what;
-    return false;
-  };
-  if (max_key_frames < 4 || max_key_frames > 100) {
-    return fail("max_key_frames must be in 4..100, got " + std::to_string(max_key_frames));
-  }
-  if (!(key_frame_turn_deg > 0.0)) return fail("key_frame_turn_deg must be > 0, got " + std::to_string(key_frame_turn_deg));
-  if (min_points < 6) return fail("min_points must be >= 6, got " + std::to_string(min_points));
-  if (max_tracks < min_points) {
-    return fail("max_tracks must be >= min_points (" + std::to_string(min_points) + "), got " +
-                std::to_string(max_tracks));
-  }
-  if (!(min_spread_deg > 0.0)) return fail("min_spread_deg must be > 0, got " + std::to_string(min_spread_deg));
-  if (!(max_relative_sd > 0.0)) return fail("max_relative_sd must be > 0, got " + std::to_string(max_relative_sd));
-  if (!(min_widths > 0.0 && min_widths < max_widths)) {
-    return fail("the focal range must have 0 < min_widths < max_widths, got " + std::to_string(min_widths) + ".." +
-                std::to_string(max_widths));
-  }
-  if (!(huber_px > 0.0)) return fail("huber_px must be > 0, got " + std::to_string(huber_px));
-  if (!(offset_sd > 0.0)) return fail("offset_sd must be > 0, got " + std::to_string(offset_sd));
-  return solve.Check(error);
+  return OptionCheck("focal estimate", error)
+             .InRange("max_key_frames", max_key_frames, 4, 100)
+             .Above("key_frame_turn_deg", key_frame_turn_deg, 0.0)
+             .AtLeast("min_points", min_points, 6)
+             .AtLeast("max_tracks", max_tracks, min_points)
+             .Above("min_spread_deg", min_spread_deg, 0.0)
+             .Above("max_relative_sd", max_relative_sd, 0.0)
+             .That(min_widths > 0.0 && min_widths < max_widths, "range must have 0 < min_widths < max_widths, got " +
+                                                                    OptionValue(min_widths) + ".." +
+                                                                    OptionValue(max_widths))
+             .Above("huber_px", huber_px, 0.0)
+             .Above("offset_sd", offset_sd, 0.0)
+             .ok() &&
+         solve.Check(error);
 }
 
 std::string FocalEstimate::Describe() const {
@@ -73,8 +65,8 @@ std::string FocalEstimate::Describe() const {
                   spread_deg);
   } else {
     std::snprintf(text, sizeof(text),
-                  "focal length %.0f px +- %.1f %% (%s) from %d key frames spanning %.0f deg, %.2f px RMS, %.1f ms",
-                  fx, 100.0 * relative_sd, trusted ? "used" : "not trusted", key_frames, spread_deg, rms_px, time_ms);
+                  "focal length %.0f px +- %.1f %% (%s) from %d key frames spanning %.0f deg, %.2f px RMS, %.1f ms", fx,
+                  100.0 * relative_sd, trusted ? "used" : "not trusted", key_frames, spread_deg, rms_px, time_ms);
   }
   return text;
 }

@@ -6,19 +6,16 @@
 #include <glog/logging.h>
 
 #include "core/image_sampling.h"
+#include "core/option_check.h"
 
 namespace facetrack {
 
 bool HeadTemplateOptions::Check(std::string* error) const {
-  if (grid_step_px <= 0 || grid_step_px > 200) {
-    *error = "template grid_step_px must be in 1..200, got " + std::to_string(grid_step_px);
-    return false;
-  }
-  if (!(inset >= 0.0 && inset < 0.5)) {
-    *error = "template inset must be in [0, 0.5)";
-    return false;
-  }
-  return true;
+  return OptionCheck("template", error)
+      .InRange("grid_step_px", grid_step_px, 1, 200)
+      .AtLeast("inset", inset, 0.0)
+      .Below("inset", inset, 0.5)
+      .ok();
 }
 
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
@@ -49,8 +46,8 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
     // background shows through; a point must have model surface around it.
     const Eigen::Vector3d p = cell.point.On(shape, triangles);
     bool inside = true;
-    for (const Eigen::Vector2d& d : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
-                                     Eigen::Vector2d(0, -1)}) {
+    for (const Eigen::Vector2d& d :
+         {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)}) {
       if (!raster.Intersect(p.head<2>() + options.inset * d)) inside = false;
     }
     if (!inside) continue;

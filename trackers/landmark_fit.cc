@@ -6,20 +6,19 @@
 #include <cmath>
 
 #include "core/landmarks.h"
+#include "core/option_check.h"
 #include "solvers/deformable_point_cost.h"
 
 namespace facetrack {
 
 bool LandmarkFitOptions::Check(std::string* error) const {
-  if (!(shape_prior_stddev > 0.0) || !(animation_prior_stddev > 0.0) || !(landmark_stddev_px > 0.0)) {
-    *error = "landmark fit: prior and landmark standard deviations must be > 0";
-    return false;
-  }
-  if (!(robust_loss_px >= 0.0)) {
-    *error = "landmark fit: robust_loss_px must be >= 0, got " + std::to_string(robust_loss_px);
-    return false;
-  }
-  return solve.Check(error);
+  return OptionCheck("landmark fit", error)
+             .Above("shape_prior_stddev", shape_prior_stddev, 0.0)
+             .Above("animation_prior_stddev", animation_prior_stddev, 0.0)
+             .Above("landmark_stddev_px", landmark_stddev_px, 0.0)
+             .AtLeast("robust_loss_px", robust_loss_px, 0.0)
+             .ok() &&
+         solve.Check(error);
 }
 
 namespace {
@@ -48,8 +47,7 @@ Pose InitialPose(const CandideModel& model, const std::vector<Eigen::Vector2d>& 
 }  // namespace
 
 bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vector2d>& landmarks,
-                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error,
-                         const Pose* start) {
+                         const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error, const Pose* start) {
   CHECK(fit != nullptr);
   CHECK(error != nullptr);
   if (!options.Check(error)) return false;
@@ -100,18 +98,18 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
     // Scale the residual by 1/sigma so the prior is weighed in the same units
     // (Huber's loss, where asked for, on the distance in pixels before that).
-    ceres::LossFunction* robust =
-        options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
-    problem.AddResidualBlock(
-        DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex], CorrespondencePoint(c, landmarks),
-                                    options.camera),
-        new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(), coefficients.data());
+    ceres::LossFunction* robust = options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
+    problem.AddResidualBlock(DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex],
+                                                         CorrespondencePoint(c, landmarks), options.camera),
+                             new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(),
+                             coefficients.data());
   }
   Eigen::VectorXd stddev(k);
   for (int j = 0; j < k; ++j) stddev[j] = free[j].stddev;
   problem.AddResidualBlock(new CoefficientPriorCost(stddev), nullptr, coefficients.data());
   problem.SetParameterLowerBound(pose.data(), Pose::kScale, 1e-6);
-  if (options.hold_tilt) problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
+  if (options.hold_tilt)
+    problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
 
   fit->summary = Solve(options.solve, &problem);
   if (!fit->summary.usable) {

@@ -8,6 +8,8 @@
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
+#include "core/option_check.h"
+
 namespace facetrack {
 namespace {
 
@@ -40,43 +42,36 @@ double Parabola(double left, double centre, double right) {
 }  // namespace
 
 bool MouthTrackerOptions::Check(std::string* error) const {
-  if (width_px < 40 || height_px < 24 || width_px > 1000 || height_px > 1000) {
-    *error = "mouth rectified image must be 40..1000 x 24..1000 pixels";
-    return false;
-  }
-  if (lip_template_w_px < 6 || lip_template_h_px < 4 || corner_template_px < 5 || lip_search_px < 1 ||
-      upper_lip_search_px < 1 || corner_search_px < 1 || harris_window_px < 0 || iterations < 1 || iterations > 10) {
-    *error = "mouth template sizes, search ranges or iterations out of range";
-    return false;
-  }
-  // The lips meet about half-way down the region: each lip template, with
-  // its gap to that line, must fit in its half.
-  if (lip_template_gap_px < 0 || lip_template_gap_px + lip_template_h_px > height_px / 2) {
-    *error = "mouth lip_template_gap_px " + std::to_string(lip_template_gap_px) + " with lip_template_h_px " +
-             std::to_string(lip_template_h_px) + " does not fit half of a " + std::to_string(height_px) +
-             " px high rectified mouth (gap >= 0, gap + height <= " + std::to_string(height_px / 2) + ")";
-    return false;
-  }
-  if (!(max_yaw_rad > 0.0)) {
-    *error = "mouth max_yaw_rad must be > 0";
-    return false;
-  }
-  if (!(hold_ratio >= 0.0) || !(hold_floor >= 0.0) || hold_history < 1 || hold_history > 100000) {
-    *error = "mouth hold_ratio and hold_floor must be >= 0 and hold_history in 1..100000, got " +
-             std::to_string(hold_ratio) + ", " + std::to_string(hold_floor) + " and " + std::to_string(hold_history);
-    return false;
-  }
   // The corners' centres sit this far inside the region's sides, and the
   // Harris refinement may move them harris_window_px further out: their
   // templates must still be cut there.
   const double margin = 0.5 * width_px * (1.0 - 1.0 / kMouthRegionWidening) - harris_window_px;
-  if (corner_template_px / 2.0 > margin || corner_template_px / 2.0 > height_px / 2.0 - harris_window_px) {
-    *error = "mouth corner_template_px " + std::to_string(corner_template_px) + " does not fit the corners of a " +
-             std::to_string(width_px) + " x " + std::to_string(height_px) +
-             " px rectified mouth with harris_window_px " + std::to_string(harris_window_px);
-    return false;
-  }
-  return true;
+  return OptionCheck("mouth", error)
+      .InRange("width_px", width_px, 40, 1000)
+      .InRange("height_px", height_px, 24, 1000)
+      .AtLeast("lip_template_w_px", lip_template_w_px, 6)
+      .AtLeast("lip_template_h_px", lip_template_h_px, 4)
+      .AtLeast("corner_template_px", corner_template_px, 5)
+      .AtLeast("lip_search_px", lip_search_px, 1)
+      .AtLeast("upper_lip_search_px", upper_lip_search_px, 1)
+      .AtLeast("corner_search_px", corner_search_px, 1)
+      .AtLeast("harris_window_px", harris_window_px, 0)
+      .InRange("iterations", iterations, 1, 10)
+      // The lips meet about half-way down the region: each lip template,
+      // with its gap to that line, must fit in its half.
+      .That(lip_template_gap_px >= 0 && lip_template_gap_px + lip_template_h_px <= height_px / 2,
+            "lip_template_gap_px " + std::to_string(lip_template_gap_px) + " with lip_template_h_px " +
+                std::to_string(lip_template_h_px) + " does not fit half of a " + std::to_string(height_px) +
+                " px high rectified mouth (gap >= 0, gap + height <= " + std::to_string(height_px / 2) + ")")
+      .Above("max_yaw_rad", max_yaw_rad, 0.0)
+      .AtLeast("hold_ratio", hold_ratio, 0.0)
+      .AtLeast("hold_floor", hold_floor, 0.0)
+      .InRange("hold_history", hold_history, 1, 100000)
+      .That(corner_template_px / 2.0 <= margin && corner_template_px / 2.0 <= height_px / 2.0 - harris_window_px,
+            "corner_template_px " + std::to_string(corner_template_px) + " does not fit the corners of a " +
+                std::to_string(width_px) + " x " + std::to_string(height_px) +
+                " px rectified mouth with harris_window_px " + std::to_string(harris_window_px))
+      .ok();
 }
 
 double MouthSimilarity(const cv::Mat& templ, const cv::Mat& image, int x, int y, double area_sum_sq, int area_count) {
@@ -324,7 +319,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   for (int round = 0; round < options.iterations; ++round) {
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, camera, &result.rectified, &mask,
-                        windows);  // Step 4a.
+                        windows);                               // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {  // Step 4b.
       result.displacement[part] = MatchPart(mouth, part, result.rectified, options, &result.similarity[part]);
     }

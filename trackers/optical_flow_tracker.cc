@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 #include <opencv2/video/tracking.hpp>
 
+#include "core/option_check.h"
 #include "solvers/point_registration_cost.h"
 
 namespace facetrack {
@@ -44,23 +45,14 @@ SolveSummary FitPose(const Eigen::Matrix3Xd& vertices, const std::vector<Eigen::
 }  // namespace
 
 bool OpticalFlowOptions::Check(std::string* error) const {
-  if (window_px < 5 || window_px % 2 == 0 || window_px > 101) {
-    *error = "optical flow window_px must be odd and in 5..101, got " + std::to_string(window_px);
-    return false;
-  }
-  if (pyramid_levels < 0 || pyramid_levels > 6) {
-    *error = "optical flow pyramid_levels must be in 0..6";
-    return false;
-  }
-  if (!(outlier_c > 0.0)) {
-    *error = "optical flow outlier_c must be > 0, got " + std::to_string(outlier_c);
-    return false;
-  }
-  if (loss.active() && !(loss.scale > 0.0)) {
-    *error = "optical flow loss scale must be > 0 px, got " + std::to_string(loss.scale);
-    return false;
-  }
-  return solve.Check(error);
+  return OptionCheck("optical flow", error)
+             .InRange("window_px", window_px, 5, 101)
+             .That(window_px % 2 == 1, "window_px must be odd, got " + std::to_string(window_px))
+             .InRange("pyramid_levels", pyramid_levels, 0, 6)
+             .Above("outlier_c", outlier_c, 0.0)
+             .That(!loss.active() || loss.scale > 0.0, "loss scale must be > 0 px, got " + OptionValue(loss.scale))
+             .ok() &&
+         solve.Check(error);
 }
 
 std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const std::vector<bool>& valid, double c) {

@@ -11,6 +11,7 @@
 #include "core/frontal_raster.h"
 #include "core/image_sampling.h"
 #include "core/landmarks.h"
+#include "core/option_check.h"
 
 namespace facetrack {
 namespace {
@@ -64,47 +65,23 @@ cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, const Cam
 }  // namespace
 
 bool PipelineOptions::Check(std::string* error) const {
-  if (!init.Check(error) || !flow.Check(error) || !templ.Check(error) || !mouth.Check(error) ||
-      !eyebrows.Check(error)) {
-    return false;
-  }
-  if (!use_optical_flow && !use_template) {
-    *error = "at least one of the optical flow and the template stage must run";
-    return false;
-  }
-  if (!(reproject_motion_px >= 0.0) || !(reproject_sigma_px2 >= 0.0)) {
-    *error = "reproject_motion_px and reproject_sigma_px2 must be >= 0";
-    return false;
-  }
-  if (!(max_template_error > 0.0)) {
-    *error = "max_template_error must be > 0";
-    return false;
-  }
-  if (max_bad_frames < 0) {
-    *error = "max_bad_frames must be >= 0";
-    return false;
-  }
-  if (!camera.Check(error) || !focal.Check(error)) return false;
-  if (!(expression_point_weight >= 0.0 && expression_point_weight <= 1.0)) {
-    *error = "expression_point_weight must be in 0..1, got " + std::to_string(expression_point_weight);
-    return false;
-  }
-  if (!(smooth_region_margin >= 0.25 && smooth_region_margin <= 10.0)) {
-    *error = "smooth_region_margin must be in 0.25..10";
-    return false;
-  }
-  if (!(smooth_sigma_px >= 0.0 && smooth_sigma_px <= 10.0)) {
-    *error = "smooth_sigma_px must be in 0..10";
-    return false;
-  }
-  if (drift_check_every < 0 || drift_check_soon < 1 || drift_checks < 1 || !(max_drift_eye_distances > 0.0) ||
-      !(drift_check_confidence >= 0.0 && drift_check_confidence <= 1.0)) {
-    *error = "drift checks: drift_check_every must be >= 0 (got " + std::to_string(drift_check_every) +
-             "), drift_check_soon and drift_checks >= 1 (got " + std::to_string(drift_check_soon) + ", " +
-             std::to_string(drift_checks) + "), max_drift_eye_distances > 0 and drift_check_confidence in [0, 1]";
-    return false;
-  }
-  return true;
+  return init.Check(error) && flow.Check(error) && templ.Check(error) && mouth.Check(error) && eyebrows.Check(error) &&
+         camera.Check(error) && focal.Check(error) &&
+         OptionCheck("", error)
+             .That(use_optical_flow || use_template, "at least one of the optical flow and the template stage must run")
+             .AtLeast("reproject_motion_px", reproject_motion_px, 0.0)
+             .AtLeast("reproject_sigma_px2", reproject_sigma_px2, 0.0)
+             .Above("max_template_error", max_template_error, 0.0)
+             .AtLeast("max_bad_frames", max_bad_frames, 0)
+             .InRange("expression_point_weight", expression_point_weight, 0.0, 1.0)
+             .InRange("smooth_region_margin", smooth_region_margin, 0.25, 10.0)
+             .InRange("smooth_sigma_px", smooth_sigma_px, 0.0, 10.0)
+             .AtLeast("drift_check_every", drift_check_every, 0)
+             .AtLeast("drift_check_soon", drift_check_soon, 1)
+             .AtLeast("drift_checks", drift_checks, 1)
+             .Above("max_drift_eye_distances", max_drift_eye_distances, 0.0)
+             .InRange("drift_check_confidence", drift_check_confidence, 0.0, 1.0)
+             .ok();
 }
 
 Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : model_(model), options_(options) {

@@ -6,6 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "core/option_check.h"
+
 namespace facetrack {
 namespace {
 
@@ -42,24 +44,15 @@ RobustLoss TemplateLoss(const HeadTemplate& head, const ZssdNormalization& norm,
 }  // namespace
 
 bool TemplateTrackerOptions::Check(std::string* error) const {
-  if (!grid.Check(error)) return false;
-  if (!(outlier_sigma > 0.0)) {
-    *error = "template outlier_sigma must be > 0";
-    return false;
-  }
-  if (loss != RobustLoss::Kind::kNone && !(loss_contrast > 0.0)) {
-    *error = "template loss_contrast must be > 0, got " + std::to_string(loss_contrast);
-    return false;
-  }
-  if (!(depth_gain_stddev >= 0.0)) {
-    *error = "template depth_gain_stddev must be >= 0";
-    return false;
-  }
-  if (!(max_outlier_share >= 0.0 && max_outlier_share <= 0.9)) {
-    *error = "template max_outlier_share must be in 0..0.9";
-    return false;
-  }
-  return solve.Check(error);
+  return grid.Check(error) &&
+         OptionCheck("template", error)
+             .Above("outlier_sigma", outlier_sigma, 0.0)
+             .AtLeast("depth_gain_stddev", depth_gain_stddev, 0.0)
+             .InRange("max_outlier_share", max_outlier_share, 0.0, 0.9)
+             .That(loss == RobustLoss::Kind::kNone || loss_contrast > 0.0,
+                   "loss_contrast must be > 0, got " + OptionValue(loss_contrast))
+             .ok() &&
+         solve.Check(error);
 }
 
 TemplateTrackState InitialTemplateState(const HeadTemplate& head) {
@@ -132,10 +125,9 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
     // images demand it. Its spread is stated for 400 points (the thesis's
     // template) and grows with the points used, so that dropping outliers
     // does not shift the balance between data and prior.
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<DepthGainPrior, 1, 1>(
-            new DepthGainPrior(state.depth_gain, options.depth_gain_stddev * std::sqrt(n_p / 400.0))),
-        nullptr, &depth_gain);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthGainPrior, 1, 1>(new DepthGainPrior(
+                                 state.depth_gain, options.depth_gain_stddev * std::sqrt(n_p / 400.0))),
+                             nullptr, &depth_gain);
     problem.SetParameterLowerBound(&depth_gain, 0, 0.6);
     problem.SetParameterUpperBound(&depth_gain, 0, 1.6);
   } else {

@@ -163,7 +163,7 @@ TEST_CASE("CameraOptions resolve the intrinsics from the frame and refuse absurd
   options.fx = 20.0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("fx") != std::string::npos);
-  CHECK(error.find("20.0") != std::string::npos);
+  CHECK(error.find("got 20") != std::string::npos);
   options = CameraOptions();
   options.focal_prior = 0.0;
   CHECK_FALSE(options.Check(&error));

@@ -80,7 +80,7 @@ facetrack_cli_test(track_negative_max_frames 2 "--max_frames must be >= 0, got -
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --max_frames=-5)
 facetrack_cli_test(track_negative_restart 2 "--restart_every must be >= 0, got -1"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --restart_every=-1)
-facetrack_cli_test(track_zero_full_search 2 "redetect_full_search_every and redetect_full_eyes_every must be >= 1, got 0"
+facetrack_cli_test(track_zero_full_search 2 "redetect_full_search_every must be >= 1, got 0"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --redetect_full_search_every=0)
 facetrack_cli_test(track_small_split 2 "redetect_split_face_px must be >= 24, got 10"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --redetect_split_face_px=10)
@@ -88,7 +88,7 @@ facetrack_cli_test(track_wide_lip_gap 2 "lip_template_gap_px 30 with lip_templat
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_lip_gap_px=30)
 facetrack_cli_test(track_zero_grid_step 2 "grid_step_px must be in 1..200, got 0"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --grid_step_px=0)
-facetrack_cli_test(track_bad_tolerance 2 "the function tolerance below 1"
+facetrack_cli_test(track_bad_tolerance 2 "solver function_tolerance must be < 1, got 5"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --template_tolerance=5)
 facetrack_cli_test(track_bad_residual 2 "--flow_residual=bogus"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --flow_residual=bogus)
