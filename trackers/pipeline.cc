@@ -422,6 +422,163 @@ cv::Rect Pipeline::SmoothRegion(const cv::Rect& face) const {
   return region.area() > 0 ? region : whole;
 }
 
+void Pipeline::StartOver(const cv::Size& size) {
+  tracking_ = false;
+  previous_pyramid_.clear();
+  pyramid_.clear();
+  last_face_ = cv::Rect();
+  seen_face_ = cv::Rect();
+  failed_detections_ = 0;
+  frame_size_ = size;
+  camera_ = options_.camera.Resolve(frame_size_.width, frame_size_.height);
+  estimating_focal_ =
+      options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_optical_flow;
+  focal_key_frames_.clear();
+  focal_estimate_ = FocalEstimate();
+}
+
+bool Pipeline::PrepareFrame(const cv::Mat& gray, FlowGain* gain) {
+  // The smoothed float frame the template and the feature trackers sample,
+  // made anew only around the face, where they sample: while tracking,
+  // around the last face; when not, by Initialize() around the face it places.
+  const bool can_track = tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty());
+  if (can_track) Smooth(gray, SmoothRegion(last_face_));
+  // This frame's pyramid, built into the buffers of the frame before the
+  // last: of a region around the face of the previous pyramid's size (the
+  // two of a pair must be of one size), brought to the reference light.
+  *gain = options_.use_optical_flow ? FlowBrightnessGain(gray) : FlowGain();
+  if (can_track && options_.use_optical_flow) {
+    BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, previous_flow_region_.size()), *gain);
+  }
+  return can_track;
+}
+
+Pose Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
+  *flow = TrackOpticalFlow(previous_pyramid_, pyramid_, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
+                           camera_, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
+  result->timings.flow_lk_ms = flow->flow_ms;
+  result->timings.flow_fit_ms = flow->fit_ms;
+  result->flow_summary = flow->summary;
+  result->flow_points = flow->points_used;
+  result->flow_outliers = flow->points_dropped;
+  // A pre-estimate that jumps further than a head can move between two
+  // frames (flow broken by a cut, a flash, an occluder) is not used.
+  const Pose& p = flow->pose;
+  const bool sane = std::abs(p.rx() - pose_.rx()) < kMaxFlowTurnRad &&
+                    std::abs(p.ry() - pose_.ry()) < kMaxFlowTurnRad &&
+                    std::abs(p.rz() - pose_.rz()) < kMaxFlowTurnRad && p.scale() > 0.7 * pose_.scale() &&
+                    p.scale() < 1.4 * pose_.scale();
+  return flow->ok && sane ? p : pose_;
+}
+
+double Pipeline::MeanMotionPx(const Pose& to, const Pose& from) const {
+  const PoseCamera<double> a(to.data(), camera_), b(from.data(), camera_);
+  double sum = 0.0;
+  for (int i = 0; i < model_.NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
+  return sum / model_.NumVertices();
+}
+
+Pipeline::Refinement Pipeline::Refine(const Pose& estimate, FrameResult* result) const {
+  Refinement r;
+  r.pose = estimate;
+  if (options_.use_template) {
+    const auto t0 = Clock::now();
+    r.templ = RefinePose(smooth_, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
+                         estimate, camera_, options_.templ);
+    result->timings.template_ms = MsSince(t0);
+    result->template_summary = r.templ.summary;
+    result->template_error = r.templ.zssd;
+    result->template_points = r.templ.points_used;
+    result->template_outliers = template_.size() - r.templ.points_used;
+    r.acceptable = r.templ.summary.usable && r.templ.zssd <= options_.max_template_error;
+    r.pose = r.templ.pose;
+  }
+  // A pose that leaves the picture or shrinks to nothing is lost whatever the error says.
+  const cv::Size& f = frame_size_;
+  r.plausible = r.pose.scale() > 5.0 && r.pose.scale() < 4.0 * std::max(f.width, f.height) &&
+                r.pose.tx() > -0.5 * f.width && r.pose.tx() < 1.5 * f.width && r.pose.ty() > -0.5 * f.height &&
+                r.pose.ty() < 1.5 * f.height;
+  r.acceptable = r.acceptable && r.plausible;
+  return r;
+}
+
+void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result) {
+  if (refined.acceptable) {
+    bad_frames_ = 0;
+    pose_ = refined.pose;
+    if (options_.use_template) template_state_ = refined.templ.next;
+    const bool slow = result->motion_px <= options_.reproject_motion_px;
+    const bool scattered = options_.use_optical_flow && flow.sigma_sq_distance > options_.reproject_sigma_px2;
+    if (!options_.use_optical_flow || !options_.use_template || slow || scattered) {
+      ResetFlowPoints(pose_);
+      result->reprojected = true;
+    }
+  } else {
+    ++bad_frames_;
+    // Fast motion may excuse a few poor frames; slow motion does not.
+    if (!refined.plausible || result->motion_px < options_.reproject_motion_px ||
+        bad_frames_ > options_.max_bad_frames) {
+      tracking_ = false;
+      result->head_lost = true;
+    } else {
+      pose_ = refined.pose;  // Kept to go on from, but not reported: the frame is not acceptable.
+    }
+  }
+  if (!options_.use_optical_flow) return;
+  if (tracking_ && !result->reprojected) {
+    // Keep following the flow's points; those it lost are dropped.
+    for (int i = 0; i < model_.NumVertices(); ++i) {
+      if (flow.tracked_ok[i]) {
+        flow_points_[i] = flow.tracked[i];
+      } else {
+        flow_active_[i] = false;
+      }
+    }
+  }
+  flow_outliers_ = flow.outliers_next;
+}
+
+void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, const cv::Mat& gray,
+                      const FlowGain& gain, FrameResult* result) {
+  result->status = refined.acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
+  result->pose = pose_;
+  result->confidence = !refined.acceptable     ? 0.0
+                       : options_.use_template ? std::clamp(1.0 - refined.templ.zssd / 2.0, 0.0, 1.0)
+                                               : 1.0;
+  last_face_ = ProjectedBox(shape_, pose_, camera_);
+  // The next pair's pyramids need a region of another size: this frame's
+  // pyramid made anew at it.
+  if (options_.use_optical_flow) {
+    const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
+    if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
+  }
+  if (refined.acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(result);
+}
+
+void Pipeline::Reacquire(const cv::Mat& gray, FrameResult* result) {
+  // The pyramid of a new placement: this frame as it is, the new reference light.
+  if (Initialize(gray, smooth_, result) && options_.use_optical_flow) BuildFlowPyramidForFace(gray, FlowGain());
+}
+
+void Pipeline::TrackHead(const cv::Mat& gray, const FlowGain& gain, FrameResult* result) {
+  const Pose previous = pose_;
+  OpticalFlowResult flow;
+  const Pose estimate = options_.use_optical_flow ? PreEstimate(&flow, result) : pose_;  // 1. (4.2.2)
+  if (estimating_focal_) AdvanceFocalTracks(flow);
+  result->motion_px = MeanMotionPx(estimate, previous);  // eq. 36
+  const Refinement refined = Refine(estimate, result);   // 2. (4.2.3)
+  Switch(refined, flow, result);                         // 3. (4.2.4)
+  if (!tracking_) {
+    Reacquire(gray, result);  // 6. Lost: the head searched for again in this same frame.
+    return;
+  }
+  Report(refined, flow, gray, gain, result);
+  // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
+  if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, result);
+  // 5. The landmarks' drift check.
+  if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(gray, smooth_, result);
+}
+
 FrameResult Pipeline::Track(const cv::Mat& frame) {
   const auto t_start = Clock::now();
   FrameResult result;
@@ -431,146 +588,16 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     result.status = FrameStatus::kBadFrame;
     return result;
   }
-  if (frame.size() != frame_size_) {
-    tracking_ = false;  // A new size: start over.
-    previous_pyramid_.clear();
-    pyramid_.clear();
-    last_face_ = cv::Rect();
-    seen_face_ = cv::Rect();
-    failed_detections_ = 0;
-    frame_size_ = frame.size();
-    camera_ = options_.camera.Resolve(frame_size_.width, frame_size_.height);
-    estimating_focal_ =
-        options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_optical_flow;
-    focal_key_frames_.clear();
-    focal_estimate_ = FocalEstimate();
-  }
-  auto t0 = Clock::now();
+  if (frame.size() != frame_size_) StartOver(frame.size());
+  const auto t0 = Clock::now();
   const cv::Mat gray = ToGray8(frame, &gray_);
-  // The smoothed float frame the template and the feature trackers sample,
-  // made anew only around the face, where they sample: while tracking,
-  // around the last face; when not, by Initialize() around the face it places.
-  const cv::Mat& smooth = smooth_;
-  const bool can_track = tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty());
-  if (can_track) Smooth(gray, SmoothRegion(last_face_));
-  // This frame's pyramid, built into the buffers of the frame before the
-  // last: of a region around the face of the previous pyramid's size (the
-  // two of a pair must be of one size), brought to the reference light.
-  const FlowGain gain = options_.use_optical_flow ? FlowBrightnessGain(gray) : FlowGain();
-  if (can_track && options_.use_optical_flow) {
-    BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, previous_flow_region_.size()), gain);
-  }
+  FlowGain gain;
+  const bool can_track = PrepareFrame(gray, &gain);
   result.timings.convert_ms = MsSince(t0);
-
-  if (!can_track) {
-    if (Initialize(gray, smooth, &result) && options_.use_optical_flow) BuildFlowPyramidForFace(gray, FlowGain());
+  if (can_track) {
+    TrackHead(gray, gain, &result);
   } else {
-    const Pose previous = pose_;
-    Pose estimate = pose_;
-    OpticalFlowResult flow;
-    // 1. Optical-flow pre-estimation (4.2.2).
-    if (options_.use_optical_flow) {
-      flow = TrackOpticalFlow(previous_pyramid_, pyramid_, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
-                              camera_, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
-      result.timings.flow_lk_ms = flow.flow_ms;
-      result.timings.flow_fit_ms = flow.fit_ms;
-      result.flow_summary = flow.summary;
-      result.flow_points = flow.points_used;
-      result.flow_outliers = flow.points_dropped;
-      // A pre-estimate that jumps further than a head can move between two
-      // frames (flow broken by a cut, a flash, an occluder) is not used.
-      const bool sane = std::abs(flow.pose.rx() - pose_.rx()) < kMaxFlowTurnRad &&
-                        std::abs(flow.pose.ry() - pose_.ry()) < kMaxFlowTurnRad &&
-                        std::abs(flow.pose.rz() - pose_.rz()) < kMaxFlowTurnRad &&
-                        flow.pose.scale() > 0.7 * pose_.scale() && flow.pose.scale() < 1.4 * pose_.scale();
-      if (flow.ok && sane) estimate = flow.pose;
-    }
-    if (estimating_focal_) AdvanceFocalTracks(flow);
-    // eq. 36: how far the optical flow says the head moved, averaged over the vertices.
-    {
-      const PoseCamera<double> a(estimate.data(), camera_), b(previous.data(), camera_);
-      double sum = 0.0;
-      for (int i = 0; i < model_.NumVertices(); ++i)
-        sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
-      result.motion_px = sum / model_.NumVertices();
-    }
-    // 2. Template refinement (4.2.3).
-    bool acceptable = true;
-    Pose refined = estimate;
-    TemplateResult templ;
-    if (options_.use_template) {
-      t0 = Clock::now();
-      templ = RefinePose(smooth, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
-                         estimate, camera_, options_.templ);
-      result.timings.template_ms = MsSince(t0);
-      result.template_summary = templ.summary;
-      result.template_error = templ.zssd;
-      result.template_points = templ.points_used;
-      result.template_outliers = template_.size() - templ.points_used;
-      acceptable = templ.summary.usable && templ.zssd <= options_.max_template_error;
-      refined = templ.pose;
-    }
-    // A pose that leaves the picture or shrinks to nothing is lost whatever the error says.
-    const bool plausible = refined.scale() > 5.0 && refined.scale() < 4.0 * std::max(frame.cols, frame.rows) &&
-                           refined.tx() > -0.5 * frame.cols && refined.tx() < 1.5 * frame.cols &&
-                           refined.ty() > -0.5 * frame.rows && refined.ty() < 1.5 * frame.rows;
-    acceptable = acceptable && plausible;
-    // 3. The switching scheme (4.2.4).
-    if (acceptable) {
-      bad_frames_ = 0;
-      pose_ = refined;
-      if (options_.use_template) template_state_ = templ.next;
-      const bool slow = result.motion_px <= options_.reproject_motion_px;
-      const bool scattered = options_.use_optical_flow && flow.sigma_sq_distance > options_.reproject_sigma_px2;
-      if (!options_.use_optical_flow || !options_.use_template || slow || scattered) {
-        ResetFlowPoints(pose_);
-        result.reprojected = true;
-      }
-    } else {
-      ++bad_frames_;
-      // Fast motion may excuse a few poor frames; slow motion does not.
-      if (!plausible || result.motion_px < options_.reproject_motion_px || bad_frames_ > options_.max_bad_frames) {
-        tracking_ = false;
-        result.head_lost = true;
-      } else {
-        pose_ = refined;  // Kept to go on from, but not reported: the frame is not acceptable.
-      }
-    }
-    if (tracking_ && !result.reprojected && options_.use_optical_flow) {
-      // Keep following the flow's points; those it lost are dropped.
-      for (int i = 0; i < model_.NumVertices(); ++i) {
-        if (flow.tracked_ok[i]) {
-          flow_points_[i] = flow.tracked[i];
-        } else {
-          flow_active_[i] = false;
-        }
-      }
-    }
-    if (options_.use_optical_flow) flow_outliers_ = flow.outliers_next;
-    if (tracking_) {
-      result.status = acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
-      result.pose = pose_;
-      result.confidence =
-          acceptable ? (options_.use_template ? std::clamp(1.0 - templ.zssd / 2.0, 0.0, 1.0) : 1.0) : 0.0;
-      last_face_ = ProjectedBox(shape_, pose_, camera_);
-      // The next pair's pyramids need a region of another size: this
-      // frame's pyramid made anew at it.
-      if (options_.use_optical_flow) {
-        const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
-        if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
-      }
-      if (acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(&result);
-      // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
-      if (acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth, &result);
-      // 5. The landmarks' drift check.
-      if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(gray, smooth, &result);
-    } else {
-      // 6. Lost: re-locate the head in this same frame and restart both trackers.
-      if (Initialize(gray, smooth, &result) && options_.use_optical_flow) {
-        // The pyramid was brought to the old face's light; the new reference is this frame as it is.
-        BuildFlowPyramidForFace(gray, FlowGain());
-      }
-    }
+    Reacquire(gray, &result);
   }
   if (options_.use_optical_flow) {
     std::swap(previous_pyramid_, pyramid_);

@@ -167,6 +167,30 @@ class Pipeline {
   bool tracking() const { return tracking_; }
 
  private:
+  // The gain and offset that bring the face's region to the reference
+  // light (flow_reference_*), measured where the face was last seen.
+  struct FlowGain {
+    double alpha = 1.0, beta = 0.0;
+    bool apply = false;  // False when the light is unchanged: no copy.
+  };
+  // Track()'s steps, in order.
+  void StartOver(const cv::Size& size);                    // A frame of a new size: nothing is tracked.
+  bool PrepareFrame(const cv::Mat& gray, FlowGain* gain);  // The smoothed frame and pyramid; false: not tracking.
+  void TrackHead(const cv::Mat& gray, const FlowGain& gain, FrameResult* result);  // 4.2.2-4.2.4, then 4.3.
+  void Reacquire(const cv::Mat& gray, FrameResult* result);  // 4.2.1: the head placed (again) in this frame.
+  // TrackHead()'s steps.
+  struct Refinement {
+    Pose pose;
+    TemplateResult templ;
+    bool acceptable = true;  // The template's error is low enough and the pose plausible.
+    bool plausible = true;   // The pose is inside the picture and of a size a face can have.
+  };
+  Pose PreEstimate(OpticalFlowResult* flow, FrameResult* result);      // 4.2.2: the flow's pose, or the last one.
+  double MeanMotionPx(const Pose& to, const Pose& from) const;         // eq. 36.
+  Refinement Refine(const Pose& estimate, FrameResult* result) const;  // 4.2.3.
+  void Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result);  // 4.2.4.
+  void Report(const Refinement& refined, const OpticalFlowResult& flow, const cv::Mat& gray, const FlowGain& gain,
+              FrameResult* result);  // The frame's pose, face box, next pyramid size, focal estimate.
   bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
   // The model, its templates and the flow's points made anew at a placement.
   bool AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
@@ -181,12 +205,6 @@ class Pipeline {
   void StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable);
   void AdvanceFocalTracks(const OpticalFlowResult& flow);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
-  // The gain and offset that bring the face's region to the reference
-  // light (flow_reference_*), measured where the face was last seen.
-  struct FlowGain {
-    double alpha = 1.0, beta = 0.0;
-    bool apply = false;  // False when the light is unchanged: no copy.
-  };
   FlowGain FlowBrightnessGain(const cv::Mat& gray) const;
   // The size of the region the Lucas-Kanade pyramids cover for a face box:
   // `current` while it is large enough and not much larger.
