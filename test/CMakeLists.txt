@@ -18,6 +18,10 @@ if(FACETRACK_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
 
+# The public headers without Ceres: a compile-time check.
+add_library(public_headers_check OBJECT public_headers_check.cc)
+target_link_libraries(public_headers_check PRIVATE facetrack::trackers)
+
 # An embedder's project: examples/ built against the installed tree.
 add_test(NAME examples_find_package
          COMMAND ${CMAKE_COMMAND}

@@ -5,6 +5,7 @@
 //
 // Exit status: 0 done, 1 bad input (model, photo, landmarks), 2 bad flags.
 
+#include <Eigen/LU>
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 

@@ -9,6 +9,7 @@
 
 #include "core/option_check.h"
 #include "solvers/eyebrow_cost.h"
+#include "solvers/solve.h"
 
 namespace facetrack {
 namespace {

@@ -12,6 +12,7 @@
 #include "core/option_check.h"
 #include "solvers/deformable_point_cost.h"
 #include "solvers/focal_registration_cost.h"
+#include "solvers/solve.h"
 
 namespace facetrack {
 namespace {

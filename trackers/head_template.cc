@@ -7,6 +7,7 @@
 
 #include "core/image_sampling.h"
 #include "core/option_check.h"
+#include "solvers/template_cost.h"
 
 namespace facetrack {
 

@@ -8,7 +8,6 @@
 #include "core/frontal_raster.h"
 #include "core/camera.h"
 #include "core/pose.h"
-#include "solvers/template_cost.h"
 
 namespace facetrack {
 

@@ -8,6 +8,7 @@
 #include "core/landmarks.h"
 #include "core/option_check.h"
 #include "solvers/deformable_point_cost.h"
+#include "solvers/solve.h"
 
 namespace facetrack {
 

@@ -7,7 +7,7 @@
 #include "core/candide_model.h"
 #include "core/camera.h"
 #include "core/pose.h"
-#include "solvers/solve.h"
+#include "solvers/solve_options.h"
 
 namespace facetrack {
 

@@ -9,6 +9,7 @@
 
 #include "core/option_check.h"
 #include "solvers/point_registration_cost.h"
+#include "solvers/solve.h"
 
 namespace facetrack {
 namespace {

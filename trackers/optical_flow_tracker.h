@@ -9,7 +9,7 @@
 #include "core/camera.h"
 #include "core/pose.h"
 #include "solvers/robust_residual.h"
-#include "solvers/solve.h"
+#include "solvers/solve_options.h"
 
 namespace facetrack {
 

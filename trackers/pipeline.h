@@ -10,7 +10,7 @@
 #include "core/camera.h"
 #include "core/candide_model.h"
 #include "core/pose.h"
-#include "solvers/solve.h"
+#include "solvers/solve_options.h"
 #include "trackers/eyebrow_tracker.h"
 #include "trackers/face_initializer.h"
 #include "trackers/focal_estimator.h"

@@ -7,6 +7,8 @@
 #include <glog/logging.h>
 
 #include "core/option_check.h"
+#include "solvers/solve.h"
+#include "solvers/template_cost.h"
 
 namespace facetrack {
 namespace {

@@ -7,8 +7,9 @@
 
 #include "core/camera.h"
 #include "core/pose.h"
-#include "solvers/solve.h"
-#include "solvers/template_cost.h"
+#include "solvers/robust_residual.h"
+#include "solvers/solve_options.h"
+#include "solvers/zssd_normalization.h"
 #include "trackers/head_template.h"
 
 namespace facetrack {
