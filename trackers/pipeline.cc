@@ -84,7 +84,7 @@ bool PipelineOptions::Check(std::string* error) const {
              .ok();
 }
 
-Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : model_(model), options_(options) {
+Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : model_(&model), options_(options) {
   mouth_shape_unit_ = model.FindShapeUnit("mouth_vertical_position");
   shape_params_ = Eigen::VectorXd::Zero(model.shape_units.size());
   animation_params_ = Eigen::VectorXd::Zero(model.animation_units.size());
@@ -121,11 +121,11 @@ bool Pipeline::Init(std::string* error) {
 void Pipeline::ResetFlowPoints(const Pose& pose) {
   const PoseCamera<double> view(pose.data(), camera_);
   const std::vector<bool> visible =
-      VisibleVertices(model_.NumVertices(), model_.triangles,
-                      FrontFacingTriangles(shape_, model_.triangles, view.rotation, view.Viewer()));
-  flow_points_.resize(model_.NumVertices());
-  flow_active_.assign(model_.NumVertices(), false);
-  for (int i = 0; i < model_.NumVertices(); ++i) {
+      VisibleVertices(model_->NumVertices(), model_->triangles,
+                      FrontFacingTriangles(shape_, model_->triangles, view.rotation, view.Viewer()));
+  flow_points_.resize(model_->NumVertices());
+  flow_active_.assign(model_->NumVertices(), false);
+  for (int i = 0; i < model_->NumVertices(); ++i) {
     flow_points_[i] = view.Project(shape_.col(i));
     flow_active_[i] =
         visible[i] && InsideImage(flow_points_[i].x(), flow_points_[i].y(), frame_size_.width, frame_size_.height);
@@ -206,7 +206,7 @@ bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   }
   const std::optional<FaceInitialization> found =
       start_pose_ ? initializer_.PlaceAt(gray, camera_, *start_pose_)
-                  : initializer_.Place(gray, model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
+                  : initializer_.Place(gray, *model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
                                        seen_before);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
@@ -233,23 +233,23 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gr
     shape_params_[mouth_shape_unit_] = found.mouth_shape;  // eq. 18
   }
   animation_params_.setZero();
-  shape_ = model_.Deform(shape_params_, animation_params_);
+  shape_ = model_->Deform(shape_params_, animation_params_);
   pose_ = found.pose;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
-  template_ = ExtractHeadTemplate(smooth, shape_, model_.triangles, pose_, camera_, options_.templ.grid, deformable_,
+  template_ = ExtractHeadTemplate(smooth, shape_, model_->triangles, pose_, camera_, options_.templ.grid, deformable_,
                                   options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
-  mouth_ = options_.use_mouth ? MakeMouthModel(model_, shape_, smooth, pose_, camera_, options_.mouth) : MouthModel();
+  mouth_ = options_.use_mouth ? MakeMouthModel(*model_, shape_, smooth, pose_, camera_, options_.mouth) : MouthModel();
   mouth_history_ = MouthMatchHistory();
   for (int side = 0; side < 2; ++side) {
     eyebrows_[side] = options_.use_eyebrows
-                          ? MakeEyebrowModel(model_, shape_, side == 0, smooth, pose_, camera_, options_.eyebrows)
+                          ? MakeEyebrowModel(*model_, shape_, side == 0, smooth, pose_, camera_, options_.eyebrows)
                           : EyebrowModel();
   }
   ResetFlowPoints(pose_);
   if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
-  flow_outliers_.assign(model_.NumVertices(), false);
+  flow_outliers_.assign(model_->NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
   const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
@@ -272,11 +272,11 @@ void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, cons
   ++focal_track_generation_;
   focal_track_points_ = shape_;
   focal_tracks_ = points;
-  focal_track_ok_.assign(model_.NumVertices(), false);
+  focal_track_ok_.assign(model_->NumVertices(), false);
   // At most max_tracks of the rigid vertices, every k-th: Lucas-Kanade's
   // cost grows with the points.
   std::vector<int> rigid;
-  for (int i = 0; i < model_.NumVertices(); ++i) {
+  for (int i = 0; i < model_->NumVertices(); ++i) {
     if (usable[i] && !deformable_[i]) rigid.push_back(i);
   }
   const size_t every = (rigid.size() + options_.focal.max_tracks - 1) / std::max(1, options_.focal.max_tracks);
@@ -289,7 +289,7 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   // motion at the vertex takes the track, so two pyramid levels suffice.
   if (static_cast<int>(focal_key_frames_.size()) >= options_.focal.max_key_frames) return;
   focal_guesses_.resize(focal_tracks_.size());
-  for (int i = 0; i < model_.NumVertices(); ++i) {
+  for (int i = 0; i < model_->NumVertices(); ++i) {
     focal_guesses_[i] = focal_tracks_[i];
     if (flow.tracked_ok[i]) focal_guesses_[i] += flow.tracked[i] - flow_points_[i];
   }
@@ -298,7 +298,7 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   refine.pyramid_levels = std::min(1, options_.flow.pyramid_levels);
   TrackPoints(previous_pyramid_, pyramid_, focal_tracks_, focal_track_ok_, refine, previous_flow_region_.tl(),
               flow_region_.tl(), &focal_tracked_, &focal_tracked_ok_, &focal_guesses_);
-  for (int i = 0; i < model_.NumVertices(); ++i) {
+  for (int i = 0; i < model_->NumVertices(); ++i) {
     // A track lost, rejected by eq. 23 at its vertex, or far from where the
     // flow took the vertex (occluded, or slid along an edge) ends.
     focal_track_ok_[i] =
@@ -310,8 +310,8 @@ void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
   // start where this frame's flow took the vertices (their offsets are
   // their own).
   if (std::count(focal_track_ok_.begin(), focal_track_ok_.end(), true) < options_.focal.min_points + 4) {
-    std::vector<bool> usable(model_.NumVertices());
-    for (int i = 0; i < model_.NumVertices(); ++i) usable[i] = flow.tracked_ok[i] && !flow.outliers_next[i];
+    std::vector<bool> usable(model_->NumVertices());
+    for (int i = 0; i < model_->NumVertices(); ++i) usable[i] = flow.tracked_ok[i] && !flow.outliers_next[i];
     StartFocalTracks(flow.tracked, usable);
   }
 }
@@ -320,9 +320,9 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
   FocalKeyFrame key;
   key.pose = pose_;
-  for (int i = 0; i < model_.NumVertices(); ++i) {
+  for (int i = 0; i < model_->NumVertices(); ++i) {
     if (!focal_track_ok_[i]) continue;
-    key.tracks.push_back(focal_track_generation_ * model_.NumVertices() + i);
+    key.tracks.push_back(focal_track_generation_ * model_->NumVertices() + i);
     key.points.push_back(focal_track_points_.col(i));
     key.observed_px.push_back(focal_tracks_[i]);
   }
@@ -350,7 +350,7 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   frames_to_drift_check_ = options_.drift_check_every;
   const auto t0 = Clock::now();
   const std::vector<Eigen::Vector2d> mesh =
-      ProjectIbug68(shape_, model_.triangles, PoseCamera<double>(pose_.data(), camera_));
+      ProjectIbug68(shape_, model_->triangles, PoseCamera<double>(pose_.data(), camera_));
   const std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(gray, mesh);
   result->drift_checked = true;
   result->drift = LandmarkDisagreement(mesh, seen);
@@ -358,7 +358,7 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   if (drift_strikes_ >= options_.drift_checks) {
     // Placed again on this frame's points, from the tracked pose.
     if (const std::optional<FaceInitialization> found =
-            initializer_.PlaceOnPoints(gray, model_, camera_, seen, last_face_, &pose_)) {
+            initializer_.PlaceOnPoints(gray, *model_, camera_, seen, last_face_, &pose_)) {
       result->replaced = AdoptPlacement(*found, gray, smooth, result);
       result->head_lost = !result->replaced;
       if (!result->replaced) result->status = FrameStatus::kNoPose;
@@ -371,26 +371,26 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
 cv::Mat Pipeline::NeutralMouthImage() const {
   if (!mouth_.valid || !tracking_ || smooth_.empty()) return cv::Mat();
   cv::Mat rectified, mask;
-  mouth_.region.Render(smooth_, model_.Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size())),
-                       model_.triangles, pose_, camera_, &rectified, &mask);
+  mouth_.region.Render(smooth_, model_->Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size())),
+                       model_->triangles, pose_, camera_, &rectified, &mask);
   return rectified;
 }
 
 void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {
-    TrackMouth(mouth_, model_, shape_params_, smooth, pose_, camera_, options_.mouth, &animation_params_,
+    TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, options_.mouth, &animation_params_,
                &mouth_history_);
   }
   result->timings.mouth_ms = MsSince(t0);
   t0 = Clock::now();
   for (const EyebrowModel& brow : eyebrows_) {
     if (brow.valid) {
-      TrackEyebrow(brow, model_, shape_params_, smooth, pose_, camera_, options_.eyebrows, &animation_params_);
+      TrackEyebrow(brow, *model_, shape_params_, smooth, pose_, camera_, options_.eyebrows, &animation_params_);
     }
   }
   result->timings.eyebrows_ms = MsSince(t0);
-  shape_ = model_.Deform(shape_params_, animation_params_);
+  shape_ = model_->Deform(shape_params_, animation_params_);
 }
 
 void Pipeline::Smooth(const cv::Mat& gray, const cv::Rect& region) {
@@ -474,8 +474,8 @@ Pose Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
 double Pipeline::MeanMotionPx(const Pose& to, const Pose& from) const {
   const PoseCamera<double> a(to.data(), camera_), b(from.data(), camera_);
   double sum = 0.0;
-  for (int i = 0; i < model_.NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
-  return sum / model_.NumVertices();
+  for (int i = 0; i < model_->NumVertices(); ++i) sum += (a.Project(shape_.col(i)) - b.Project(shape_.col(i))).norm();
+  return sum / model_->NumVertices();
 }
 
 Pipeline::Refinement Pipeline::Refine(const Pose& estimate, FrameResult* result) const {
@@ -483,7 +483,7 @@ Pipeline::Refinement Pipeline::Refine(const Pose& estimate, FrameResult* result)
   r.pose = estimate;
   if (options_.use_template) {
     const auto t0 = Clock::now();
-    r.templ = RefinePose(smooth_, template_, TemplatePoints(template_, shape_, model_.triangles), template_state_,
+    r.templ = RefinePose(smooth_, template_, TemplatePoints(template_, shape_, model_->triangles), template_state_,
                          estimate, camera_, options_.templ);
     result->timings.template_ms = MsSince(t0);
     result->template_summary = r.templ.summary;
@@ -527,7 +527,7 @@ void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, 
   if (!options_.use_optical_flow) return;
   if (tracking_ && !result->reprojected) {
     // Keep following the flow's points; those it lost are dropped.
-    for (int i = 0; i < model_.NumVertices(); ++i) {
+    for (int i = 0; i < model_->NumVertices(); ++i) {
       if (flow.tracked_ok[i]) {
         flow_points_[i] = flow.tracked[i];
       } else {

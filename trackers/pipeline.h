@@ -120,7 +120,15 @@ struct FrameResult {
 // per-frame state.
 class Pipeline {
  public:
+  // The model is the caller's and must outlive the pipeline, which keeps a
+  // pointer to it (one model may serve many pipelines). A Pipeline can be
+  // moved (into a container, out of a function), not copied: a copy would
+  // share its image buffers (cv::Mat) with the original.
   Pipeline(const CandideModel& model, const PipelineOptions& options);
+  Pipeline(Pipeline&&) = default;
+  Pipeline& operator=(Pipeline&&) = default;
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
 
   // Checks the options and loads the cascades; false with a message.
   bool Init(std::string* error);
@@ -157,7 +165,7 @@ class Pipeline {
   // The animation parameters (alpha of eq. 5), one per model unit; the
   // trackers set the ten of TrackedAnimationUnits in tools/common/csv.h.
   const Eigen::VectorXd& animation() const { return animation_params_; }
-  const CandideModel& model() const { return model_; }
+  const CandideModel& model() const { return *model_; }
   // The camera of the poses (core/camera.h), valid once a frame was tracked.
   const Camera& camera() const { return camera_; }
   // The last focal estimate (not solved until the head has turned enough,
@@ -218,8 +226,8 @@ class Pipeline {
   cv::Rect SmoothRegion(const cv::Rect& face) const;
   void ResetFlowPoints(const Pose& pose);
 
-  const CandideModel& model_;
-  const PipelineOptions options_;
+  const CandideModel* model_;  // Not owned: the caller's, alive as long as the pipeline.
+  PipelineOptions options_;
   FaceInitializer initializer_;
   int mouth_shape_unit_ = -1;
   std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for expression_point_weight).

@@ -782,6 +782,29 @@ TEST_CASE("The pipeline refuses an empty, a float and a two-channel frame with a
   CHECK(next.frame == 5);
 }
 
+TEST_CASE("A Pipeline moved goes on tracking from where it was", "[trackers][pipeline]") {
+  const cv::Mat frame = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0));
+  std::string error;
+  facetrack::Pipeline reference(Candide(), facetrack::test::WeakOptions());
+  facetrack::Pipeline first(Candide(), facetrack::test::WeakOptions());
+  REQUIRE(reference.Init(&error));
+  REQUIRE(first.Init(&error));
+  REQUIRE(reference.Track(frame).status == facetrack::FrameStatus::kPlaced);
+  REQUIRE(first.Track(frame).status == facetrack::FrameStatus::kPlaced);
+  const facetrack::FrameResult expected = reference.Track(frame);
+  REQUIRE(expected.status == facetrack::FrameStatus::kTracked);
+  std::vector<facetrack::Pipeline> pipelines;
+  pipelines.push_back(std::move(first));
+  const facetrack::FrameResult r = pipelines[0].Track(frame);
+  CHECK(r.status == facetrack::FrameStatus::kTracked);
+  CHECK(r.frame == 2);
+  for (int k = 0; k < facetrack::Pose::kSize; ++k) CHECK(r.pose.params[k] == expected.pose.params[k]);
+  // Assignable from a new one: a slot reset to a fresh pipeline.
+  pipelines[0] = facetrack::Pipeline(Candide(), facetrack::test::WeakOptions());
+  REQUIRE(pipelines[0].Init(&error));
+  CHECK(pipelines[0].Track(frame).status == facetrack::FrameStatus::kPlaced);
+}
+
 TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {
   std::string error;
   facetrack::PipelineOptions options = facetrack::test::WeakOptions();
