@@ -19,8 +19,8 @@ Eigen::Matrix3Xd Basis() {
 }  // namespace
 
 TEST_CASE("DeformablePointCost has the Jacobian of finite differences", "[solvers]") {
-  for (const facetrack::Camera& camera : {facetrack::Camera::WeakPerspective(),
-                                         facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0)}) {
+  for (const facetrack::Camera& camera :
+       {facetrack::Camera::WeakPerspective(), facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0)}) {
     std::unique_ptr<ceres::CostFunction> cost(
         facetrack::DeformablePointCost::Create({0.2, 0.3, 0.1}, Basis(), {330.0, 215.0}, camera));
     const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
@@ -53,9 +53,8 @@ TEST_CASE("Solve recovers a pose from projected points", "[solvers]") {
     const Eigen::Vector3d g(0.5 * std::sin(i * 1.3), 0.6 * std::cos(i * 0.7), 0.2 * std::sin(i * 2.1));
     problem.AddResidualBlock(
         facetrack::DeformablePointCost::Create(g, no_basis, facetrack::ProjectWeakPerspective(truth, g),
-                                              facetrack::Camera::WeakPerspective()),
-        nullptr,
-        pose.data(), coefficients);
+                                               facetrack::Camera::WeakPerspective()),
+        nullptr, pose.data(), coefficients);
   }
   problem.SetParameterBlockConstant(coefficients);
   facetrack::SolveOptions options;

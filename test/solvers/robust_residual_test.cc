@@ -81,9 +81,9 @@ TEST_CASE("PointSetRegistrationCost and TemplateCost with a robust loss have the
     std::unique_ptr<ceres::CostFunction> points(
         facetrack::PointSetRegistrationCost::Create(vertices, tracked, kPinhole, Loss(kind, 2.0)));
     CHECK(facetrack::test::JacobiansAgree(points.get(), {pose}, &log));
-    std::unique_ptr<ceres::CostFunction> templ(facetrack::TemplateCost::Create(
-        image, {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}}, {120.0, 80.0, 95.0}, norm, kPinhole, {},
-        Loss(kind, 0.1)));
+    std::unique_ptr<ceres::CostFunction> templ(
+        facetrack::TemplateCost::Create(image, {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}},
+                                        {120.0, 80.0, 95.0}, norm, kPinhole, {}, Loss(kind, 0.1)));
     CHECK(facetrack::test::JacobiansAgree(templ.get(), {template_pose, depth_gain}, &log));
     INFO(log);
   }
@@ -97,7 +97,7 @@ TEST_CASE("A robust point registration keeps the pose when a third of the points
   for (size_t i = 0; i < vertices.size(); ++i) {
     Eigen::Vector2d p = facetrack::PoseCamera<double>(truth.data(), kPinhole).Project(vertices[i]);
     p += 0.1 * Eigen::Vector2d(std::sin(i * 3.7), std::cos(i * 5.1));  // Lucas-Kanade's own error.
-    if (i % 3 == 0) p += Eigen::Vector2d(4.0, -1.0);                    // Carried along by the occluder.
+    if (i % 3 == 0) p += Eigen::Vector2d(4.0, -1.0);                   // Carried along by the occluder.
     tracked.push_back(p);
   }
   auto fit = [&](const RobustLoss& loss) {

@@ -3,8 +3,6 @@
 #include <cmath>
 #include <memory>
 
-#include "solvers/eyebrow_cost.h"
-#include "test/gradient_check.h"
 #include "test/trackers/render_helpers.h"
 #include "trackers/eyebrow_tracker.h"
 #include "trackers/mouth_tracker.h"
@@ -65,7 +63,8 @@ TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][m
     const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", truth}})));
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 8; ++f) {
-      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options, &alpha);
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options,
+                            &alpha);
     }
     CHECK(alpha[mouth.au_jaw] == Approx(truth).margin(0.03));
   }
@@ -142,22 +141,6 @@ TEST_CASE("The rectified mouth of a turned face matches its frontal view", "[tra
   // A model point and its rectified pixel map back and forth.
   const Eigen::Vector2d p(0.1, -0.4);
   CHECK((region.ToModel(region.ToPixel(p)) - p).norm() < 1e-12);
-}
-
-TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[trackers][eyebrows]") {
-  cv::Mat image(30, 30, CV_32FC1);
-  for (int y = 0; y < 30; ++y) {
-    for (int x = 0; x < 30; ++x) image.at<float>(y, x) = 100.0f + 60.0f * std::sin(0.3f * x) * std::cos(0.4f * y);
-  }
-  std::vector<cv::Mat> templates;
-  for (int i = 0; i < 3; ++i) templates.push_back(image(cv::Rect(3 + 8 * i, 10, 7, 9)).clone());
-  const std::vector<Eigen::Vector2d> centres = {{6.0, 14.0}, {14.0, 13.0}, {22.0, 14.0}};
-  std::unique_ptr<ceres::CostFunction> cost(facetrack::EyebrowCost::Create(image, centres, templates, 4.0));
-  const double displacement[3] = {0.37, -0.61, 0.23};  // Off the pixel grid, bent.
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {displacement}, &log);
-  INFO(log);
-  CHECK(agrees);
 }
 
 TEST_CASE("The eyebrow options refuse corner templates that cannot fit, and no more", "[trackers][eyebrows]") {
@@ -312,8 +295,8 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
   // With the hold of a part taken for hidden (the default) and without it:
   // with it, the 1.2 flash, whose lip no round finds, does not throw the
   // estimate off at all.
-  const std::pair<bool, double> cases[] = {{true, 0.5}, {true, 0.7}, {true, 1.2}, {false, 0.5}, {false, 0.7},
-                                           {false, 1.2}};
+  const std::pair<bool, double> cases[] = {{true, 0.5},  {true, 0.7},  {true, 1.2},
+                                           {false, 0.5}, {false, 0.7}, {false, 1.2}};
   for (const auto& [hold, glitch] : cases) {
     facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
@@ -336,7 +319,7 @@ TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trac
       if (std::abs(pipeline.animation()[jaw] - 0.2) < 0.05) recovered_after = f;
     }
     INFO((hold ? "held" : "not held") << ", glitch " << glitch << ": error after the wrong frame " << off
-                                       << ", recovered after " << recovered_after);
+                                      << ", recovered after " << recovered_after);
     if (hold && glitch > 1.0) {
       CHECK(off < 0.05);  // Taken for hidden: the estimate stayed.
       continue;

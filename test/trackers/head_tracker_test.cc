@@ -6,9 +6,6 @@
 
 #include <opencv2/video/tracking.hpp>
 
-#include "solvers/point_registration_cost.h"
-#include "solvers/template_cost.h"
-#include "test/gradient_check.h"
 #include "test/trackers/render_helpers.h"
 #include "trackers/face_initializer.h"
 #include "trackers/optical_flow_tracker.h"
@@ -23,16 +20,6 @@ using facetrack::test::kWeak;
 namespace {
 
 constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
-// A pinhole whose principal point is away from the poses' origins, with
-// unequal focal lengths: every term of the projection is exercised.
-const facetrack::Camera kOffCentre = facetrack::Camera::Pinhole(610.0, 590.0, 300.0, 250.0);
-
-bool GradientAgrees(ceres::CostFunction* cost, const double* pose) {
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(cost, {pose}, &log);
-  if (!agrees) WARN(log);
-  return agrees;
-}
 
 Eigen::Matrix3Xd NeutralShape() {
   return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
@@ -60,100 +47,6 @@ struct FrontalTemplate {
 };
 
 }  // namespace
-
-TEST_CASE(
-    "PointRegistrationCost, PointSetRegistrationCost and SummedDistanceCost have the Jacobian of finite differences",
-    "[trackers][cost]") {
-  const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};  // generic, not a symmetric point
-  for (const facetrack::Camera& camera : {kWeak, kOffCentre}) {
-    INFO(camera.Describe());
-    std::unique_ptr<ceres::CostFunction> point(
-        facetrack::PointRegistrationCost::Create({0.2, 0.3, 0.1}, {330.0, 215.0}, camera));
-    CHECK(GradientAgrees(point.get(), pose));
-    std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
-    std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
-    std::unique_ptr<ceres::CostFunction> summed(facetrack::SummedDistanceCost::Create(vertices, tracked, camera));
-    CHECK(GradientAgrees(summed.get(), pose));
-    std::unique_ptr<ceres::CostFunction> set(facetrack::PointSetRegistrationCost::Create(vertices, tracked, camera));
-    CHECK(GradientAgrees(set.get(), pose));
-  }
-}
-
-TEST_CASE("PointSetRegistrationCost gives each point's PointRegistrationCost residuals", "[trackers][cost]") {
-  const double pose[6] = {0.1, -0.2, 0.05, 150.0, 320.0, 240.0};
-  const std::vector<Eigen::Vector3d> vertices = {{0.2, 0.3, 0.1}, {-0.4, 0.1, 0.0}, {0.0, -0.5, 0.2}};
-  const std::vector<Eigen::Vector2d> tracked = {{330.0, 215.0}, {250.0, 230.0}, {322.0, 318.0}};
-  double together[6];
-  facetrack::PointSetRegistrationCost(vertices, tracked, kWeak)(pose, together);
-  for (size_t i = 0; i < vertices.size(); ++i) {
-    double alone[2];
-    facetrack::PointRegistrationCost(vertices[i], tracked[i], kWeak)(pose, alone);
-    CHECK(together[2 * i] == alone[0]);
-    CHECK(together[2 * i + 1] == alone[1]);
-  }
-}
-
-TEST_CASE("SummedDistanceCost stays finite when a point sits exactly on its target", "[trackers][cost]") {
-  const double pose[6] = {0.0, 0.0, 0.0, 100.0, 300.0, 200.0};
-  const Eigen::Vector3d v(0.1, 0.2, 0.0);
-  const Eigen::Vector2d exact = facetrack::ProjectWeakPerspective(Pose::FromArray(pose), v);
-  std::unique_ptr<ceres::CostFunction> cost(facetrack::SummedDistanceCost::Create(
-      {v, Eigen::Vector3d(0.3, 0.0, 0.0)}, {exact, Eigen::Vector2d(335, 205)}, kWeak));
-  double residual = 0.0, jacobian[6];
-  double* jacobians[] = {jacobian};
-  const double* params[] = {pose};
-  REQUIRE(cost->Evaluate(params, &residual, jacobians));
-  CHECK(std::isfinite(residual));
-  for (double j : jacobian) CHECK(std::isfinite(j));
-  CHECK(residual == Approx(std::hypot(5.0, 5.0)));
-}
-
-TEST_CASE("TemplateCost has the Jacobian of finite differences", "[trackers][cost]") {
-  cv::Mat image(200, 200, CV_32FC1);
-  for (int y = 0; y < 200; ++y) {
-    for (int x = 0; x < 200; ++x) image.at<float>(y, x) = 100.0f + 50.0f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
-  }
-  std::vector<Eigen::Vector3d> points = {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}, {0.0, 0.0, 0.2}};
-  facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
-  for (const facetrack::Camera& camera : {kWeak, kOffCentre}) {
-    std::unique_ptr<ceres::CostFunction> cost(
-        facetrack::TemplateCost::Create(image, points, {120.0, 80.0, 95.0, 110.0}, norm, camera));
-    const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};  // Off the pixel grid.
-    const double depth_gain[1] = {1.07};
-    std::string log;
-    const bool agrees = facetrack::test::JacobiansAgree(cost.get(), {pose, depth_gain}, &log);
-    INFO(camera.Describe() << "\n" << log);
-    CHECK(agrees);
-  }
-}
-
-TEST_CASE("TemplateCost weights scale each residual and keep the Jacobian right", "[trackers][cost]") {
-  cv::Mat image(200, 200, CV_32FC1);
-  for (int y = 0; y < 200; ++y) {
-    for (int x = 0; x < 200; ++x) image.at<float>(y, x) = 100.0f + 50.0f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
-  }
-  const std::vector<Eigen::Vector3d> points = {{0.1, 0.2, 0.05}, {-0.3, 0.1, 0.0}, {0.25, -0.35, 0.1}};
-  const std::vector<double> intensities = {120.0, 80.0, 95.0};
-  const std::vector<double> weights = {1.0, 0.5, 0.25};
-  const facetrack::ZssdNormalization norm{100.0, 98.0, 5000.0};
-  std::unique_ptr<ceres::CostFunction> plain(facetrack::TemplateCost::Create(image, points, intensities, norm, kWeak));
-  std::unique_ptr<ceres::CostFunction> weighted(
-      facetrack::TemplateCost::Create(image, points, intensities, norm, kWeak, weights));
-  const double pose[6] = {0.1, -0.2, 0.05, 150.13, 100.37, 95.71};
-  const double depth_gain[1] = {1.07};
-  const double* params[] = {pose, depth_gain};
-  double r_plain[3], r_weighted[3];
-  REQUIRE(plain->Evaluate(params, r_plain, nullptr));
-  REQUIRE(weighted->Evaluate(params, r_weighted, nullptr));
-  for (int i = 0; i < 3; ++i) {
-    CHECK(std::abs(r_plain[i]) > 1e-3);  // A residual that can show the weight.
-    CHECK(r_weighted[i] == Approx(weights[i] * r_plain[i]));
-  }
-  std::string log;
-  const bool agrees = facetrack::test::JacobiansAgree(weighted.get(), {pose, depth_gain}, &log);
-  INFO(log);
-  CHECK(agrees);
-}
 
 TEST_CASE("The head template weighs the points the expressions move, or leaves them out", "[trackers][template]") {
   const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
@@ -585,8 +478,8 @@ TEST_CASE("The pipeline tracks a short rendered sequence", "[trackers][pipeline]
   Eigen::Vector2d first_offset = Eigen::Vector2d::Zero();
   for (int f = 0; f < 40; ++f) {
     const double t = f / 40.0;
-    const Pose truth(6 * kDeg * std::sin(2 * facetrack::kPi * t), 15 * kDeg * std::sin(2 * facetrack::kPi * t), 0.0, 130.0,
-                     320.0 + 30.0 * std::sin(2 * facetrack::kPi * t), 240.0);
+    const Pose truth(6 * kDeg * std::sin(2 * facetrack::kPi * t), 15 * kDeg * std::sin(2 * facetrack::kPi * t), 0.0,
+                     130.0, 320.0 + 30.0 * std::sin(2 * facetrack::kPi * t), 240.0);
     const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(truth));
     REQUIRE(r.has_pose());
     CHECK((r.status == facetrack::FrameStatus::kPlaced) == (f == 0));
