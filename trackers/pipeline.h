@@ -103,7 +103,7 @@ struct FrameResult {
   bool focal_updated = false;   // This frame's focal estimate was trusted: camera() has its focal length from now on.
   bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
   double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
-  bool replaced = false;        // The check re-placed the model on the landmarks (initialized is not set).
+  bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
