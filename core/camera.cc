@@ -1,11 +1,11 @@
-#include "core/camera.h"
+#include <facetrack/core/camera.h>
 
 #include <cmath>
 #include <sstream>
 
 #include <glog/logging.h>
 
-#include "core/option_check.h"
+#include <facetrack/core/option_check.h>
 
 namespace facetrack {
 

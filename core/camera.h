@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "core/pose.h"
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 
@@ -14,7 +14,7 @@ namespace facetrack {
 //
 // kPinhole is a real lens with the principal point fixed in the image:
 // focal lengths fx, fy and principal point (cx, cy), pixels, with the
-// pixel convention of ../shared/docs/conventions.md (the centre of the top-left pixel
+// pixel convention of docs/conventions.md (the centre of the top-left pixel
 // is (0, 0), so a centred principal point is ((W - 1) / 2, (H - 1) / 2)).
 // The six pose numbers keep their meaning under it: the model origin lands
 // on (tx, ty) and s is pixels per model unit (horizontally) at the origin's

@@ -1,4 +1,4 @@
-#include "core/candide_model.h"
+#include <facetrack/core/candide_model.h>
 
 #include <glog/logging.h>
 

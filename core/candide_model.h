@@ -13,12 +13,12 @@ namespace facetrack {
 // units.
 struct DeformationUnit {
   std::string name;         // As the .wfm comment line gives it: "AUV11 Jaw drop (AU26/27)".
-  std::string column_name;  // Normalised (../shared/docs/conventions.md): "jaw_drop"; "raise_l_i_eyebrow".
+  std::string column_name;  // Normalised (docs/conventions.md): "jaw_drop"; "raise_l_i_eyebrow".
   std::vector<std::pair<int, Eigen::Vector3d>> displacements;  // (vertex index, dx dy dz).
 };
 
 // The CANDIDE-3 wireframe model (thesis section 3.2) as read from a .wfm file.
-// Model frame as in ../shared/docs/conventions.md: x toward the subject's left, y up, z
+// Model frame as in docs/conventions.md: x toward the subject's left, y up, z
 // toward the camera.
 struct CandideModel {
   Eigen::Matrix3Xd vertices;                     // The base shape g0 of eq. 5, one column per vertex.
@@ -49,7 +49,7 @@ struct CandideModel {
   static void AddUnit(const DeformationUnit& unit, double weight, Eigen::Matrix3Xd* shape);
 };
 
-// The column name of a unit (../shared/docs/conventions.md, "AU column names"): lower
+// The column name of a unit (docs/conventions.md, "AU column names"): lower
 // case, parenthesised FACS numbers and the AUVn / FAPn prefix dropped, spaces
 // to underscores. "AUV0   Upper lip raiser (AU10)" -> "upper_lip_raiser",
 // "FAP 3 open_jaw" -> "open_jaw", "Mouth vertical position" ->

@@ -1,4 +1,4 @@
-#include "core/data_dir.h"
+#include <facetrack/core/data_dir.h>
 
 #include <glog/logging.h>
 

@@ -1,4 +1,4 @@
-#include "core/frontal_raster.h"
+#include <facetrack/core/frontal_raster.h>
 
 #include <glog/logging.h>
 

@@ -6,13 +6,13 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
-#include "core/scalar.h"
+#include <facetrack/core/scalar.h>
 
 namespace facetrack {
 
 // True when (u, v) lies inside the pixel centres of a width x height image, so
 // that bilinear sampling there uses no border value. Pixel (0, 0)'s centre is
-// (0, 0), as in ../shared/docs/conventions.md.
+// (0, 0), as in docs/conventions.md.
 inline bool InsideImage(double u, double v, int width, int height) {
   return u >= 0.0 && v >= 0.0 && u <= width - 1.0 && v <= height - 1.0;
 }

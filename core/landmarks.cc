@@ -1,4 +1,4 @@
-#include "core/landmarks.h"
+#include <facetrack/core/landmarks.h>
 
 namespace facetrack {
 

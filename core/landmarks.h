@@ -4,8 +4,8 @@
 #include <array>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/frontal_raster.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/frontal_raster.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "core/option_check.h"
+#include <facetrack/core/option_check.h>
 
 #include <cstdio>
 

@@ -13,7 +13,7 @@ constexpr double kRadiansPerDegree = kPi / 180.0;  // degrees * this = radians.
 constexpr double kDegreesPerRadian = 180.0 / kPi;  // radians * this = degrees.
 
 // The head pose a = [rx, ry, rz, s, tx, ty] of thesis eq. 3, 4 and 6, as
-// ../shared/docs/conventions.md defines it: rotations in radians about the model axes,
+// docs/conventions.md defines it: rotations in radians about the model axes,
 // s in pixels per model unit, (tx, ty) the pixel where the model origin lands.
 // Stored as one contiguous block so that it is a Ceres parameter block as is.
 struct Pose {
@@ -34,7 +34,7 @@ struct Pose {
   double ty() const { return params[kTy]; }
 };
 
-// R = Rx(rx) * Ry(ry) * Rz(rz) (thesis eq. 3; matrices in ../shared/docs/conventions.md).
+// R = Rx(rx) * Ry(ry) * Rz(rz) (thesis eq. 3; matrices in docs/conventions.md).
 template <typename T>
 Eigen::Matrix<T, 3, 3> RotationMatrix(const T& rx, const T& ry, const T& rz) {
   using std::cos;
@@ -69,7 +69,7 @@ inline Eigen::Vector3d EulerAnglesFromRotation(const Eigen::Matrix3d& r) {
 }
 
 // Pixel (u, v) of model point g under pose (a 6-array as Pose::params)
-// through the weak perspective of ../shared/docs/conventions.md (eq. 4, 6, 19):
+// through the weak perspective of docs/conventions.md (eq. 4, 6, 19):
 // X = R * g, u = tx + s * X.x, v = ty - s * X.y. core/camera.h has the
 // pinhole camera beside it.
 template <typename T>

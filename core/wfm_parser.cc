@@ -1,4 +1,4 @@
-#include "core/wfm_parser.h"
+#include <facetrack/core/wfm_parser.h>
 
 #include <glog/logging.h>
 

@@ -3,11 +3,11 @@
 #include <istream>
 #include <string>
 
-#include "core/candide_model.h"
+#include <facetrack/core/candide_model.h>
 
 namespace facetrack {
 
-// Reads a CANDIDE .wfm model (format in ../shared/docs/conventions.md): the sections
+// Reads a CANDIDE .wfm model (format in docs/conventions.md): the sections
 // VERTEX LIST, FACE LIST, ANIMATION UNITS LIST, SHAPE UNITS LIST, ANIMATION
 // PARAMETERS, SHAPE PARAMETERS, TEXTURE and GLOBAL MOTION, in that order, then
 // "# END OF FILE". On malformed input returns false and sets *error to

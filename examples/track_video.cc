@@ -10,8 +10,8 @@
 
 #include <opencv2/videoio.hpp>
 
-#include "core/wfm_parser.h"
-#include "trackers/pipeline.h"
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/trackers/pipeline.h>
 
 int main(int argc, char** argv) {
   if (argc < 3) {

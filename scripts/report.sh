@@ -63,7 +63,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "Measured $(date -u +%Y-%m-%d) on this project's machine ($(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'))"
   echo "with \`scripts/evaluate.sh\` and \`scripts/report.sh\`, on the standard synthetic set of \`docs/synthetic.md\`"
   echo "($(ls "$synth"/*.avi | wc -l) sequences, two faces, every one through a pinhole: 0.9 frame widths, the mixed rotations"
-  echo "also 0.6 and 1.4; \`docs/camera.md\`). Errors as \`../shared/docs/conventions.md\` defines them: RMS per"
+  echo "also 0.6 and 1.4; \`docs/camera.md\`). Errors as \`docs/conventions.md\` defines them: RMS per"
   echo "parameter (eq. 49), the mean over sequences (eq. 50), lost frames left out and counted."
   echo
   echo "Readings:"

@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/pose.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 
@@ -15,7 +15,7 @@ namespace facetrack {
 // g = g0 + B * c (thesis eq. 5 restricted to the free units, B holding their
 // displacement vectors for this vertex as columns), projected with the pose
 // (eq. 4, 6, 19) through `camera` (core/camera.h).
-// Parameter blocks: pose (6): [rx, ry, rz, s, tx, ty], see ../shared/docs/conventions.md;
+// Parameter blocks: pose (6): [rx, ry, rz, s, tx, ty], see docs/conventions.md;
 // coefficients (K): the free units' parameters, in the order of B's columns.
 // Residuals (2): projected vertex minus the observation, pixels (u, v).
 class DeformablePointCost {

@@ -9,7 +9,7 @@
 
 #include <glog/logging.h>
 
-#include "core/image_sampling.h"
+#include <facetrack/core/image_sampling.h>
 
 namespace facetrack {
 

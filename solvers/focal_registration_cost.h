@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "core/camera.h"
+#include <facetrack/core/camera.h>
 
 namespace facetrack {
 
@@ -13,7 +13,7 @@ namespace facetrack {
 // shared by every key frame, so that the perspective of several views
 // decides it. Otherwise PointRegistrationCost (eq. 20, per point).
 // Parameter blocks: pose (6): [rx, ry, rz, s, tx, ty] of the key frame, see
-// ../shared/docs/conventions.md; focal (1): fx, pixels (fy follows at the camera's
+// docs/conventions.md; focal (1): fx, pixels (fy follows at the camera's
 // fy / fx); offset (2): the point's shift in the model's x, y (model units),
 // one per point and shared by the key frames, since the image point that
 // was tracked is the model point only as far as the first frame's camera

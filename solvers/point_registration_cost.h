@@ -6,16 +6,16 @@
 #include <ceres/ceres.h>
 #include <Eigen/Core>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "core/scalar.h"
-#include "solvers/robust_residual.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/core/scalar.h>
+#include <facetrack/solvers/robust_residual.h>
 
 namespace facetrack {
 
 // Optical-flow registration residual for one tracked vertex (thesis eq. 20,
 // per point). Parameter block pose (6): [rx, ry, rz, s, tx, ty], see
-// ../shared/docs/conventions.md. Residuals (2): projected model vertex minus the point
+// docs/conventions.md. Residuals (2): projected model vertex minus the point
 // that optical flow tracked, pixels (u, v). camera: the one
 // the pose projects through (core/camera.h).
 class PointRegistrationCost {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/scalar.h"
+#include <facetrack/core/scalar.h>
 
 namespace facetrack {
 

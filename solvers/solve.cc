@@ -1,8 +1,8 @@
-#include "solvers/solve.h"
+#include <facetrack/solvers/solve.h>
 
 #include <glog/logging.h>
 
-#include "core/option_check.h"
+#include <facetrack/core/option_check.h>
 
 namespace facetrack {
 

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "solvers/solve_options.h"
+#include <facetrack/solvers/solve_options.h>
 
 namespace facetrack {
 

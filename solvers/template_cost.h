@@ -7,11 +7,11 @@
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
 
-#include "core/image_sampling.h"
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/robust_residual.h"
-#include "solvers/zssd_normalization.h"
+#include <facetrack/core/image_sampling.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/robust_residual.h>
+#include <facetrack/solvers/zssd_normalization.h>
 
 namespace facetrack {
 

@@ -1,5 +1,6 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
+facetrack_include_prefix(test)  # the tests' helpers: <facetrack/test/catch.h>
 
 # facetrack_test(<name> <sources...>): one Catch2 executable, its cases
 # registered with CTest one by one. The tests read the shared data folder.
@@ -33,3 +34,6 @@ add_test(NAME examples_find_package
                  "-DCONSUMER_FLAGS=${FACETRACK_CONSUMER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_examples_test.cmake)
 set_tests_properties(examples_find_package PROPERTIES TIMEOUT 600)
+
+# Every docs/ path the sources name, and every link of the Markdown pages, exists.
+add_test(NAME docs_pointers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_pointers_test.sh ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,7 @@
 // Compiled with the tests: the library's public face (the Pipeline, the
 // stages' options and results) reaches an embedder without Ceres's headers,
 // which only the trackers' sources and the cost functors include.
-#include "trackers/pipeline.h"
+#include <facetrack/trackers/pipeline.h>
 
 #ifdef CERES_PUBLIC_CERES_H_
 #error "trackers/pipeline.h pulls in Ceres"

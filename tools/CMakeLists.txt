@@ -1,4 +1,5 @@
 # Only the tools read and write images and videos, and parse flags.
+facetrack_include_prefix(tools)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(gflags REQUIRED)
 find_package(Threads REQUIRED)  # FrameSource's decoding-ahead thread

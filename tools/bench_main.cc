@@ -24,12 +24,12 @@
 #include <gflags/gflags.h>
 #include <opencv2/core.hpp>
 
-#include "core/wfm_parser.h"
-#include "tools/common/cli.h"
-#include "tools/common/data_flags.h"
-#include "tools/common/frame_source.h"
-#include "tools/track/pipeline_flags.h"
-#include "tools/track/timings.h"
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/data_flags.h>
+#include <facetrack/tools/common/frame_source.h>
+#include <facetrack/tools/track/pipeline_flags.h>
+#include <facetrack/tools/track/timings.h>
 
 DEFINE_string(video, "", "Input video; repeat the flag for several.");
 DEFINE_string(images, "", "Input folder of images (one sequence).");

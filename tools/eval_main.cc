@@ -1,5 +1,5 @@
 // facetrack-eval: scores tracked CSVs against ground truth with the measures
-// of ../shared/docs/conventions.md (thesis eq. 49, 50), in the layout of the thesis's
+// of docs/conventions.md (thesis eq. 49, 50), in the layout of the thesis's
 // tables 3 to 9, with a plot per sequence.
 //
 //   facetrack-eval --tracked=run/ --truth=synth/ --out_md=errors.md --plots_dir=plots/
@@ -19,10 +19,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "tools/common/cli.h"
-#include "tools/common/csv.h"
-#include "tools/eval/evaluate.h"
-#include "tools/eval/plot.h"
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/eval/evaluate.h>
+#include <facetrack/tools/eval/plot.h>
 
 DEFINE_string(tracked, "", "A tracked CSV, or a folder of them.");
 DEFINE_string(truth, "", "The ground-truth CSV (or Boston .dat with --bu), or a folder of them.");

@@ -40,17 +40,17 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "core/wfm_parser.h"
-#include "solvers/eyebrow_cost.h"
-#include "solvers/point_registration_cost.h"
-#include "solvers/solve.h"
-#include "solvers/template_cost.h"
-#include "tools/common/cli.h"
-#include "tools/common/data_flags.h"
-#include "tools/synth/head_renderer.h"
-#include "trackers/head_template.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/solvers/eyebrow_cost.h>
+#include <facetrack/solvers/point_registration_cost.h>
+#include <facetrack/solvers/solve.h>
+#include <facetrack/solvers/template_cost.h>
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/data_flags.h>
+#include <facetrack/tools/synth/head_renderer.h>
+#include <facetrack/trackers/head_template.h>
 
 DEFINE_int32(problems, 200, "Problems per stage (template: frames of the rendered sequence).");
 DEFINE_int32(repeats, 3, "Each variant solves every problem this many times; the median time is kept.");

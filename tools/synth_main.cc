@@ -5,7 +5,7 @@
 // optional motion blur, noise, illumination changes, occluders and video
 // compression. Writes <out_dir>/<name>.avi (or .mp4, or a folder of PNGs) and
 // <out_dir>/<name>.csv, the ground truth in the columns of
-// ../shared/docs/conventions.md plus `occluded`.
+// docs/conventions.md plus `occluded`.
 //
 //   facetrack-synth --out_dir=build/synth                 # the standard set
 //   facetrack-synth --out_dir=/tmp/s --only=yrot --frames=30 --contact_sheet=/tmp/s/sheet.png
@@ -26,12 +26,12 @@
 #include <opencv2/videoio.hpp>
 #include <string>
 
-#include "core/wfm_parser.h"
-#include "tools/common/cli.h"
-#include "tools/common/csv.h"
-#include "tools/common/data_flags.h"
-#include "tools/synth/head_renderer.h"
-#include "tools/synth/sequence.h"
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/common/data_flags.h>
+#include <facetrack/tools/synth/head_renderer.h>
+#include <facetrack/tools/synth/sequence.h>
 
 DEFINE_string(out_dir, "", "Folder for the sequences and their ground truth (created).");
 DEFINE_string(set, "standard", "The named set of sequences to render. Only 'standard' so far.");

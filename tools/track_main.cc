@@ -1,6 +1,6 @@
 // facetrack-track: tracks the head (and the eyebrows, optionally the mouth)
 // in a video, a folder of images or a camera, and writes the pose per frame
-// as a CSV in OpenFace's column names (../shared/docs/conventions.md), optionally with
+// as a CSV in OpenFace's column names (docs/conventions.md), optionally with
 // an overlay video. With --out_dir it tracks a batch of inputs, in parallel,
 // resumably, and in shards for a cluster.
 //
@@ -27,12 +27,12 @@
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
 
-#include "core/wfm_parser.h"
-#include "tools/common/cli.h"
-#include "tools/common/data_flags.h"
-#include "tools/track/batch.h"
-#include "tools/track/pipeline_flags.h"
-#include "tools/track/track_one.h"
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/data_flags.h>
+#include <facetrack/tools/track/batch.h>
+#include <facetrack/tools/track/pipeline_flags.h>
+#include <facetrack/tools/track/track_one.h>
 
 DEFINE_string(video, "", "Input video file. Repeat the flag for a batch (with --out_dir).");
 DEFINE_string(images, "", "Input folder of images (png, jpg, ppm, bmp, tif), in name order: one sequence.");

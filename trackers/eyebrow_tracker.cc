@@ -1,4 +1,4 @@
-#include "trackers/eyebrow_tracker.h"
+#include <facetrack/trackers/eyebrow_tracker.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 
 #include <glog/logging.h>
 
-#include "core/option_check.h"
-#include "solvers/eyebrow_cost.h"
-#include "solvers/solve.h"
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/eyebrow_cost.h>
+#include <facetrack/solvers/solve.h>
 
 namespace facetrack {
 namespace {

@@ -1,4 +1,4 @@
-#include "trackers/face_initializer.h"
+#include <facetrack/trackers/face_initializer.h>
 
 #include <glog/logging.h>
 
@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "core/image_sampling.h"
-#include "core/option_check.h"
+#include <facetrack/core/image_sampling.h>
+#include <facetrack/core/option_check.h>
 
 namespace facetrack {
 namespace {

@@ -7,11 +7,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/objdetect.hpp>
 
-#include "core/candide_model.h"
-#include "core/camera.h"
-#include "core/pose.h"
-#include "trackers/landmark_detector.h"
-#include "trackers/landmark_fit.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/trackers/landmark_detector.h>
+#include <facetrack/trackers/landmark_fit.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "trackers/focal_estimator.h"
+#include <facetrack/trackers/focal_estimator.h>
 
 #include <ceres/ceres.h>
 #include <glog/logging.h>
@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <map>
 
-#include "core/option_check.h"
-#include "solvers/deformable_point_cost.h"
-#include "solvers/focal_registration_cost.h"
-#include "solvers/solve.h"
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/deformable_point_cost.h>
+#include <facetrack/solvers/focal_registration_cost.h>
+#include <facetrack/solvers/solve.h>
 
 namespace facetrack {
 namespace {

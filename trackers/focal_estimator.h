@@ -5,9 +5,9 @@
 
 #include <Eigen/Core>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/solve_options.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/solve_options.h>
 
 namespace facetrack {
 

@@ -1,13 +1,13 @@
-#include "trackers/head_template.h"
+#include <facetrack/trackers/head_template.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include <glog/logging.h>
 
-#include "core/image_sampling.h"
-#include "core/option_check.h"
-#include "solvers/template_cost.h"
+#include <facetrack/core/image_sampling.h>
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/template_cost.h>
 
 namespace facetrack {
 

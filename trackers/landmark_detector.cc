@@ -1,4 +1,4 @@
-#include "trackers/landmark_detector.h"
+#include <facetrack/trackers/landmark_detector.h>
 
 #include <algorithm>
 

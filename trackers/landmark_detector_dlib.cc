@@ -8,7 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "trackers/landmark_detector.h"
+#include <facetrack/trackers/landmark_detector.h>
 
 namespace facetrack {
 

@@ -1,7 +1,7 @@
 // The build without dlib (FACETRACK_WITH_DLIB=OFF): no predictor.
 #include <glog/logging.h>
 
-#include "trackers/landmark_detector.h"
+#include <facetrack/trackers/landmark_detector.h>
 
 namespace facetrack {
 

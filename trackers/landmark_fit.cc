@@ -1,14 +1,14 @@
-#include "trackers/landmark_fit.h"
+#include <facetrack/trackers/landmark_fit.h>
 
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
 #include <cmath>
 
-#include "core/landmarks.h"
-#include "core/option_check.h"
-#include "solvers/deformable_point_cost.h"
-#include "solvers/solve.h"
+#include <facetrack/core/landmarks.h>
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/deformable_point_cost.h>
+#include <facetrack/solvers/solve.h>
 
 namespace facetrack {
 

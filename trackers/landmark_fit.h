@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
-#include "core/candide_model.h"
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/solve_options.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/solve_options.h>
 
 namespace facetrack {
 

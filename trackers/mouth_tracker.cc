@@ -1,4 +1,4 @@
-#include "trackers/mouth_tracker.h"
+#include <facetrack/trackers/mouth_tracker.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
-#include "core/option_check.h"
+#include <facetrack/core/option_check.h>
 
 namespace facetrack {
 namespace {

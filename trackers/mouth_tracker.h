@@ -8,10 +8,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/candide_model.h"
-#include "core/camera.h"
-#include "core/pose.h"
-#include "trackers/rectified_image.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/trackers/rectified_image.h>
 
 namespace facetrack {
 

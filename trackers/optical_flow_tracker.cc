@@ -1,4 +1,4 @@
-#include "trackers/optical_flow_tracker.h"
+#include <facetrack/trackers/optical_flow_tracker.h>
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,9 @@
 #include <glog/logging.h>
 #include <opencv2/video/tracking.hpp>
 
-#include "core/option_check.h"
-#include "solvers/point_registration_cost.h"
-#include "solvers/solve.h"
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/point_registration_cost.h>
+#include <facetrack/solvers/solve.h>
 
 namespace facetrack {
 namespace {

@@ -6,10 +6,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/robust_residual.h"
-#include "solvers/solve_options.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/robust_residual.h>
+#include <facetrack/solvers/solve_options.h>
 
 namespace facetrack {
 

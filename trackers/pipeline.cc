@@ -1,4 +1,4 @@
-#include "trackers/pipeline.h"
+#include <facetrack/trackers/pipeline.h>
 
 #include <algorithm>
 #include <chrono>
@@ -8,10 +8,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "core/frontal_raster.h"
-#include "core/image_sampling.h"
-#include "core/landmarks.h"
-#include "core/option_check.h"
+#include <facetrack/core/frontal_raster.h>
+#include <facetrack/core/image_sampling.h>
+#include <facetrack/core/landmarks.h>
+#include <facetrack/core/option_check.h>
 
 namespace facetrack {
 namespace {

@@ -7,17 +7,17 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/camera.h"
-#include "core/candide_model.h"
-#include "core/pose.h"
-#include "solvers/solve_options.h"
-#include "trackers/eyebrow_tracker.h"
-#include "trackers/face_initializer.h"
-#include "trackers/focal_estimator.h"
-#include "trackers/head_template.h"
-#include "trackers/mouth_tracker.h"
-#include "trackers/optical_flow_tracker.h"
-#include "trackers/template_tracker.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/solve_options.h>
+#include <facetrack/trackers/eyebrow_tracker.h>
+#include <facetrack/trackers/face_initializer.h>
+#include <facetrack/trackers/focal_estimator.h>
+#include <facetrack/trackers/head_template.h>
+#include <facetrack/trackers/mouth_tracker.h>
+#include <facetrack/trackers/optical_flow_tracker.h>
+#include <facetrack/trackers/template_tracker.h>
 
 namespace facetrack {
 

@@ -1,10 +1,10 @@
-#include "trackers/rectified_image.h"
+#include <facetrack/trackers/rectified_image.h>
 
 #include <algorithm>
 
 #include <glog/logging.h>
 
-#include "core/image_sampling.h"
+#include <facetrack/core/image_sampling.h>
 
 namespace facetrack {
 

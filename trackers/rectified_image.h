@@ -5,9 +5,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "core/frontal_raster.h"
-#include "core/camera.h"
-#include "core/pose.h"
+#include <facetrack/core/frontal_raster.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "trackers/template_tracker.h"
+#include <facetrack/trackers/template_tracker.h>
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 
 #include <glog/logging.h>
 
-#include "core/option_check.h"
-#include "solvers/solve.h"
-#include "solvers/template_cost.h"
+#include <facetrack/core/option_check.h>
+#include <facetrack/solvers/solve.h>
+#include <facetrack/solvers/template_cost.h>
 
 namespace facetrack {
 namespace {

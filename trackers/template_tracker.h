@@ -5,12 +5,12 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/robust_residual.h"
-#include "solvers/solve_options.h"
-#include "solvers/zssd_normalization.h"
-#include "trackers/head_template.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/robust_residual.h>
+#include <facetrack/solvers/solve_options.h>
+#include <facetrack/solvers/zssd_normalization.h>
+#include <facetrack/trackers/head_template.h>
 
 namespace facetrack {
 

@@ -1,6 +1,6 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/camera.h"
+#include <facetrack/core/camera.h>
 
 #include <cmath>
 #include <random>
@@ -10,7 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "core/frontal_raster.h"
+#include <facetrack/core/frontal_raster.h>
 
 using facetrack::Camera;
 using facetrack::CameraOptions;

@@ -1,9 +1,9 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/candide_model.h"
+#include <facetrack/core/candide_model.h>
 
 
-#include "test/core/test_data.h"
+#include <facetrack/test/core/test_data.h>
 
 using facetrack::test::Candide;
 
@@ -13,7 +13,7 @@ TEST_CASE("CANDIDE-3.1.6 loads with its vertices, triangles and named units", "[
   CHECK(m.NumTriangles() == 184);
   CHECK(m.animation_units.size() == 65);  // 11 AUVs and 54 FAPs.
   CHECK(m.shape_units.size() == 14);
-  // Model frame (../shared/docs/conventions.md): vertex 17, the left inner eyebrow, at x = +0.13.
+  // Model frame (docs/conventions.md): vertex 17, the left inner eyebrow, at x = +0.13.
   CHECK(m.vertices(0, 17) == Approx(0.13));
   CHECK(m.animation_units[1].name == "AUV11 Jaw drop (AU26/27)");
   CHECK(m.animation_units[1].column_name == "jaw_drop");

@@ -1,6 +1,6 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/data_dir.h"
+#include <facetrack/core/data_dir.h>
 
 #include <filesystem>
 

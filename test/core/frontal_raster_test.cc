@@ -1,11 +1,11 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/frontal_raster.h"
+#include <facetrack/core/frontal_raster.h>
 
 #include <Eigen/Geometry>
 
-#include "core/pose.h"
-#include "test/core/test_data.h"
+#include <facetrack/core/pose.h>
+#include <facetrack/test/core/test_data.h>
 
 using facetrack::test::Candide;
 

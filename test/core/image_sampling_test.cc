@@ -1,6 +1,6 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/image_sampling.h"
+#include <facetrack/core/image_sampling.h>
 
 #include <ceres/jet.h>
 

@@ -1,6 +1,6 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/option_check.h"
+#include <facetrack/core/option_check.h>
 
 #include <cmath>
 #include <limits>

@@ -1,7 +1,7 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/pose.h"
-#include "test/gradient_check.h"
+#include <facetrack/core/pose.h>
+#include <facetrack/test/gradient_check.h>
 
 #include <ceres/ceres.h>
 

@@ -1,11 +1,11 @@
 #pragma once
 
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <string>
 
-#include "core/candide_model.h"
-#include "core/wfm_parser.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/wfm_parser.h>
 
 namespace facetrack::test {
 

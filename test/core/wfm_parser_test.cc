@@ -1,12 +1,12 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "core/wfm_parser.h"
+#include <facetrack/core/wfm_parser.h>
 
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include "test/core/test_data.h"
+#include <facetrack/test/core/test_data.h>
 
 namespace {
 

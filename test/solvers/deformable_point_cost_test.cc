@@ -1,12 +1,12 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "solvers/deformable_point_cost.h"
+#include <facetrack/solvers/deformable_point_cost.h>
 
 #include <memory>
 
-#include "core/pose.h"
-#include "solvers/solve.h"
-#include "test/gradient_check.h"
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/solve.h>
+#include <facetrack/test/gradient_check.h>
 
 namespace {
 

@@ -1,11 +1,11 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "solvers/eyebrow_cost.h"
+#include <facetrack/solvers/eyebrow_cost.h>
 
 #include <cmath>
 #include <memory>
 
-#include "test/gradient_check.h"
+#include <facetrack/test/gradient_check.h>
 
 TEST_CASE("EyebrowCost has the Jacobian of finite differences", "[solvers][cost]") {
   cv::Mat image(30, 30, CV_32FC1);

@@ -1,10 +1,10 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "solvers/focal_registration_cost.h"
+#include <facetrack/solvers/focal_registration_cost.h>
 
 #include <memory>
 
-#include "test/gradient_check.h"
+#include <facetrack/test/gradient_check.h>
 
 TEST_CASE("FocalRegistrationCost has the Jacobian of finite differences", "[solvers]") {
   const facetrack::Camera camera = facetrack::Camera::Pinhole(600.0, 580.0, 300.0, 250.0);

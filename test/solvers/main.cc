@@ -1,2 +1,2 @@
 #define CATCH_CONFIG_MAIN
-#include "test/catch.h"
+#include <facetrack/test/catch.h>

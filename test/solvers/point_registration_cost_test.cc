@@ -1,12 +1,12 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <cmath>
 #include <memory>
 
-#include "core/camera.h"
-#include "core/pose.h"
-#include "solvers/point_registration_cost.h"
-#include "test/gradient_check.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/point_registration_cost.h>
+#include <facetrack/test/gradient_check.h>
 
 using facetrack::Pose;
 

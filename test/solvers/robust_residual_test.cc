@@ -1,17 +1,17 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "solvers/robust_residual.h"
+#include <facetrack/solvers/robust_residual.h>
 
 #include <cmath>
 #include <memory>
 
 #include <ceres/jet.h>
 
-#include "core/pose.h"
-#include "solvers/point_registration_cost.h"
-#include "solvers/solve.h"
-#include "solvers/template_cost.h"
-#include "test/gradient_check.h"
+#include <facetrack/core/pose.h>
+#include <facetrack/solvers/point_registration_cost.h>
+#include <facetrack/solvers/solve.h>
+#include <facetrack/solvers/template_cost.h>
+#include <facetrack/test/gradient_check.h>
 
 namespace {
 

@@ -1,11 +1,11 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <cmath>
 #include <memory>
 
-#include "core/camera.h"
-#include "solvers/template_cost.h"
-#include "test/gradient_check.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/solvers/template_cost.h>
+#include <facetrack/test/gradient_check.h>
 
 namespace {
 

@@ -1,9 +1,9 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <string>
 #include <vector>
 
-#include "tools/track/batch.h"
+#include <facetrack/tools/track/batch.h>
 
 namespace {
 

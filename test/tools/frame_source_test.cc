@@ -1,4 +1,4 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <filesystem>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "tools/common/frame_source.h"
+#include <facetrack/tools/common/frame_source.h>
 
 namespace {
 

@@ -1,6 +1,6 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "tools/common/landmarks_io.h"
+#include <facetrack/tools/common/landmarks_io.h>
 
 #include <fstream>
 

@@ -1,4 +1,4 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <cmath>
 #include <filesystem>
@@ -6,11 +6,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/wfm_parser.h"
-#include "tools/common/csv.h"
-#include "tools/eval/evaluate.h"
-#include "tools/synth/head_renderer.h"
-#include "tools/synth/sequence.h"
+#include <facetrack/core/wfm_parser.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/eval/evaluate.h>
+#include <facetrack/tools/synth/head_renderer.h>
+#include <facetrack/tools/synth/sequence.h>
 
 namespace {
 

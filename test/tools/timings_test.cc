@@ -1,8 +1,8 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <string>
 
-#include "tools/track/timings.h"
+#include <facetrack/tools/track/timings.h>
 
 namespace {
 

@@ -1,13 +1,13 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <cmath>
 #include <memory>
 
-#include "test/trackers/render_helpers.h"
-#include "trackers/eyebrow_tracker.h"
-#include "trackers/mouth_tracker.h"
-#include "trackers/pipeline.h"
-#include "trackers/rectified_image.h"
+#include <facetrack/test/trackers/render_helpers.h>
+#include <facetrack/trackers/eyebrow_tracker.h>
+#include <facetrack/trackers/mouth_tracker.h>
+#include <facetrack/trackers/pipeline.h>
+#include <facetrack/trackers/rectified_image.h>
 
 using facetrack::Pose;
 using facetrack::test::Animation;

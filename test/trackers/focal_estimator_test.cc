@@ -1,12 +1,12 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "trackers/focal_estimator.h"
+#include <facetrack/trackers/focal_estimator.h>
 
 #include <random>
 
-#include "core/frontal_raster.h"
-#include "trackers/pipeline.h"
-#include "test/trackers/render_helpers.h"
+#include <facetrack/core/frontal_raster.h>
+#include <facetrack/trackers/pipeline.h>
+#include <facetrack/test/trackers/render_helpers.h>
 
 using facetrack::Camera;
 using facetrack::FocalKeyFrame;

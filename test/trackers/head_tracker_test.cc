@@ -1,4 +1,4 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 
 #include <opencv2/video/tracking.hpp>
 
-#include "test/trackers/render_helpers.h"
-#include "trackers/face_initializer.h"
-#include "trackers/optical_flow_tracker.h"
-#include "trackers/pipeline.h"
-#include "trackers/template_tracker.h"
+#include <facetrack/test/trackers/render_helpers.h>
+#include <facetrack/trackers/face_initializer.h>
+#include <facetrack/trackers/optical_flow_tracker.h>
+#include <facetrack/trackers/pipeline.h>
+#include <facetrack/trackers/template_tracker.h>
 
 using facetrack::Pose;
 using facetrack::test::Candide;

@@ -1,12 +1,12 @@
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "trackers/landmark_fit.h"
+#include <facetrack/trackers/landmark_fit.h>
 
 #include <algorithm>
 
-#include "core/landmarks.h"
-#include "test/core/test_data.h"
-#include "tools/common/landmarks_io.h"
+#include <facetrack/core/landmarks.h>
+#include <facetrack/test/core/test_data.h>
+#include <facetrack/tools/common/landmarks_io.h>
 
 using facetrack::test::Candide;
 

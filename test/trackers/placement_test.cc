@@ -1,14 +1,14 @@
 // The landmark placement (trackers/face_initializer.h, landmark_detector.h)
 // and the pipeline's drift checks. The cases that need dlib's predictor
 // say so and pass without it only where the build has none.
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
-#include "trackers/face_initializer.h"
+#include <facetrack/trackers/face_initializer.h>
 
-#include "core/landmarks.h"
-#include "test/trackers/render_helpers.h"
-#include "trackers/landmark_detector.h"
-#include "trackers/pipeline.h"
+#include <facetrack/core/landmarks.h>
+#include <facetrack/test/trackers/render_helpers.h>
+#include <facetrack/trackers/landmark_detector.h>
+#include <facetrack/trackers/pipeline.h>
 
 using facetrack::Pose;
 using facetrack::test::Candide;

@@ -2,7 +2,7 @@
 
 // Frames rendered in memory with the sequence generator, for tracker tests.
 
-#include "test/catch.h"  // First: see the header.
+#include <facetrack/test/catch.h>  // First: see the header.
 
 #include <memory>
 #include <string>
@@ -10,10 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "test/core/test_data.h"
-#include "tools/synth/head_renderer.h"
-#include "tools/synth/sequence.h"
-#include "trackers/pipeline.h"
+#include <facetrack/test/core/test_data.h>
+#include <facetrack/tools/synth/head_renderer.h>
+#include <facetrack/tools/synth/sequence.h>
+#include <facetrack/trackers/pipeline.h>
 
 namespace facetrack::test {
 

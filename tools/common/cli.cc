@@ -1,4 +1,4 @@
-#include "tools/common/cli.h"
+#include <facetrack/tools/common/cli.h>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>

@@ -1,11 +1,11 @@
-#include "tools/common/csv.h"
+#include <facetrack/tools/common/csv.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
-#include "tools/common/cli.h"
+#include <facetrack/tools/common/cli.h>
 
 namespace facetrack {
 

@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/pose.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 
 // The ten animation units of the thesis's trackers, in the conventions' column order.
 const std::vector<std::string>& TrackedAnimationUnits();
 
-// One row of the tracking CSV (../shared/docs/conventions.md).
+// One row of the tracking CSV (docs/conventions.md).
 struct TrackingRow {
   int frame = 0;  // 1-based.
   double timestamp_s = 0.0;

@@ -1,4 +1,4 @@
-#include "tools/common/data_flags.h"
+#include <facetrack/tools/common/data_flags.h>
 
 #include <gflags/gflags.h>
 

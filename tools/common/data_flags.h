@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/data_dir.h"
+#include <facetrack/core/data_dir.h>
 
 namespace facetrack {
 

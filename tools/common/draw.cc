@@ -1,8 +1,8 @@
-#include "tools/common/draw.h"
+#include <facetrack/tools/common/draw.h>
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/frontal_raster.h"
+#include <facetrack/core/frontal_raster.h>
 
 namespace facetrack {
 namespace {

@@ -4,8 +4,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "core/camera.h"
-#include "core/pose.h"
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "tools/common/frame_source.h"
+#include <facetrack/tools/common/frame_source.h>
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "tools/common/landmarks_io.h"
+#include <facetrack/tools/common/landmarks_io.h>
 
 #include <cctype>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "tools/eval/evaluate.h"
+#include <facetrack/tools/eval/evaluate.h>
 
 #include <algorithm>
 #include <cmath>

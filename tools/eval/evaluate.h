@@ -3,11 +3,11 @@
 #include <string>
 #include <vector>
 
-#include "tools/common/csv.h"
+#include <facetrack/tools/common/csv.h>
 
 namespace facetrack {
 
-// The error measures of ../shared/docs/conventions.md (thesis eq. 49, 50) for one
+// The error measures of docs/conventions.md (thesis eq. 49, 50) for one
 // sequence. Rotations in degrees, scale and translation in pixels.
 struct SequenceErrors {
   std::string name;

@@ -1,4 +1,4 @@
-#include "tools/eval/plot.h"
+#include <facetrack/tools/eval/plot.h>
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/common/csv.h"
+#include <facetrack/tools/common/csv.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "tools/synth/head_renderer.h"
+#include <facetrack/tools/synth/head_renderer.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "tools/common/landmarks_io.h"
-#include "trackers/landmark_fit.h"
+#include <facetrack/tools/common/landmarks_io.h>
+#include <facetrack/trackers/landmark_fit.h>
 
 namespace facetrack {
 namespace {

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/candide_model.h"
-#include "core/camera.h"
-#include "core/pose.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/core/camera.h>
+#include <facetrack/core/pose.h>
 
 namespace facetrack {
 

@@ -1,4 +1,4 @@
-#include "tools/synth/sequence.h"
+#include <facetrack/tools/synth/sequence.h>
 
 #include <glog/logging.h>
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/candide_model.h"
-#include "tools/common/csv.h"
-#include "tools/synth/head_renderer.h"
+#include <facetrack/core/candide_model.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/synth/head_renderer.h>
 
 namespace facetrack {
 

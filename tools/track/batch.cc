@@ -1,4 +1,4 @@
-#include "tools/track/batch.h"
+#include <facetrack/tools/track/batch.h>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -18,7 +18,7 @@
 #include <set>
 #include <sstream>
 
-#include "tools/common/cli.h"
+#include <facetrack/tools/common/cli.h>
 
 namespace facetrack {
 namespace fs = std::filesystem;

@@ -3,9 +3,9 @@
 #include <string>
 #include <vector>
 
-#include "tools/common/frame_source.h"
-#include "tools/track/track_one.h"
-#include "trackers/pipeline.h"
+#include <facetrack/tools/common/frame_source.h>
+#include <facetrack/tools/track/track_one.h>
+#include <facetrack/trackers/pipeline.h>
 
 namespace facetrack {
 

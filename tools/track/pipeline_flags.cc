@@ -1,6 +1,6 @@
 // The pipeline's stage options as flags, for every tool that runs the
 // pipeline (facetrack-track, facetrack-bench): defined once, here.
-#include "tools/track/pipeline_flags.h"
+#include <facetrack/tools/track/pipeline_flags.h>
 
 #include <gflags/gflags.h>
 
@@ -9,7 +9,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "tools/common/csv.h"
+#include <facetrack/tools/common/csv.h>
 
 // Stage options (trackers/pipeline.h and the stage headers say what each means).
 DEFINE_bool(optical_flow, true,

@@ -1,4 +1,4 @@
-#include "tools/track/timings.h"
+#include <facetrack/tools/track/timings.h>
 
 #include <algorithm>
 #include <cstdio>

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "trackers/pipeline.h"
+#include <facetrack/trackers/pipeline.h>
 
 namespace facetrack {
 

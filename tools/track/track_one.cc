@@ -1,4 +1,4 @@
-#include "tools/track/track_one.h"
+#include <facetrack/tools/track/track_one.h>
 
 #include <unistd.h>
 
@@ -11,11 +11,11 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/landmarks.h"
-#include "tools/common/cli.h"
-#include "tools/common/csv.h"
-#include "tools/common/draw.h"
-#include "tools/eval/plot.h"
+#include <facetrack/core/landmarks.h>
+#include <facetrack/tools/common/cli.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/common/draw.h>
+#include <facetrack/tools/eval/plot.h>
 
 namespace facetrack {
 namespace {
