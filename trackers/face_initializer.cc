@@ -49,6 +49,133 @@ bool LoadCascade(const std::string& path, cv::CascadeClassifier* cascade, std::s
 constexpr double kRedetectEyeMin = 0.15, kRedetectEyeMax = 0.42;
 constexpr double kPairAgreement = 0.1;  // Face widths: a first detection's eye pairs that are averaged.
 
+// The upper face box as the eye cascades see it: reduced to a face width of
+// their choosing, equalised; the eye sizes searched follow the width.
+class EyeImage {
+ public:
+  EyeImage(const cv::Mat& gray, const cv::Rect& face, const cv::Rect& upper, bool redetection)
+      : gray_(gray), face_(face), upper_(upper), redetection_(redetection) {}
+
+  // Reduced to face_px wide (0: full resolution); nothing to do when the
+  // last call chose the same reduction.
+  void ReduceTo(int face_px) {
+    const double r = face_px > 0 ? std::min(1.0, static_cast<double>(face_px) / face_.width) : 1.0;
+    if (r == reduce_) return;
+    reduce_ = r;
+    if (reduce_ < 1.0) {
+      cv::resize(gray_(upper_), pixels_, cv::Size(), reduce_, reduce_, cv::INTER_AREA);
+      cv::equalizeHist(pixels_, pixels_);
+    } else {
+      cv::equalizeHist(gray_(upper_), pixels_);
+    }
+    face_px_ = face_.width * reduce_;
+    min_eye_ = std::max(8, static_cast<int>(face_px_ * (redetection_ ? kRedetectEyeMin : 0.1)));
+    max_eye_ = static_cast<int>(face_px_ * (redetection_ ? kRedetectEyeMax : 0.5));
+  }
+
+  const cv::Mat& pixels() const { return pixels_; }
+  int min_eye() const { return min_eye_; }
+  int max_eye() const { return max_eye_; }
+  double mid_x() const { return face_.x + face_.width / 2.0; }  // Full-frame pixels.
+  // The column of pixels() at the face's middle moved by shift_faces face
+  // widths (positive: toward the image right).
+  int SplitColumn(double shift_faces) const {
+    return std::clamp(static_cast<int>((mid_x() - upper_.x) * reduce_ + shift_faces * face_px_), 1, pixels_.cols - 1);
+  }
+  // A box found in `area` of pixels(): its centre and area in full-frame pixels.
+  cv::Point2d CentreInFrame(const cv::Rect& area, const cv::Rect& box) const {
+    return {upper_.x + (area.x + box.x + box.width / 2.0) / reduce_,
+            upper_.y + (area.y + box.y + box.height / 2.0) / reduce_};
+  }
+  double AreaInFrame(const cv::Rect& box) const { return box.area() / (reduce_ * reduce_); }
+
+ private:
+  const cv::Mat& gray_;
+  cv::Rect face_, upper_;
+  bool redetection_;
+  double reduce_ = -1.0, face_px_ = 0.0;
+  int min_eye_ = 0, max_eye_ = 0;
+  cv::Mat pixels_;
+};
+
+// The eye cascades' boxes so far: centres and areas in full-frame pixels.
+struct EyeCandidates {
+  std::vector<cv::Point2d> centres;
+  std::vector<double> areas;
+};
+
+// One eye cascade's boxes on the eye image, added to the candidates.
+void DetectEyes(cv::CascadeClassifier& cascade, const EyeImage& image, EyeCandidates* candidates) {
+  // Where one half of the face already has an eye (a re-detection's further
+  // cascade), the missing eye's half only, with the grouping relaxed from 3
+  // neighbours to 2.
+  const double mid = image.mid_x();
+  const auto& c = candidates->centres;
+  const bool right_seen = std::any_of(c.begin(), c.end(), [&](const cv::Point2d& p) { return p.x < mid; });
+  const bool left_seen = std::any_of(c.begin(), c.end(), [&](const cv::Point2d& p) { return p.x > mid; });
+  const cv::Mat& pixels = image.pixels();
+  cv::Rect area(0, 0, pixels.cols, pixels.rows);
+  if (right_seen != left_seen) {
+    const int split = image.SplitColumn(right_seen ? -0.05 : 0.05);  // A twentieth of the face past the middle.
+    area = right_seen ? cv::Rect(split, 0, pixels.cols - split, pixels.rows) : cv::Rect(0, 0, split, pixels.rows);
+  }
+  std::vector<cv::Rect> eyes;
+  cascade.detectMultiScale(pixels(area), eyes, 1.1, right_seen != left_seen ? 2 : 3, cv::CASCADE_SCALE_IMAGE,
+                           cv::Size(image.min_eye(), image.min_eye()), cv::Size(image.max_eye(), image.max_eye()));
+  for (const cv::Rect& e : eyes) {
+    candidates->centres.push_back(image.CentreInFrame(area, e));
+    candidates->areas.push_back(image.AreaInFrame(e));
+  }
+}
+
+// The best pair of the candidates: one eye in each half of the face, at
+// similar heights, far enough apart; its score favours large, level eyes.
+std::optional<EyePair> BestEyePair(const EyeCandidates& candidates, double mid_x, double face_width) {
+  std::optional<EyePair> best;
+  double best_score = -1.0;
+  const std::vector<cv::Point2d>& centres = candidates.centres;
+  for (size_t i = 0; i < centres.size(); ++i) {
+    for (size_t j = 0; j < centres.size(); ++j) {
+      const cv::Point2d& a = centres[i];
+      const cv::Point2d& b = centres[j];
+      if (!(a.x < mid_x && b.x > mid_x)) continue;
+      const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
+      if (dx < 0.28 * face_width || dx > 0.65 * face_width || dy > 0.4 * dx) continue;
+      const double score = std::min(candidates.areas[i], candidates.areas[j]) / (1.0 + dy);
+      if (score > best_score) {
+        best_score = score;
+        best = EyePair{a, b};
+      }
+    }
+  }
+  return best;
+}
+
+// A first detection's pairs, one per eye cascade, averaged where they agree
+// with the mean of those taken so far: each eye within `tolerance_px`.
+class PairAverage {
+ public:
+  explicit PairAverage(double tolerance_px) : tolerance_px_(tolerance_px) {}
+  void Add(const EyePair& pair) {
+    if (count_ > 0 && !(Near(pair.right, sum_.right) && Near(pair.left, sum_.left))) return;
+    sum_.right += pair.right;
+    sum_.left += pair.left;
+    ++count_;
+  }
+  std::optional<EyePair> Mean() const {
+    if (count_ == 0) return std::nullopt;
+    return EyePair{sum_.right / count_, sum_.left / count_};
+  }
+
+ private:
+  bool Near(const cv::Point2d& p, const cv::Point2d& sum) const {
+    return std::hypot(p.x - sum.x / count_, p.y - sum.y / count_) < tolerance_px_;
+  }
+  double tolerance_px_;
+  EyePair sum_;
+  int count_ = 0;
+};
+
 }  // namespace
 
 bool FaceInitializerOptions::Check(std::string* error) const {
@@ -302,174 +429,117 @@ std::optional<FaceInitialization> FaceInitializer::Detect(const cv::Mat& gray, c
   return DetectIn(gray, model, camera, {frame, 0.0, 0, false, 0}, &face_found);
 }
 
+struct FaceInitializer::FaceSearchImage {
+  cv::Rect region;  // Of the frame, full-frame pixels.
+  double reduce = 1.0;
+  cv::Mat pixels;                // The region reduced and equalised.
+  int min_face = 0, max_face = 0;  // Sizes searched, pixels of `pixels` (max 0: no limit).
+};
+
 std::optional<FaceInitialization> FaceInitializer::DetectIn(const cv::Mat& gray, const CandideModel& model,
                                                             const Camera& camera, const Search& search,
                                                             bool* face_found) {
-  // Faces on a reduced image: the cascade's cost grows with the pixel count
-  // and with the number of sizes searched. A face of known size is searched
-  // at that size only, on an image where it is search.reduced_face_px wide.
-  const cv::Rect& region = search.region;
-  const double expected_face_px = search.expected_face_px;
-  const bool known_size = expected_face_px > 0.0;
-  const double reduce = known_size ? std::min(1.0, search.reduced_face_px / expected_face_px)
-                        : search.reduce > 0.0
-                            ? search.reduce
-                            : std::min(1.0, static_cast<double>(options_.detect_width_px) / region.width);
-  cv::Mat small;
-  cv::resize(gray(region), small, cv::Size(), reduce, reduce, cv::INTER_AREA);
-  cv::equalizeHist(small, small);
-  const double smallest = search.min_face_px > 0.0 ? search.min_face_px : options_.min_face_px;
-  const int min_face = known_size
-                           ? std::max(20, static_cast<int>(expected_face_px * reduce / options_.redetect_size_range))
-                           : std::max(20, static_cast<int>(smallest * reduce));
-  const int max_face = known_size ? static_cast<int>(expected_face_px * reduce * options_.redetect_size_range)
-                       : search.max_face_px > 0.0 ? static_cast<int>(std::ceil(search.max_face_px * reduce))
-                                                  : 0;
+  *face_found = false;
+  const FaceSearchImage image = ReduceForFaces(gray, search);
   // Each face cascade in turn (a re-detection's one), until a face of it
   // shows two eyes.
-  *face_found = false;
   const size_t num_cascades = search.redetection ? 1 : faces_.size();
   for (size_t c = 0; c < num_cascades; ++c) {
-    cv::CascadeClassifier& face_cascade = search.redetection ? redetect_face_ : faces_[c];
-    std::vector<cv::Rect> faces;
-    face_cascade.detectMultiScale(small, faces, 1.1, 3, cv::CASCADE_SCALE_IMAGE, cv::Size(min_face, min_face),
-                                  cv::Size(max_face, max_face));
+    const std::vector<cv::Rect> faces = FacesIn(image, search.redetection ? redetect_face_ : faces_[c]);
     *face_found = *face_found || !faces.empty();
-    std::sort(faces.begin(), faces.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
-    for (const cv::Rect& f_small : faces) {
-      const cv::Rect face(region.x + cvRound(f_small.x / reduce), region.y + cvRound(f_small.y / reduce),
-                          cvRound(f_small.width / reduce), cvRound(f_small.height / reduce));
+    for (const cv::Rect& face : faces) {
       if (search.seen_face != nullptr) {
         *search.seen_face = face;  // The largest; its eyes are left to the next try.
         return std::nullopt;
       }
-      // Eyes in the upper part of the face box.
-      const cv::Rect upper = cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) &
-                             cv::Rect(0, 0, gray.cols, gray.rows);
-      if (upper.empty()) continue;
-      // The eyes: each cascade in turn until a pair is found. A first
-      // detection, the reference of the whole track, takes each cascade's
-      // pairs on the whole region. A re-detection, bounded in time, runs a
-      // further cascade only on the half of the face where no eye was found
-      // yet (on the whole region when both or neither half had one), with
-      // its grouping relaxed from 3 neighbours to 2, and pairs eyes of
-      // different cascades (docs/decisions.md, "Re-detection ...").
-      const double mid = face.x + face.width / 2.0;
-      std::vector<cv::Point2d> centres;  // Full-frame pixels.
-      std::vector<double> areas;         // Full-frame square pixels.
-      double eye_reduce = -1.0, eye_face = 0.0;
-      int eye_min = 0, eye_max = 0;
-      cv::Mat eyes_roi;
-      // The upper face reduced to face_px wide (0: full resolution), made
-      // when a cascade needs another size than the last; positions are
-      // scaled back by eye_reduce.
-      auto make_roi = [&](int face_px) {
-        const double r = face_px > 0 ? std::min(1.0, static_cast<double>(face_px) / face.width) : 1.0;
-        if (r == eye_reduce) return;
-        eye_reduce = r;
-        if (eye_reduce < 1.0) {
-          cv::resize(gray(upper), eyes_roi, cv::Size(), eye_reduce, eye_reduce, cv::INTER_AREA);
-          cv::equalizeHist(eyes_roi, eyes_roi);
-        } else {
-          cv::equalizeHist(gray(upper), eyes_roi);
-        }
-        eye_face = face.width * eye_reduce;
-        eye_min = std::max(8, static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMin : 0.1)));
-        eye_max = static_cast<int>(eye_face * (search.redetection ? kRedetectEyeMax : 0.5));
-      };
-      double best = -1.0;
-      cv::Point2d best_r, best_l;
-      // A first detection runs every eye cascade and averages the pairs that
-      // agree with the first cascade's (each eye within kPairAgreement face
-      // widths): over the set's first frames the scale's spread fell from
-      // 4.3 to 2.6 % where two pairs were found (docs/decisions.md).
-      int pairs = 0;
-      cv::Point2d sum_r, sum_l;
-      const auto add_pair = [&]() {
-        if (best < 0.0) return;
-        const double tol = kPairAgreement * face.width;
-        if (pairs == 0 || (std::hypot(best_r.x - sum_r.x / pairs, best_r.y - sum_r.y / pairs) < tol &&
-                           std::hypot(best_l.x - sum_l.x / pairs, best_l.y - sum_l.y / pairs) < tol)) {
-          sum_r += best_r;
-          sum_l += best_l;
-          ++pairs;
-        }
-      };
-      for (size_t k = 0; k < eyes_.size() && (best < 0.0 || !search.redetection); ++k) {
-        if (!search.redetection) {
-          add_pair();  // The previous cascade's, if it found one.
-          best = -1.0;
-        }
-        // search.eye_face_px for the first cascade. A re-detection's further
-        // cascades (the glasses' one, the slow one) stay at the quick
-        // tries' redetect_eye_face_px even in a thorough try: at 160 px it
-        // took 7 to 8 ms and found no more heads (docs/performance.md).
-        make_roi(search.redetection && k > 0 ? options_.redetect_eye_face_px : search.eye_face_px);
-        if (!search.redetection) {
-          centres.clear();
-          areas.clear();
-        }
-        const bool right_seen =
-            std::any_of(centres.begin(), centres.end(), [&](const cv::Point2d& c) { return c.x < mid; });
-        const bool left_seen =
-            std::any_of(centres.begin(), centres.end(), [&](const cv::Point2d& c) { return c.x > mid; });
-        cv::Rect area(0, 0, eyes_roi.cols, eyes_roi.rows);
-        if (right_seen != left_seen) {
-          // The missing eye's half, a twentieth of the face past the middle.
-          const int split =
-              std::clamp(static_cast<int>((mid - upper.x) * eye_reduce + (right_seen ? -1 : 1) * 0.05 * eye_face), 1,
-                         eyes_roi.cols - 1);
-          area = right_seen ? cv::Rect(split, 0, eyes_roi.cols - split, eyes_roi.rows)
-                            : cv::Rect(0, 0, split, eyes_roi.rows);
-        }
-        std::vector<cv::Rect> eyes;
-        eyes_[k].detectMultiScale(eyes_roi(area), eyes, 1.1, right_seen != left_seen ? 2 : 3, cv::CASCADE_SCALE_IMAGE,
-                                  cv::Size(eye_min, eye_min), cv::Size(eye_max, eye_max));
-        for (const cv::Rect& e : eyes) {
-          centres.emplace_back(upper.x + (area.x + e.x + e.width / 2.0) / eye_reduce,
-                               upper.y + (area.y + e.y + e.height / 2.0) / eye_reduce);
-          areas.push_back(e.area() / (eye_reduce * eye_reduce));
-        }
-        // The best pair: one eye in each half, at similar heights, far enough apart.
-        for (size_t i = 0; i < centres.size(); ++i) {
-          for (size_t j = 0; j < centres.size(); ++j) {
-            const cv::Point2d& a = centres[i];
-            const cv::Point2d& b = centres[j];
-            if (!(a.x < mid && b.x > mid)) continue;
-            const double dx = b.x - a.x, dy = std::abs(b.y - a.y);
-            if (dx < 0.28 * face.width || dx > 0.65 * face.width || dy > 0.4 * dx) continue;
-            const double score = std::min(areas[i], areas[j]) / (1.0 + dy);
-            if (score > best) {
-              best = score;
-              best_r = a;
-              best_l = b;
-            }
-          }
-        }
+      if (const std::optional<EyePair> eyes = FindEyes(gray, face, search)) {
+        return PlaceOnEyes(gray, model, camera, face, *eyes);
       }
-      if (search.redetection) {
-        if (best < 0.0) continue;
-      } else {
-        add_pair();
-        if (pairs == 0) continue;
-        best_r = sum_r / pairs;
-        best_l = sum_l / pairs;
-      }
-      FaceInitialization init;
-      init.face = face;
-      // The cascade's bias taken away (options: eye_box_offset).
-      const double distance = std::hypot(best_l.x - best_r.x, best_l.y - best_r.y);
-      const cv::Point2d bias(options_.eye_box_offset_x * distance, options_.eye_box_offset_y * distance);
-      best_r -= bias;
-      best_l -= bias;
-      init.right_eye = best_r;
-      init.left_eye = best_l;
-      init.pose = PoseFromEyes(model, camera, best_r, best_l);
-      LocateMouth(gray, camera, &init);
-      return init;
     }
   }
   return std::nullopt;
+}
+
+FaceInitializer::FaceSearchImage FaceInitializer::ReduceForFaces(const cv::Mat& gray, const Search& search) const {
+  // The cascade's cost grows with the pixel count and with the number of
+  // sizes searched. A face of known size is searched at that size only, on
+  // an image where it is search.reduced_face_px wide.
+  const double expected_face_px = search.expected_face_px;
+  const bool known_size = expected_face_px > 0.0;
+  FaceSearchImage image;
+  image.region = search.region;
+  image.reduce = known_size ? std::min(1.0, search.reduced_face_px / expected_face_px)
+                 : search.reduce > 0.0
+                     ? search.reduce
+                     : std::min(1.0, static_cast<double>(options_.detect_width_px) / search.region.width);
+  cv::resize(gray(search.region), image.pixels, cv::Size(), image.reduce, image.reduce, cv::INTER_AREA);
+  cv::equalizeHist(image.pixels, image.pixels);
+  const double smallest = search.min_face_px > 0.0 ? search.min_face_px : options_.min_face_px;
+  image.min_face = known_size
+                       ? std::max(20, static_cast<int>(expected_face_px * image.reduce / options_.redetect_size_range))
+                       : std::max(20, static_cast<int>(smallest * image.reduce));
+  image.max_face = known_size ? static_cast<int>(expected_face_px * image.reduce * options_.redetect_size_range)
+                   : search.max_face_px > 0.0 ? static_cast<int>(std::ceil(search.max_face_px * image.reduce))
+                                              : 0;
+  return image;
+}
+
+std::vector<cv::Rect> FaceInitializer::FacesIn(const FaceSearchImage& image, cv::CascadeClassifier& cascade) {
+  std::vector<cv::Rect> found;
+  cascade.detectMultiScale(image.pixels, found, 1.1, 3, cv::CASCADE_SCALE_IMAGE,
+                           cv::Size(image.min_face, image.min_face), cv::Size(image.max_face, image.max_face));
+  std::sort(found.begin(), found.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+  std::vector<cv::Rect> faces;  // Full-frame pixels, the largest first.
+  for (const cv::Rect& f : found) {
+    faces.emplace_back(image.region.x + cvRound(f.x / image.reduce), image.region.y + cvRound(f.y / image.reduce),
+                       cvRound(f.width / image.reduce), cvRound(f.height / image.reduce));
+  }
+  return faces;
+}
+
+std::optional<EyePair> FaceInitializer::FindEyes(const cv::Mat& gray, const cv::Rect& face, const Search& search) {
+  // Eyes in the upper part of the face box.
+  const cv::Rect upper =
+      cv::Rect(face.x, face.y + face.height / 6, face.width, face.height / 2) & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (upper.empty()) return std::nullopt;
+  // The eye cascades in turn. A first detection, the reference of the whole
+  // track, runs each on the whole region and averages the pairs that agree
+  // (each eye within kPairAgreement face widths of the first pair's): over
+  // the set's first frames the scale's spread fell where two pairs were
+  // found (docs/decisions.md). A re-detection, bounded in time, stops at the
+  // first pair; a further cascade runs only on the half of the face where no
+  // eye was found yet, and pairs eyes of different cascades
+  // (docs/decisions.md, "Re-detection ...").
+  EyeImage image(gray, face, upper, search.redetection);
+  EyeCandidates candidates;
+  PairAverage average(kPairAgreement * face.width);
+  for (size_t k = 0; k < eyes_.size(); ++k) {
+    // search.eye_face_px for the first cascade. A re-detection's further
+    // cascades (the glasses' one, the slow one) stay at the quick tries'
+    // redetect_eye_face_px even in a thorough try: larger, they cost more
+    // and found no more heads (docs/performance.md).
+    image.ReduceTo(search.redetection && k > 0 ? options_.redetect_eye_face_px : search.eye_face_px);
+    if (!search.redetection) candidates = EyeCandidates();
+    DetectEyes(eyes_[k], image, &candidates);
+    const std::optional<EyePair> pair = BestEyePair(candidates, image.mid_x(), face.width);
+    if (search.redetection && pair) return pair;
+    if (pair) average.Add(*pair);
+  }
+  return average.Mean();
+}
+
+FaceInitialization FaceInitializer::PlaceOnEyes(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
+                                                const cv::Rect& face, const EyePair& eyes) const {
+  FaceInitialization init;
+  init.face = face;
+  // The cascade's bias taken away (options: eye_box_offset).
+  const double distance = std::hypot(eyes.left.x - eyes.right.x, eyes.left.y - eyes.right.y);
+  const cv::Point2d bias(options_.eye_box_offset_x * distance, options_.eye_box_offset_y * distance);
+  init.right_eye = eyes.right - bias;
+  init.left_eye = eyes.left - bias;
+  init.pose = PoseFromEyes(model, camera, init.right_eye, init.left_eye);
+  LocateMouth(gray, camera, &init);
+  return init;
 }
 
 void FaceInitializer::LocateMouth(const cv::Mat& gray, const Camera& camera, FaceInitialization* init) const {

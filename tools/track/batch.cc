@@ -339,201 +339,50 @@ bool ParseShard(const std::string& text, int* k, int* n, std::string* error) {
   return false;
 }
 
-int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, const BatchOptions& options) {
+namespace {
+
+// A folder for the outputs that exists and can be written in; false with a
+// message naming it.
+bool PrepareOutputFolder(const std::string& out_dir, std::string* error) {
   std::error_code ec;
-  fs::create_directories(options.out_dir, ec);
-  if (!fs::is_directory(options.out_dir, ec)) {
-    return Fail(kExitBadInput, options.out_dir + ": cannot create the output folder");
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir, ec)) {
+    *error = out_dir + ": cannot create the output folder";
+    return false;
   }
-  {
-    const std::string probe = (fs::path(options.out_dir) / TempPathFor(".write_probe")).string();
-    std::ofstream out(probe);
-    const bool writable = static_cast<bool>(out << "x");
-    out.close();
-    std::remove(probe.c_str());
-    if (!writable) return Fail(kExitBadInput, options.out_dir + ": cannot write in the output folder");
-  }
+  const std::string probe = (fs::path(out_dir) / TempPathFor(".write_probe")).string();
+  std::ofstream out(probe);
+  const bool writable = static_cast<bool>(out << "x");
+  out.close();
+  std::remove(probe.c_str());
+  if (!writable) *error = out_dir + ": cannot write in the output folder";
+  return writable;
+}
+
+std::vector<BatchInput> ShardOf(const std::vector<BatchInput>& all_inputs, const BatchOptions& options) {
   std::vector<BatchInput> inputs;
   for (size_t i = options.shard_k; i < all_inputs.size(); i += options.shard_n) inputs.push_back(all_inputs[i]);
-  const std::string summary_path =
-      (fs::path(options.out_dir) / (options.shard_n == 1 ? std::string("summary.csv")
-                                                         : "summary_" + std::to_string(options.shard_k) + "_of_" +
-                                                               std::to_string(options.shard_n) + ".csv"))
-          .string();
-  if (inputs.empty()) {
-    std::string error;
-    if (!WriteAtomically(summary_path, std::string(kSummaryHeader) + "\n", &error)) return Fail(kExitBadInput, error);
-    std::fprintf(stderr, "batch: shard %d/%d has no input of the %zu\n", options.shard_k, options.shard_n,
-                 all_inputs.size());
-    return kExitOk;
+  return inputs;
+}
+
+std::string SummaryPath(const BatchOptions& options) {
+  const std::string name = options.shard_n == 1 ? std::string("summary.csv")
+                                                : "summary_" + std::to_string(options.shard_k) + "_of_" +
+                                                      std::to_string(options.shard_n) + ".csv";
+  return (fs::path(options.out_dir) / name).string();
+}
+
+// The file names of a set of outputs, for RemoveStaleTemporaries.
+void AddNames(std::initializer_list<std::string> paths, std::set<std::string>* names) {
+  for (const std::string& p : paths) {
+    if (!p.empty()) names->insert(fs::path(p).filename().string());
   }
-  std::set<std::string> output_names;
-  for (const BatchInput& in : inputs) {
-    const Outputs o = OutputsOf(options, in);
-    for (const std::string& p : {o.csv, o.log, o.result, o.overlay, o.sheet}) {
-      if (!p.empty()) output_names.insert(fs::path(p).filename().string());
-    }
-  }
-  RemoveStaleTemporaries(options.out_dir, output_names);
+}
 
-  std::vector<Row> rows(inputs.size());
-  std::vector<bool> done(inputs.size(), false);
-  std::map<pid_t, Running> running;
-  size_t next = 0, finished = 0, skipped = 0;
-  double child_seconds = 0.0, decode_seconds = 0.0, track_seconds = 0.0;
-  int frames = 0;
-  const auto batch_start = Clock::now();
-  const pid_t parent = getpid();
-  std::fflush(stdout);
-  std::fflush(stderr);
-
-  auto write_summary = [&]() {
-    std::string text = std::string(kSummaryHeader) + "\n";
-    for (size_t i = 0; i < inputs.size(); ++i) {
-      if (done[i]) text += rows[i].text + "\n";
-    }
-    std::string error;
-    if (!WriteAtomically(summary_path, text, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
-  };
-
-  auto start = [&](size_t index) -> bool {
-    const BatchInput& in = inputs[index];
-    const Outputs o = OutputsOf(options, in);
-    if (options.resume) {
-      Row previous;
-      if (ReadResult(o.result, &previous) && previous.status != kInputCrashed) {
-        if (previous.settings == SettingsId(options.settings)) {
-          rows[index] = previous;
-          done[index] = true;
-          ++skipped;
-          return false;
-        }
-        std::fprintf(stderr, "batch: %s: tracked before with other settings, tracking it again\n", in.name.c_str());
-      }
-    }
-    int pipe_fds[2];
-    if (pipe(pipe_fds) != 0) {
-      std::perror("batch: pipe");
-      std::exit(kExitBadInput);
-    }
-    Running r;
-    r.index = index;
-    r.log_temp = TempPathFor(o.log);
-    r.start = Clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) {
-      std::perror("batch: fork");
-      std::exit(kExitBadInput);
-    }
-    if (pid == 0) {
-      // The child: dies with the batch, writes its messages to the log and
-      // its report to the pipe.
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (getppid() != parent) _exit(kInputCrashed);
-      close(pipe_fds[0]);
-      const int log_fd = open(r.log_temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (log_fd >= 0) {
-        dup2(log_fd, 1);
-        dup2(log_fd, 2);
-        close(log_fd);
-      }
-      TrackRequest request = options.base;
-      request.input = in.input;
-      request.out_csv = o.csv;
-      request.overlay = o.overlay;
-      request.contact_sheet = o.sheet;
-      request.progress = false;
-      if (!options.start_csv_dir.empty())
-        request.start_csv = (fs::path(options.start_csv_dir) / (in.name + ".csv")).string();
-      TrackReport report;
-      try {
-        report = TrackOne(pipeline, request);
-      } catch (const std::exception& e) {
-        report.status = kInputBad;
-        report.message = in.input.Name() + ": " + e.what();
-      }
-      std::fflush(stdout);
-      std::fflush(stderr);
-      const std::string encoded = EncodeReport(report);
-      ssize_t written = write(pipe_fds[1], encoded.data(), encoded.size());
-      (void)written;
-      close(pipe_fds[1]);
-      _exit(report.status);
-    }
-    close(pipe_fds[1]);
-    r.report_fd = pipe_fds[0];
-    running[pid] = r;
-    return true;
-  };
-
-  auto finish = [&](pid_t pid, int wait_status) {
-    Running r = running[pid];
-    running.erase(pid);
-    const BatchInput& in = inputs[r.index];
-    const Outputs o = OutputsOf(options, in);
-    const std::string encoded = ReadAll(r.report_fd);
-    close(r.report_fd);
-    TrackReport report;
-    if (!DecodeReport(encoded, &report)) {
-      report = TrackReport();
-      report.status = kInputCrashed;
-      report.message = in.input.Name() + ": the tracking process died";
-      if (r.timed_out) {
-        report.message = in.input.Name() + ": stopped after " + std::to_string(options.input_timeout_s) +
-                         " s (--input_timeout_s): the input took too long, or its decoding hung";
-      } else if (WIFSIGNALED(wait_status)) {
-        report.message +=
-            " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" + strsignal(WTERMSIG(wait_status)) + ")";
-      } else if (WIFEXITED(wait_status)) {
-        report.message += " with status " + std::to_string(WEXITSTATUS(wait_status)) + " and no report";
-      }
-    }
-    if (report.status == kInputCrashed) {
-      // A killed child leaves its temporary files: removed now, not at the next run.
-      std::set<std::string> names;
-      for (const std::string& p : {o.csv, o.overlay, o.sheet}) {
-        if (!p.empty()) names.insert(fs::path(p).filename().string());
-      }
-      RemoveStaleTemporaries(options.out_dir, names);
-    }
-    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
-    child_seconds += seconds;
-    decode_seconds += report.decode_ms / 1000.0;
-    track_seconds += report.tracking_ms / 1000.0;
-    frames += report.frames;
-    // The log ends with the input's outcome.
-    if (std::FILE* log = std::fopen(r.log_temp.c_str(), "a")) {
-      std::fprintf(log, "%s: %s (status %d), %d frames, tracked %d, %d head losses, %.1f s%s%s\n",
-                   in.input.Name().c_str(), StatusText(report.status).c_str(), report.status, report.frames,
-                   report.tracked, report.head_losses, seconds, report.message.empty() ? "" : ": ",
-                   report.message.c_str());
-      std::fclose(log);
-    }
-    std::string error;
-    if (!RenameIntoPlace(r.log_temp, o.log, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
-    rows[r.index] = MakeRow(in, report, seconds, options.settings);
-    if (!WriteAtomically(o.result, std::string(kSummaryHeader) + "\n" + rows[r.index].text + "\n", &error)) {
-      std::fprintf(stderr, "batch: %s\n", error.c_str());
-    }
-    done[r.index] = true;
-    ++finished;
-    write_summary();
-    const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
-    const size_t left = inputs.size() - finished - skipped;
-    const double eta = finished > 0 ? elapsed / finished * left : 0.0;
-    if (report.status == kInputOk) {
-      std::fprintf(stderr, "[%zu/%zu] %s: ok, %d frames, tracked %.1f%%, %d head losses, %.1f s; %zu left, ~%d:%02d\n",
-                   finished + skipped, inputs.size(), in.name.c_str(), report.frames,
-                   100.0 * report.tracked / std::max(1, report.frames), report.head_losses, seconds, left,
-                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
-    } else {
-      std::fprintf(stderr, "[%zu/%zu] %s: %s (status %d): %s\n", finished + skipped, inputs.size(), in.name.c_str(),
-                   StatusText(report.status).c_str(), report.status, report.message.c_str());
-    }
-  };
-
-  // The largest inputs first, so that a long video does not start last and
-  // leave the other cores idle at the end; the rows stay in input order.
+// The order in which the inputs start: the largest first, so that a long
+// video does not start last and leave the other cores idle at the end.
+std::vector<size_t> LargestFirst(const std::vector<BatchInput>& inputs) {
+  std::error_code ec;
   std::vector<size_t> order(inputs.size());
   std::vector<uintmax_t> bytes(inputs.size(), 0);
   for (size_t i = 0; i < inputs.size(); ++i) {
@@ -549,49 +398,300 @@ int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, cons
     }
   }
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bytes[a] > bytes[b]; });
-  while (next < inputs.size() || !running.empty()) {
-    while (static_cast<int>(running.size()) < options.jobs && next < inputs.size()) start(order[next++]);
-    if (running.empty()) continue;
-    int wait_status = 0;
-    // Without a time limit, wait for any child; with one, look every 50 ms
-    // and kill the children that ran over it (a decoder that hangs).
-    const pid_t pid = waitpid(-1, &wait_status, options.input_timeout_s > 0 ? WNOHANG : 0);
+  return order;
+}
+
+// The report of a child that sent none: how it ended.
+TrackReport DiedReport(const BatchInput& in, const Running& r, int wait_status, int timeout_s) {
+  TrackReport report;
+  report.status = kInputCrashed;
+  report.message = in.input.Name() + ": the tracking process died";
+  if (r.timed_out) {
+    report.message = in.input.Name() + ": stopped after " + std::to_string(timeout_s) +
+                     " s (--input_timeout_s): the input took too long, or its decoding hung";
+  } else if (WIFSIGNALED(wait_status)) {
+    report.message +=
+        " of signal " + std::to_string(WTERMSIG(wait_status)) + " (" + strsignal(WTERMSIG(wait_status)) + ")";
+  } else if (WIFEXITED(wait_status)) {
+    report.message += " with status " + std::to_string(WEXITSTATUS(wait_status)) + " and no report";
+  }
+  return report;
+}
+
+// Appends the input's outcome to its log.
+void EndLog(const std::string& log_path, const BatchInput& in, const TrackReport& report, double seconds) {
+  std::FILE* log = std::fopen(log_path.c_str(), "a");
+  if (log == nullptr) return;
+  std::fprintf(log, "%s: %s (status %d), %d frames, tracked %d, %d head losses, %.1f s%s%s\n", in.input.Name().c_str(),
+               StatusText(report.status).c_str(), report.status, report.frames, report.tracked, report.head_losses,
+               seconds, report.message.empty() ? "" : ": ", report.message.c_str());
+  std::fclose(log);
+}
+
+// One batch run over a shard's inputs: the children running, the rows
+// finished, the totals. RunBatch's steps are its methods.
+class BatchRun {
+ public:
+  BatchRun(Pipeline* pipeline, std::vector<BatchInput> inputs, const BatchOptions& options)
+      : pipeline_(pipeline),
+        inputs_(std::move(inputs)),
+        options_(options),
+        summary_path_(SummaryPath(options)),
+        rows_(inputs_.size()),
+        done_(inputs_.size(), false),
+        parent_(getpid()) {}
+
+  bool empty() const { return inputs_.empty(); }
+  const std::string& summary_path() const { return summary_path_; }
+
+  // Removes what an interrupted earlier run left of these inputs' outputs.
+  void RemoveLeftovers() const {
+    std::set<std::string> names;
+    for (const BatchInput& in : inputs_) {
+      const Outputs o = OutputsOf(options_, in);
+      AddNames({o.csv, o.log, o.result, o.overlay, o.sheet}, &names);
+    }
+    RemoveStaleTemporaries(options_.out_dir, names);
+  }
+
+  // Every input tracked (or skipped as tracked before), `jobs` at a time;
+  // false when waiting for the children fails.
+  bool RunAll() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const std::vector<size_t> order = LargestFirst(inputs_);
+    size_t next = 0;
+    while (next < inputs_.size() || !running_.empty()) {
+      while (static_cast<int>(running_.size()) < options_.jobs && next < inputs_.size()) Start(order[next++]);
+      if (running_.empty()) continue;
+      if (!WaitForOne()) return false;
+    }
+    return true;
+  }
+
+  // summary.csv: the header and every finished input's row, in input order.
+  void WriteSummary() const {
+    std::string text = std::string(kSummaryHeader) + "\n";
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+      if (done_[i]) text += rows_[i].text + "\n";
+    }
+    std::string error;
+    if (!WriteAtomically(summary_path_, text, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
+  }
+
+  // The counts per status and the time; true when every input is ok.
+  bool PrintTotals() const {
+    std::map<int, int> by_status;
+    for (const Row& row : rows_) ++by_status[row.status];
+    const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::printf(
+        "batch: %zu inputs (%zu skipped as complete): %d ok, %d bad input, %d no face, %d crashed; %d frames in %.1f "
+        "s with %d jobs\n",
+        inputs_.size(), skipped_, by_status[kInputOk], by_status[kInputBad], by_status[kInputNoFace],
+        by_status[kInputCrashed], frames_, wall, options_.jobs);
+    if (finished_ > 0) {
+      std::printf(
+          "batch: time of the inputs run, summed: %.1f s in their processes (decoding %.1f s, tracking %.1f s, "
+          "the rest %.1f s: start, drawing, writing); %.2f input-seconds per wall second\n",
+          child_seconds_, decode_seconds_, track_seconds_,
+          std::max(0.0, child_seconds_ - decode_seconds_ - track_seconds_), child_seconds_ / std::max(wall, 1e-9));
+    }
+    std::printf("batch: summary in %s\n", summary_path_.c_str());
+    return by_status[kInputOk] == static_cast<int>(inputs_.size());
+  }
+
+ private:
+  // With --resume, an input whose result was written with the same settings
+  // is taken as it is.
+  bool Resumed(size_t index) {
+    if (!options_.resume) return false;
+    Row previous;
+    if (!ReadResult(OutputsOf(options_, inputs_[index]).result, &previous) || previous.status == kInputCrashed) {
+      return false;
+    }
+    if (previous.settings != SettingsId(options_.settings)) {
+      std::fprintf(stderr, "batch: %s: tracked before with other settings, tracking it again\n",
+                   inputs_[index].name.c_str());
+      return false;
+    }
+    rows_[index] = previous;
+    done_[index] = true;
+    ++skipped_;
+    return true;
+  }
+
+  // A child process for the input, its report to come through a pipe.
+  void Start(size_t index) {
+    if (Resumed(index)) return;
+    int pipe_fds[2];
+    if (pipe(pipe_fds) != 0) {
+      std::perror("batch: pipe");
+      std::exit(kExitBadInput);
+    }
+    Running r;
+    r.index = index;
+    r.log_temp = TempPathFor(OutputsOf(options_, inputs_[index]).log);
+    r.start = Clock::now();
+    const pid_t pid = fork();
     if (pid < 0) {
-      if (errno == EINTR) continue;
+      std::perror("batch: fork");
+      std::exit(kExitBadInput);
+    }
+    if (pid == 0) RunChild(inputs_[index], r.log_temp, pipe_fds);
+    close(pipe_fds[1]);
+    r.report_fd = pipe_fds[0];
+    running_[pid] = r;
+  }
+
+  // The child: dies with the batch, writes its messages to the log and its
+  // report to the pipe, and exits with the input's status.
+  [[noreturn]] void RunChild(const BatchInput& in, const std::string& log_temp, const int pipe_fds[2]) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent_) _exit(kInputCrashed);
+    close(pipe_fds[0]);
+    const int log_fd = open(log_temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (log_fd >= 0) {
+      dup2(log_fd, 1);
+      dup2(log_fd, 2);
+      close(log_fd);
+    }
+    const Outputs o = OutputsOf(options_, in);
+    TrackRequest request = options_.base;
+    request.input = in.input;
+    request.out_csv = o.csv;
+    request.overlay = o.overlay;
+    request.contact_sheet = o.sheet;
+    request.progress = false;
+    if (!options_.start_csv_dir.empty()) {
+      request.start_csv = (fs::path(options_.start_csv_dir) / (in.name + ".csv")).string();
+    }
+    TrackReport report;
+    try {
+      report = TrackOne(pipeline_, request);
+    } catch (const std::exception& e) {
+      report.status = kInputBad;
+      report.message = in.input.Name() + ": " + e.what();
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const std::string encoded = EncodeReport(report);
+    ssize_t written = write(pipe_fds[1], encoded.data(), encoded.size());
+    (void)written;
+    close(pipe_fds[1]);
+    _exit(report.status);
+  }
+
+  // Waits for a child to end. Without a time limit, for any child; with
+  // one, looks every 50 ms and kills the children that ran over it (a
+  // decoder that hangs). False when waiting fails.
+  bool WaitForOne() {
+    int wait_status = 0;
+    const pid_t pid = waitpid(-1, &wait_status, options_.input_timeout_s > 0 ? WNOHANG : 0);
+    if (pid < 0) {
+      if (errno == EINTR) return true;
       std::perror("batch: waitpid");
-      return kExitBadInput;
+      return false;
     }
     if (pid == 0) {
-      for (auto& [child, r] : running) {
-        if (!r.timed_out && std::chrono::duration<double>(Clock::now() - r.start).count() > options.input_timeout_s) {
-          r.timed_out = true;
-          kill(child, SIGKILL);
-        }
-      }
+      KillOverdue();
       usleep(50000);
-      continue;
+      return true;
     }
-    if (running.count(pid)) finish(pid, wait_status);
+    if (running_.count(pid)) Finish(pid, wait_status);
+    return true;
   }
-  write_summary();
 
-  std::map<int, int> by_status;
-  for (const Row& row : rows) ++by_status[row.status];
-  const double wall = std::chrono::duration<double>(Clock::now() - batch_start).count();
-  std::printf(
-      "batch: %zu inputs (%zu skipped as complete): %d ok, %d bad input, %d no face, %d crashed; %d frames in %.1f s "
-      "with %d jobs\n",
-      inputs.size(), skipped, by_status[kInputOk], by_status[kInputBad], by_status[kInputNoFace],
-      by_status[kInputCrashed], frames, wall, options.jobs);
-  if (finished > 0) {
-    std::printf(
-        "batch: time of the inputs run, summed: %.1f s in their processes (decoding %.1f s, tracking %.1f s, "
-        "the rest %.1f s: start, drawing, writing); %.2f input-seconds per wall second\n",
-        child_seconds, decode_seconds, track_seconds, std::max(0.0, child_seconds - decode_seconds - track_seconds),
-        child_seconds / std::max(wall, 1e-9));
+  void KillOverdue() {
+    for (auto& [child, r] : running_) {
+      if (!r.timed_out && std::chrono::duration<double>(Clock::now() - r.start).count() > options_.input_timeout_s) {
+        r.timed_out = true;
+        kill(child, SIGKILL);
+      }
+    }
   }
-  std::printf("batch: summary in %s\n", summary_path.c_str());
-  return by_status[kInputOk] == static_cast<int>(inputs.size()) ? kExitOk : kExitBadInput;
+
+  // A child ended: its report (or how it died), its log and result files,
+  // the summary so far, a line on the terminal.
+  void Finish(pid_t pid, int wait_status) {
+    const Running r = running_[pid];
+    running_.erase(pid);
+    const BatchInput& in = inputs_[r.index];
+    const Outputs o = OutputsOf(options_, in);
+    const std::string encoded = ReadAll(r.report_fd);
+    close(r.report_fd);
+    TrackReport report;
+    if (!DecodeReport(encoded, &report)) report = DiedReport(in, r, wait_status, options_.input_timeout_s);
+    if (report.status == kInputCrashed) {
+      // A killed child leaves its temporary files: removed now, not at the next run.
+      std::set<std::string> names;
+      AddNames({o.csv, o.overlay, o.sheet}, &names);
+      RemoveStaleTemporaries(options_.out_dir, names);
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+    child_seconds_ += seconds;
+    decode_seconds_ += report.decode_ms / 1000.0;
+    track_seconds_ += report.tracking_ms / 1000.0;
+    frames_ += report.frames;
+    EndLog(r.log_temp, in, report, seconds);
+    std::string error;
+    if (!RenameIntoPlace(r.log_temp, o.log, &error)) std::fprintf(stderr, "batch: %s\n", error.c_str());
+    rows_[r.index] = MakeRow(in, report, seconds, options_.settings);
+    if (!WriteAtomically(o.result, std::string(kSummaryHeader) + "\n" + rows_[r.index].text + "\n", &error)) {
+      std::fprintf(stderr, "batch: %s\n", error.c_str());
+    }
+    done_[r.index] = true;
+    ++finished_;
+    WriteSummary();
+    PrintFinished(in, report, seconds);
+  }
+
+  void PrintFinished(const BatchInput& in, const TrackReport& report, double seconds) const {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const size_t left = inputs_.size() - finished_ - skipped_;
+    const double eta = finished_ > 0 ? elapsed / finished_ * left : 0.0;
+    if (report.status == kInputOk) {
+      std::fprintf(stderr, "[%zu/%zu] %s: ok, %d frames, tracked %.1f%%, %d head losses, %.1f s; %zu left, ~%d:%02d\n",
+                   finished_ + skipped_, inputs_.size(), in.name.c_str(), report.frames,
+                   100.0 * report.tracked / std::max(1, report.frames), report.head_losses, seconds, left,
+                   static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
+    } else {
+      std::fprintf(stderr, "[%zu/%zu] %s: %s (status %d): %s\n", finished_ + skipped_, inputs_.size(),
+                   in.name.c_str(), StatusText(report.status).c_str(), report.status, report.message.c_str());
+    }
+  }
+
+  Pipeline* pipeline_;
+  const std::vector<BatchInput> inputs_;
+  const BatchOptions& options_;
+  const std::string summary_path_;
+  std::vector<Row> rows_;
+  std::vector<bool> done_;
+  std::map<pid_t, Running> running_;
+  size_t finished_ = 0, skipped_ = 0;
+  double child_seconds_ = 0.0, decode_seconds_ = 0.0, track_seconds_ = 0.0;
+  int frames_ = 0;
+  const Clock::time_point start_ = Clock::now();
+  const pid_t parent_;
+};
+
+}  // namespace
+
+int RunBatch(Pipeline* pipeline, const std::vector<BatchInput>& all_inputs, const BatchOptions& options) {
+  std::string error;
+  if (!PrepareOutputFolder(options.out_dir, &error)) return Fail(kExitBadInput, error);
+  BatchRun run(pipeline, ShardOf(all_inputs, options), options);
+  if (run.empty()) {
+    if (!WriteAtomically(run.summary_path(), std::string(kSummaryHeader) + "\n", &error)) {
+      return Fail(kExitBadInput, error);
+    }
+    std::fprintf(stderr, "batch: shard %d/%d has no input of the %zu\n", options.shard_k, options.shard_n,
+                 all_inputs.size());
+    return kExitOk;
+  }
+  run.RemoveLeftovers();
+  if (!run.RunAll()) return kExitBadInput;
+  run.WriteSummary();
+  return run.PrintTotals() ? kExitOk : kExitBadInput;
 }
 
 }  // namespace facetrack

@@ -55,6 +55,25 @@ void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingR
               1, cv::LINE_AA);
 }
 
+// Writes an image through a temporary file and a rename; false with a
+// message naming the path and `what` it is.
+bool WriteImage(const cv::Mat& image, const std::string& path, const std::string& what, std::string* error) {
+  const std::string temp = TempPathFor(path);
+  bool written = false;
+  try {
+    written = cv::imwrite(temp, image);
+  } catch (const cv::Exception&) {
+    written = false;
+  }
+  if (!written) {
+    std::remove(temp.c_str());
+    *error = path + ": cannot write the " + what;
+    return false;
+  }
+  return RenameIntoPlace(temp, path, error);
+}
+
+// The tiles in a grid four wide.
 bool WriteContactSheet(const std::vector<cv::Mat>& sheet, const std::string& path, std::string* error) {
   cv::Mat grid(sheet[0].rows * static_cast<int>((sheet.size() + 3) / 4), sheet[0].cols * 4, CV_8UC3,
                cv::Scalar(32, 32, 32));
@@ -62,19 +81,7 @@ bool WriteContactSheet(const std::vector<cv::Mat>& sheet, const std::string& pat
     sheet[i].copyTo(grid(cv::Rect(static_cast<int>(i % 4) * sheet[0].cols, static_cast<int>(i / 4) * sheet[0].rows,
                                   sheet[0].cols, sheet[0].rows)));
   }
-  const std::string temp = TempPathFor(path);
-  bool written = false;
-  try {
-    written = cv::imwrite(temp, grid);
-  } catch (const cv::Exception&) {
-    written = false;
-  }
-  if (!written) {
-    std::remove(temp.c_str());
-    *error = path + ": cannot write the contact sheet";
-    return false;
-  }
-  return RenameIntoPlace(temp, path, error);
+  return WriteImage(grid, path, "contact sheet", error);
 }
 
 class ProgressLine {
@@ -138,6 +145,180 @@ TrackReport Failed(TrackReport report, int status, std::string message) {
   return report;
 }
 
+// The frames this run will track: --max_frames where it stops first, else
+// the source's count (0: not known).
+int PlannedFrames(const TrackRequest& request, const FrameSource& source) {
+  return request.max_frames > 0 && (source.expected() <= 0 || request.max_frames < source.expected())
+             ? request.max_frames
+             : source.expected();
+}
+
+// A frame's result added to the report's counts.
+void Count(const FrameResult& r, TrackReport* report) {
+  report->tracking_ms += r.timings.total_ms;
+  report->stages.Add(r);
+  report->tracked += r.has_pose();
+  report->head_losses += r.head_lost;
+  report->detections += r.status == FrameStatus::kPlaced;
+  report->drift_checks += r.drift_checked;
+  report->replacements += r.replaced;
+  if (r.status == FrameStatus::kPlaced) report->template_points = r.template_points;
+}
+
+// The CSV row of a frame's result (docs/conventions.md).
+TrackingRow RowOf(const Pipeline& pipeline, const FrameResult& r, int frame_number, double fps,
+                  const std::vector<int>& au_index, TrackRequest::Points points, const cv::Size& frame_size) {
+  TrackingRow row;
+  row.frame = frame_number;
+  row.timestamp_s = (frame_number - 1) / fps;
+  row.confidence = r.confidence;
+  row.success = r.has_pose();
+  row.pose = r.pose;
+  for (int index : au_index) row.aus.push_back(pipeline.animation()[index]);
+  if (r.has_pose()) {
+    SetCameraPose(PinholeFor(pipeline.camera(), frame_size), &row);
+    ProjectPoints(pipeline, r.pose, points, &row.points_px);
+  }
+  return row;
+}
+
+// --mouth_figure: the mouth units of every frame, and the neutral rectified
+// mouth at kTiles frames spread over the run.
+class MouthFigure {
+ public:
+  MouthFigure(const TrackRequest& request, int planned) : path_(request.mouth_figure), planned_(planned) {
+    for (size_t k = 0; k < request.au_names.size(); ++k) {
+      if (request.au_names[k].find("eyebrow") == std::string::npos) {
+        units_.push_back(request.au_names[k]);
+        columns_.push_back(static_cast<int>(k));
+      }
+    }
+  }
+
+  void Add(const Pipeline& pipeline, const FrameResult& r, const TrackingRow& row) {
+    if (path_.empty()) return;
+    TrackingRow mouth_row = row;
+    mouth_row.aus.clear();
+    for (int k : columns_) mouth_row.aus.push_back(k < static_cast<int>(row.aus.size()) ? row.aus[k] : 0.0);
+    rows_.push_back(mouth_row);
+    const int every = std::max(1, planned_ / kTiles);
+    if (r.has_pose() && (row.frame - 1) % every == every / 2 && static_cast<int>(mouths_.size()) < kTiles) {
+      const cv::Mat image = pipeline.NeutralMouthImage();
+      if (!image.empty()) mouths_.emplace_back(row.frame, image.clone());
+    }
+  }
+
+  bool Write(const std::string& source_name, std::string* error) const {
+    if (path_.empty() || rows_.empty()) return true;
+    const cv::Mat figure =
+        PlotMouthUnits(source_name + ": mouth units, and the mouth rectified without them", rows_, units_, mouths_);
+    return WriteImage(figure, path_, "mouth figure", error);
+  }
+
+ private:
+  static constexpr int kTiles = 10;
+  std::string path_;
+  int planned_;
+  std::vector<std::string> units_;
+  std::vector<int> columns_;
+  std::vector<TrackingRow> rows_;
+  std::vector<std::pair<int, cv::Mat>> mouths_;
+};
+
+// --overlay and --contact_sheet: one drawing of a frame serves both. Frames
+// of another size than the first are skipped (the tracker restarts). A
+// half-written overlay is removed unless Finish() renamed it into place.
+class Pictures {
+ public:
+  Pictures(const TrackRequest& request, double fps, int planned)
+      : overlay_path_(request.overlay),
+        sheet_path_(request.contact_sheet),
+        landmarks_(request.points == TrackRequest::Points::kLandmarks),
+        fps_(fps),
+        sheet_every_(std::max(1, planned / kSheetTiles)),
+        overlay_temp_(request.overlay.empty() ? "" : TempPathFor(request.overlay)) {}
+  ~Pictures() {
+    if (overlay_.isOpened()) overlay_.release();
+    if (!overlay_temp_.empty()) std::remove(overlay_temp_.c_str());
+  }
+
+  bool Add(const cv::Mat& frame, const Pipeline& pipeline, const FrameResult& r, const TrackingRow& row,
+           std::string* error) {
+    if (size_.empty()) size_ = frame.size();
+    const bool sheet_frame = !sheet_path_.empty() && (row.frame - 1) % sheet_every_ == sheet_every_ / 2 &&
+                             static_cast<int>(sheet_.size()) < kSheetTiles;
+    if (overlay_path_.empty() && !sheet_frame) return true;
+    cv::Mat canvas = ToBgr8(frame);
+    if (canvas.size() != size_) return true;
+    DrawOverlay(pipeline, r, row, landmarks_, &canvas);
+    if (sheet_frame) {
+      cv::Mat tile;
+      cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size_.height / size_.width)), 0, 0, cv::INTER_AREA);
+      sheet_.push_back(tile);
+    }
+    if (overlay_path_.empty()) return true;
+    if (!overlay_.isOpened() && !OpenOverlay()) {
+      *error = overlay_path_ + ": cannot open the overlay video for writing";
+      return false;
+    }
+    overlay_.write(canvas);
+    return true;
+  }
+
+  // The overlay renamed into place and the contact sheet written.
+  bool Finish(std::string* error) {
+    if (overlay_.isOpened()) {
+      overlay_.release();
+      if (!RenameIntoPlace(overlay_temp_, overlay_path_, error)) return false;
+      overlay_temp_.clear();
+    }
+    return sheet_.empty() || WriteContactSheet(sheet_, sheet_path_, error);
+  }
+
+ private:
+  static constexpr int kSheetTiles = 12;
+
+  bool OpenOverlay() {
+    const bool avi = std::filesystem::path(overlay_path_).extension() == ".avi";
+    const int fourcc = avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+    return overlay_.open(overlay_temp_, fourcc, fps_, size_);
+  }
+
+  std::string overlay_path_, sheet_path_;
+  bool landmarks_;
+  double fps_;
+  int sheet_every_;
+  std::string overlay_temp_;
+  cv::Size size_;
+  cv::VideoWriter overlay_;
+  std::vector<cv::Mat> sheet_;
+};
+
+// The input's end: the CSV closed, and the report's verdict on what was
+// read (a read error, no frame, a truncated video, no face).
+TrackReport Conclude(const Pipeline& pipeline, const TrackRequest& request, const FrameSource& source,
+                     const std::string& read_error, TrackingCsvWriter* csv, TrackReport report) {
+  std::string error;
+  if (!read_error.empty()) return Failed(report, kInputBad, read_error);
+  if (report.frames == 0) {
+    return Failed(report, kInputBad, source.name() + ": no frame could be read (empty or corrupt input)");
+  }
+  if (!csv->Close(&error)) return Failed(report, kInputBad, error);
+  report.csv_written = true;
+  if (source.expected() > 0 && report.frames < source.expected() - 1 && request.max_frames == 0) {
+    return Failed(report, kInputBad,
+                  source.name() + ": the video ended after " + std::to_string(report.frames) + " of its " +
+                      std::to_string(source.expected()) +
+                      " frames (truncated or corrupt); the CSV holds the frames read");
+  }
+  report.camera = pipeline.camera().Describe();
+  if (pipeline.camera().pinhole() && pipeline.estimates_focal()) {
+    report.camera += "; " + pipeline.focal_estimate().Describe();
+  }
+  if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
+  return report;
+}
+
 }  // namespace
 
 bool ReadStartPose(const std::string& path, Pose* pose, std::string* error) {
@@ -159,16 +340,16 @@ bool ReadStartPose(const std::string& path, Pose* pose, std::string* error) {
 
 TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   TrackReport report;
-  const CandideModel& model = pipeline->model();
-  FrameSource source;
   std::string error;
   if (!request.start_csv.empty()) {
     Pose start;
     if (!ReadStartPose(request.start_csv, &start, &error)) return Failed(report, kInputBad, error);
     pipeline->StartAt(start);
   }
+  FrameSource source;
   if (!source.Open(request.input, &error)) return Failed(report, kInputBad, error);
   if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
+  const CandideModel& model = pipeline->model();
   std::vector<int> au_index;
   for (const std::string& name : request.au_names) au_index.push_back(model.FindAnimationUnit(name));
   const int num_points = request.points == TrackRequest::Points::kVertices    ? model.NumVertices()
@@ -176,47 +357,20 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
                                                                               : 0;
   TrackingCsvWriter csv(request.out_csv, request.au_names, false, true, num_points);
   if (!csv.Open(&error)) return Failed(report, kInputBad, error);
-  cv::VideoWriter overlay;
-  const std::string overlay_temp = request.overlay.empty() ? "" : TempPathFor(request.overlay);
-  // Removes a half-written overlay on every early return.
-  struct TempGuard {
-    cv::VideoWriter* writer;
-    std::string path;
-    ~TempGuard() {
-      if (writer->isOpened()) writer->release();
-      if (!path.empty()) std::remove(path.c_str());
-    }
-  } overlay_guard{&overlay, overlay_temp};
 
-  std::vector<double> track_ms;
-  std::vector<TrackingRow> mouth_rows;          // For the mouth figure: the mouth units per frame,
-  std::vector<std::pair<int, cv::Mat>> mouths;  // and the neutral rectified mouth at 10 frames.
-  std::vector<std::string> mouth_units;
-  std::vector<int> mouth_columns;
-  for (size_t k = 0; k < request.au_names.size(); ++k) {
-    if (request.au_names[k].find("eyebrow") == std::string::npos) {
-      mouth_units.push_back(request.au_names[k]);
-      mouth_columns.push_back(static_cast<int>(k));
-    }
-  }
-  cv::Size size;
-  std::string read_error;
-  constexpr int kSheetTiles = 12;
-  std::vector<cv::Mat> sheet;
-  ProgressLine progress(request.progress);
-  // The frames this run will track: --max_frames where it stops first.
-  const int planned = request.max_frames > 0 && (source.expected() <= 0 || request.max_frames < source.expected())
-                          ? request.max_frames
-                          : source.expected();
-  const int sheet_every = std::max(1, planned / kSheetTiles);
+  const int planned = PlannedFrames(request, source);
   const double fps = request.fps > 0.0 ? request.fps : source.fps();
+  Pictures pictures(request, fps, planned);
+  MouthFigure mouth_figure(request, planned);
+  ProgressLine progress(request.progress);
+  std::vector<double> track_ms;
+  std::string read_error;
   cv::Mat frame;  // One for the whole input: Read decodes into it again.
   while (request.max_frames == 0 || report.frames < request.max_frames) {
     double decode = 0.0;
     if (!source.Read(&frame, &read_error, &decode)) break;
     report.decode_ms += decode;
     report.stages.AddDecode(decode);
-    if (report.frames == 0) size = frame.size();
     const FrameResult r = pipeline->Track(frame);
     if (r.status == FrameStatus::kBadFrame) {
       return Failed(report, kInputBad, source.name() + ": frame " + std::to_string(r.frame) + ": " + r.error);
@@ -224,112 +378,23 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     ++report.frames;
     if (request.restart_every > 0 && report.frames % request.restart_every == 0) pipeline->Restart();
     track_ms.push_back(r.timings.total_ms);
-    report.tracking_ms += r.timings.total_ms;
-    report.stages.Add(r);
-    report.tracked += r.has_pose();
-    report.head_losses += r.head_lost;
-    report.detections += r.status == FrameStatus::kPlaced;
-    report.drift_checks += r.drift_checked;
-    report.replacements += r.replaced;
-    if (r.status == FrameStatus::kPlaced) report.template_points = r.template_points;
-
-    TrackingRow row;
-    row.frame = report.frames;
-    row.timestamp_s = (report.frames - 1) / fps;
-    row.confidence = r.confidence;
-    row.success = r.has_pose();
-    row.pose = r.pose;
-    for (int index : au_index) row.aus.push_back(pipeline->animation()[index]);
-    if (r.has_pose()) SetCameraPose(PinholeFor(pipeline->camera(), frame.size()), &row);
+    Count(r, &report);
+    const TrackingRow row = RowOf(*pipeline, r, report.frames, fps, au_index, request.points, frame.size());
     if (r.focal_updated) {
       progress.Interrupt();
       std::fprintf(stderr, "%s: frame %d: %s\n", source.name().c_str(), r.frame,
                    pipeline->focal_estimate().Describe().c_str());
     }
-    if (r.has_pose()) ProjectPoints(*pipeline, r.pose, request.points, &row.points_px);
     csv.Write(row);
-    if (!request.mouth_figure.empty()) {
-      TrackingRow mouth_row = row;
-      mouth_row.aus.clear();
-      for (int k : mouth_columns) mouth_row.aus.push_back(k < static_cast<int>(row.aus.size()) ? row.aus[k] : 0.0);
-      mouth_rows.push_back(mouth_row);
-      constexpr int kMouthTiles = 10;
-      const int every = std::max(1, planned / kMouthTiles);
-      if (r.has_pose() && (report.frames - 1) % every == every / 2 && static_cast<int>(mouths.size()) < kMouthTiles) {
-        const cv::Mat image = pipeline->NeutralMouthImage();
-        if (!image.empty()) mouths.emplace_back(report.frames, image.clone());
-      }
-    }
-
-    const bool sheet_frame = !request.contact_sheet.empty() && (report.frames - 1) % sheet_every == sheet_every / 2 &&
-                             static_cast<int>(sheet.size()) < kSheetTiles;
-    if (!request.overlay.empty() || sheet_frame) {
-      // One drawing serves the overlay video and the contact sheet; frames
-      // of another size than the first are skipped (the tracker restarts).
-      cv::Mat canvas = ToBgr8(frame);
-      if (canvas.size() == size) {
-        DrawOverlay(*pipeline, r, row, request.points == TrackRequest::Points::kLandmarks, &canvas);
-        if (sheet_frame) {
-          cv::Mat tile;
-          cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size.height / size.width)), 0, 0, cv::INTER_AREA);
-          sheet.push_back(tile);
-        }
-        if (!request.overlay.empty()) {
-          if (!overlay.isOpened()) {
-            const bool avi = std::filesystem::path(request.overlay).extension() == ".avi";
-            const int fourcc =
-                avi ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-            if (!overlay.open(overlay_temp, fourcc, fps, size)) {
-              return Failed(report, kInputBad, request.overlay + ": cannot open the overlay video for writing");
-            }
-          }
-          overlay.write(canvas);
-        }
-      }
-    }
+    mouth_figure.Add(*pipeline, r, row);
+    if (!pictures.Add(frame, *pipeline, r, row, &error)) return Failed(report, kInputBad, error);
     progress.Update(report.frames, planned, report.tracked);
   }
-  if (overlay.isOpened()) {
-    overlay.release();
-    if (!RenameIntoPlace(overlay_temp, request.overlay, &error)) return Failed(report, kInputBad, error);
-    overlay_guard.path.clear();
-  }
-  if (!sheet.empty() && !WriteContactSheet(sheet, request.contact_sheet, &error)) {
+  if (!pictures.Finish(&error) || !mouth_figure.Write(source.name(), &error)) {
     return Failed(report, kInputBad, error);
   }
-  if (!request.mouth_figure.empty() && !mouth_rows.empty()) {
-    const cv::Mat figure = PlotMouthUnits(source.name() + ": mouth units, and the mouth rectified without them",
-                                          mouth_rows, mouth_units, mouths);
-    const std::string temp = TempPathFor(request.mouth_figure);
-    bool written = false;
-    try {
-      written = cv::imwrite(temp, figure);
-    } catch (const cv::Exception&) {
-      written = false;
-    }
-    if (!written || !RenameIntoPlace(temp, request.mouth_figure, &error)) {
-      std::remove(temp.c_str());
-      return Failed(report, kInputBad, request.mouth_figure + ": cannot write the mouth figure");
-    }
-  }
-  if (!read_error.empty()) return Failed(report, kInputBad, read_error);
-  if (report.frames == 0) {
-    return Failed(report, kInputBad, source.name() + ": no frame could be read (empty or corrupt input)");
-  }
-  if (!csv.Close(&error)) return Failed(report, kInputBad, error);
-  report.csv_written = true;
   report.median_ms = ComputeStats(track_ms).median;
-  if (source.expected() > 0 && report.frames < source.expected() - 1 && request.max_frames == 0) {
-    return Failed(report, kInputBad,
-                  source.name() + ": the video ended after " + std::to_string(report.frames) + " of its " +
-                      std::to_string(source.expected()) +
-                      " frames (truncated or corrupt); the CSV holds the frames read");
-  }
-  report.camera = pipeline->camera().Describe();
-  if (pipeline->camera().pinhole() && pipeline->estimates_focal())
-    report.camera += "; " + pipeline->focal_estimate().Describe();
-  if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
-  return report;
+  return Conclude(*pipeline, request, source, read_error, &csv, report);
 }
 
 std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {
