@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: track_video MODEL.wfm VIDEO [MAX_FRAMES]\n");
     return 2;
   }
-  // The model outlives the pipeline: the pipeline keeps a reference to it.
+  // The pipeline keeps its own copy of the model.
   facetrack::CandideModel model;
   std::string error;
   if (!facetrack::LoadWfm(argv[1], &model, &error)) {

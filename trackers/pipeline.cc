@@ -84,7 +84,10 @@ bool PipelineOptions::Check(std::string* error) const {
              .ok();
 }
 
-Pipeline::Pipeline(const CandideModel& model, const PipelineOptions& options) : model_(&model), options_(options) {
+Pipeline::Pipeline(std::shared_ptr<const CandideModel> shared_model, const PipelineOptions& options)
+    : model_(std::move(shared_model)), options_(options) {
+  CHECK(model_ != nullptr);
+  const CandideModel& model = *model_;
   mouth_shape_unit_ = model.FindShapeUnit("mouth_vertical_position");
   shape_params_ = Eigen::VectorXd::Zero(model.shape_units.size());
   animation_params_ = Eigen::VectorXd::Zero(model.animation_units.size());

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -120,11 +121,13 @@ struct FrameResult {
 // per-frame state.
 class Pipeline {
  public:
-  // The model is the caller's and must outlive the pipeline, which keeps a
-  // pointer to it (one model may serve many pipelines). A Pipeline can be
-  // moved (into a container, out of a function), not copied: a copy would
-  // share its image buffers (cv::Mat) with the original.
-  Pipeline(const CandideModel& model, const PipelineOptions& options);
+  // The pipeline keeps a copy of the model (a few tens of kilobytes), or
+  // shares the one given as a shared_ptr (many pipelines, one model). A
+  // Pipeline can be moved (into a container, out of a function), not copied:
+  // a copy would share its image buffers (cv::Mat) with the original.
+  Pipeline(const CandideModel& model, const PipelineOptions& options)
+      : Pipeline(std::make_shared<const CandideModel>(model), options) {}
+  Pipeline(std::shared_ptr<const CandideModel> model, const PipelineOptions& options);
   Pipeline(Pipeline&&) = default;
   Pipeline& operator=(Pipeline&&) = default;
   Pipeline(const Pipeline&) = delete;
@@ -226,7 +229,7 @@ class Pipeline {
   cv::Rect SmoothRegion(const cv::Rect& face) const;
   void ResetFlowPoints(const Pose& pose);
 
-  const CandideModel* model_;  // Not owned: the caller's, alive as long as the pipeline.
+  std::shared_ptr<const CandideModel> model_;  // Never null.
   PipelineOptions options_;
   FaceInitializer initializer_;
   int mouth_shape_unit_ = -1;

@@ -698,6 +698,26 @@ TEST_CASE("A Pipeline moved goes on tracking from where it was", "[trackers][pip
   CHECK(pipelines[0].Track(frame).status == facetrack::FrameStatus::kPlaced);
 }
 
+TEST_CASE("A Pipeline keeps its own model, or shares one: the caller's copy may go", "[trackers][pipeline]") {
+  const cv::Mat frame = facetrack::test::RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0));
+  std::string error;
+  std::vector<facetrack::Pipeline> pipelines;
+  {
+    const facetrack::CandideModel model = Candide();  // Gone at the end of the block.
+    pipelines.emplace_back(model, facetrack::test::WeakOptions());
+    auto shared = std::make_shared<const facetrack::CandideModel>(Candide());
+    pipelines.emplace_back(shared, facetrack::test::WeakOptions());
+    pipelines.emplace_back(shared, facetrack::test::WeakOptions());
+    CHECK(&pipelines[1].model() == &pipelines[2].model());
+  }
+  for (facetrack::Pipeline& p : pipelines) {
+    REQUIRE(p.Init(&error));
+    CHECK(p.Track(frame).status == facetrack::FrameStatus::kPlaced);
+    CHECK(p.Track(frame).status == facetrack::FrameStatus::kTracked);
+    CHECK(p.model().NumVertices() == 113);
+  }
+}
+
 TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]") {
   std::string error;
   facetrack::PipelineOptions options = facetrack::test::WeakOptions();
