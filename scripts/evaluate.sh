@@ -5,6 +5,7 @@
 #   scripts/evaluate.sh full                      # as a user would: no intrinsics given
 #   scripts/evaluate.sh full_k --true_camera      # each sequence's own camera given (<name>.camera.txt)
 #   scripts/evaluate.sh no_flow --optical_flow=false
+#   SYNTH_SIZE=1280x720 scripts/evaluate.sh hd_truth --start_csv=build/synth_1280x720   # the set at HD
 # Results: build/runs/NAME/ (CSVs, errors.md, errors.csv, plots/; the batch's
 # summary.csv and logs). Uses every core: facetrack-track's batch mode.
 set -euo pipefail
@@ -17,12 +18,15 @@ for a in "$@"; do
   if [ "$a" = --true_camera ]; then true_camera=1; else flags+=("$a"); fi
 done
 bin=build/bin
-synth=build/synth
+# SYNTH_SIZE=WxH renders the same set in frames of that size (facetrack-synth --size), in build/synth_WxH.
+synth=build/synth${SYNTH_SIZE:+_$SYNTH_SIZE}
+synth_flags=${SYNTH_SIZE:+--size=$SYNTH_SIZE}
 # The set is rendered again when its list of sequences changes.
-stamp=$("$bin/facetrack-synth" --list | md5sum | cut -d' ' -f1)
+stamp=$( ("$bin/facetrack-synth" --list; if [ -n "$synth_flags" ]; then echo "$synth_flags"; fi) | md5sum | cut -d' ' -f1)
 if [ "$(cat "$synth/.complete" 2>/dev/null)" != "$stamp" ]; then
   rm -rf "$synth"
-  "$bin/facetrack-synth" --out_dir="$synth" --contact_sheet="$synth/contact_sheet.jpg"
+  # shellcheck disable=SC2086  # empty or one flag
+  "$bin/facetrack-synth" --out_dir="$synth" --contact_sheet="$synth/contact_sheet.jpg" $synth_flags
   echo "$stamp" > "$synth/.complete"
 fi
 out=build/runs/$name

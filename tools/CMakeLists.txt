@@ -12,7 +12,7 @@ add_library(facetrack_tools_common STATIC
   common/csv.h common/csv.cc
   common/landmarks_io.h common/landmarks_io.cc
   common/frame_source.h common/frame_source.cc)
-target_link_libraries(facetrack_tools_common PUBLIC facetrack::core opencv_imgproc opencv_imgcodecs opencv_videoio
+target_link_libraries(facetrack_tools_common PUBLIC facetrack::core facetrack::trackers opencv_imgproc opencv_imgcodecs opencv_videoio
                                              gflags Threads::Threads)
 target_compile_definitions(facetrack_tools_common PRIVATE
   FACETRACK_DEFAULT_DATA_DIR="${FACETRACK_DEFAULT_DATA_DIR}" FACETRACK_VERSION="${PROJECT_VERSION}")

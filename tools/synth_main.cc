@@ -46,6 +46,9 @@ DEFINE_double(focal_px, -1.0,
 DEFINE_double(noise, -1.0, "Override the sensor noise, grey levels (< 0: as specified).");
 DEFINE_int32(blur_samples, 0, "Override the motion-blur sub-frames (0: as specified; 1: no blur).");
 DEFINE_double(scale, 0.0, "Override the head's base scale, pixels per model unit (0: as specified).");
+DEFINE_string(size, "",
+              "Render the set in frames of this size (WxH, e.g. 1280x720): the same scenes scaled to fit and centred, "
+              "as a camera of more pixels sees them (empty: as specified, 640x480).");
 DEFINE_int64(seed, -1, "Override the random seed (noise, occluder grain); < 0: each sequence's own.");
 DEFINE_bool(full_identity, false,
             "Render the head with every shape unit fitted to the photo. Default: only the mouth's vertical position, "
@@ -97,6 +100,14 @@ int main(int argc, char** argv) {
   }
   if (FLAGS_frames < 0 || FLAGS_frames > 100000) return Fail(kExitBadFlags, "--frames must be in 0..100000");
 
+  cv::Size size;
+  if (!FLAGS_size.empty()) {
+    char x = 0, rest = 0;
+    if (std::sscanf(FLAGS_size.c_str(), "%d%c%d%c", &size.width, &x, &size.height, &rest) != 3 || x != 'x' ||
+        size.width < 64 || size.height < 48 || size.width > 8192 || size.height > 8192) {
+      return Fail(kExitBadFlags, "--size=" + FLAGS_size + ": not a frame size WxH between 64x48 and 8192x8192");
+    }
+  }
   std::vector<facetrack::SequenceSpec> specs;
   for (facetrack::SequenceSpec s : facetrack::StandardSet()) {
     if (!FLAGS_only.empty() && s.name.find(FLAGS_only) == std::string::npos) continue;
@@ -106,6 +117,7 @@ int main(int argc, char** argv) {
     if (FLAGS_blur_samples > 0) s.blur_samples = FLAGS_blur_samples;
     if (FLAGS_seed >= 0) s.seed = static_cast<uint64_t>(FLAGS_seed);
     if (FLAGS_scale > 0.0) s.pose[facetrack::Pose::kScale].base = FLAGS_scale;
+    if (size.area() > 0) s = facetrack::ScaledTo(s, size.width, size.height);
     specs.push_back(s);
   }
   if (FLAGS_list) {

@@ -14,6 +14,8 @@ namespace facetrack {
 bool HeadTemplateOptions::Check(std::string* error) const {
   return OptionCheck("template", error)
       .InRange("grid_step_px", grid_step_px, 1, 200)
+      .AtLeast("min_grid_step", min_grid_step, 0.0)
+      .Below("min_grid_step", min_grid_step, 0.5)
       .AtLeast("inset", inset, 0.0)
       .Below("inset", inset, 0.5)
       .ok();
@@ -26,8 +28,9 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
   CHECK_EQ(image.type(), CV_32FC1);
   CHECK(deformable_weight >= 0.0 && deformable_weight <= 1.0) << deformable_weight;
   const FrontalRaster raster(shape, triangles);
-  // eq. 37, 38: the grid over the frontal view, its step grid_step_px at the pose's scale.
-  const double step = options.grid_step_px / pose.scale();
+  // eq. 37, 38: the grid over the frontal view, its step grid_step_px at the
+  // pose's scale, and min_grid_step at the least.
+  const double step = std::max(options.grid_step_px / pose.scale(), options.min_grid_step);
   const Eigen::Vector2d lo = raster.min_xy(), hi = raster.max_xy();
   const int cols = std::max(1, static_cast<int>((hi.x() - lo.x()) / step));
   const int rows = std::max(1, static_cast<int>((hi.y() - lo.y()) / step));

@@ -25,6 +25,11 @@ struct HeadTemplate {
 
 struct HeadTemplateOptions {
   int grid_step_px = 8;       // Grid spacing at the initial scale, pixels. > 0. 8 gives ~400 points on a 160 px face.
+  // The least spacing in model units, whatever the face's size in pixels:
+  // it caps the point count (about 460 on a face; the fit's cost goes with
+  // it), reached where grid_step_px is finer: above a scale of 133 px per
+  // model unit (a face 163 px wide). 0: no cap. >= 0.
+  double min_grid_step = 0.06;
   double inset = 0.06;        // Points this close (model units) to the model's outline are left out: background. >= 0.
   bool Check(std::string* error) const;
 };

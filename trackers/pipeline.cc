@@ -12,6 +12,7 @@
 #include <facetrack/core/image_sampling.h>
 #include <facetrack/core/landmarks.h>
 #include <facetrack/core/option_check.h>
+#include <facetrack/trackers/grey_frame.h>
 
 namespace facetrack {
 namespace {
@@ -21,32 +22,12 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMaxFlowTurnRad = 0.5;          // 29 degrees: more than any head turns in one frame.
 constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
 constexpr int kFocalTrackWindowPx = 13;          // The focal tracks' Lucas-Kanade window, started at a guess.
+constexpr double kModelFaceWidth = 1.22;         // Model units across the face (docs/conventions.md).
+// Frames up to this many pixels are converted to grey whole; larger ones
+// only around the face, where the stages read.
+constexpr int kWholeFramePixels = 640 * 480;
 
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-// Any supported frame as 8-bit grey.
-// The frame as 8-bit grey, in *buffer unless it is one already (a buffer of
-// the right size is reused, not allocated).
-// Why Track() cannot take a frame; empty when it can.
-std::string FrameProblem(const cv::Mat& frame) {
-  if (frame.empty()) return "the frame is empty";
-  if (frame.depth() != CV_8U && frame.depth() != CV_16U) {
-    return "the frame is not 8-bit or 16-bit (OpenCV depth " + std::to_string(frame.depth()) + ")";
-  }
-  if (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4) {
-    return "the frame has " + std::to_string(frame.channels()) + " channels, not 1, 3 or 4";
-  }
-  return "";
-}
-
-// A frame FrameProblem() accepts, as 8-bit grey.
-cv::Mat ToGray8(const cv::Mat& frame, cv::Mat* buffer) {
-  cv::Mat eight = frame;
-  if (frame.depth() == CV_16U) frame.convertTo(eight, CV_8U, 1.0 / 257.0);
-  if (eight.channels() == 1) return eight;
-  cv::cvtColor(eight, *buffer, eight.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-  return *buffer;
-}
 
 // The box of the projected model, for the re-detection's region of interest.
 cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, const Camera& camera) {
@@ -60,6 +41,35 @@ cv::Rect ProjectedBox(const Eigen::Matrix3Xd& shape, const Pose& pose, const Cam
     y1 = std::max(y1, p.y());
   }
   return cv::Rect(cv::Point(cvFloor(x0), cvFloor(y0)), cv::Point(cvCeil(x1), cvCeil(y1)));
+}
+
+// A placement found at one scale, as the same placement at another: the
+// pose, the face box, the eyes and the landmarks (frame pixels in between).
+FaceInitialization Rescaled(FaceInitialization found, const ImageScale& from, const ImageScale& to) {
+  if (from.factor == to.factor) return found;
+  found.pose = to.FromFrame(from.ToFrame(found.pose));
+  found.face = to.FromFrame(from.ToFrame(found.face));
+  auto point = [&](const Eigen::Vector2d& p) { return to.FromFrame(from.ToFrame(p)); };
+  const Eigen::Vector2d r = point({found.right_eye.x, found.right_eye.y});
+  const Eigen::Vector2d l = point({found.left_eye.x, found.left_eye.y});
+  found.right_eye = cv::Point2d(r.x(), r.y());
+  found.left_eye = cv::Point2d(l.x(), l.y());
+  for (Eigen::Vector2d& p : found.landmarks) p = point(p);
+  return found;
+}
+
+// The focal estimate's key frames and result from one scale to another.
+void Rescale(const ImageScale& from, const ImageScale& to, std::vector<FocalKeyFrame>* key_frames) {
+  for (FocalKeyFrame& key : *key_frames) {
+    key.pose = to.FromFrame(from.ToFrame(key.pose));
+    for (Eigen::Vector2d& p : key.observed_px) p = to.FromFrame(from.ToFrame(p));
+  }
+}
+FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
+  estimate.fx *= scale.factor;
+  estimate.rms_px *= scale.factor;
+  for (Pose& p : estimate.poses) p = scale.ToFrame(p);
+  return estimate;
 }
 
 }  // namespace
@@ -81,6 +91,11 @@ bool PipelineOptions::Check(std::string* error) const {
              .AtLeast("drift_checks", drift_checks, 1)
              .Above("max_drift_eye_distances", max_drift_eye_distances, 0.0)
              .InRange("drift_check_confidence", drift_check_confidence, 0.0, 1.0)
+             .That(working_face_px == 0 || working_face_px >= 48,
+                   "working_face_px must be 0 (never reduced) or >= 48, got " + std::to_string(working_face_px))
+             .That(max_detection_width_px == 0 || max_detection_width_px >= 320,
+                   "max_detection_width_px must be 0 (never reduced) or >= 320, got " +
+                       std::to_string(max_detection_width_px))
              .ok();
 }
 
@@ -135,12 +150,13 @@ void Pipeline::ResetFlowPoints(const Pose& pose) {
   }
 }
 
-Pipeline::FlowGain Pipeline::FlowBrightnessGain(const cv::Mat& gray) const {
+Pipeline::FlowGain Pipeline::FlowBrightnessGain() {
   FlowGain gain;
-  const cv::Rect roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
+  const cv::Rect roi = last_face_ & cv::Rect(0, 0, frame_size_.width, frame_size_.height);
   if (!tracking_ || roi.area() < 64 || !(flow_reference_std_ > 0.0)) return gain;
+  ConvertRegion(roi);
   cv::Scalar mean, stddev;
-  cv::meanStdDev(gray(roi), mean, stddev);
+  cv::meanStdDev(work_gray_(roi), mean, stddev);
   if (!(stddev[0] > 1.0)) return gain;
   gain.alpha = flow_reference_std_ / stddev[0];
   gain.beta = flow_reference_mean_ - gain.alpha * mean[0];
@@ -176,8 +192,9 @@ cv::Rect Pipeline::PlaceFlowRegion(const cv::Rect& face, const cv::Size& size) c
                   place(face.y + face.height / 2, size.height, frame_size_.height), size.width, size.height);
 }
 
-void Pipeline::BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain) {
-  cv::Mat image = gray(region);
+void Pipeline::BuildFlowPyramid(const cv::Rect& region, const FlowGain& gain) {
+  ConvertRegion(region);
+  cv::Mat image = work_gray_(region);
   if (gain.apply) {
     image.convertTo(flow_matched_, CV_8U, gain.alpha, gain.beta);
     image = flow_matched_;
@@ -190,44 +207,105 @@ void Pipeline::BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, con
   flow_region_ = region;
 }
 
-void Pipeline::BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain) {
-  BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, FlowRegionSize(last_face_, cv::Size())), gain);
+void Pipeline::BuildFlowPyramidForFace(const FlowGain& gain) {
+  BuildFlowPyramid(PlaceFlowRegion(last_face_, FlowRegionSize(last_face_, cv::Size())), gain);
 }
 
-bool Pipeline::Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
+std::optional<FaceInitialization> Pipeline::Detect(FrameResult* result) {
   const auto t0 = Clock::now();
+  ImageScale reduced;
+  const cv::Mat gray = DetectionGray(&reduced);
+  const Camera camera = reduced.FromFrame(input_camera_);
   // Around where the face was last seen (or, after an every-size try that
   // found one, around that face), twice its size, at about its size; the
-  // failed tries since decide how thorough (FaceInitializerOptions).
+  // failed tries since decide how thorough (FaceInitializerOptions). In the
+  // detector's pixels.
   const bool seen_before = !seen_face_.empty();
-  const cv::Rect around = seen_before ? seen_face_ : last_face_;
+  const cv::Rect around = seen_before ? seen_face_ : reduced.FromFrame(scale_.ToFrame(last_face_));
   cv::Rect roi;
   double expected_face_px = 0.0;
   if (!around.empty()) {
     roi = cv::Rect(around.x - around.width / 2, around.y - around.height / 2, around.width * 2, around.height * 2);
-    expected_face_px = seen_before ? seen_face_.width : face_box_per_scale_ * pose_.scale();
+    expected_face_px = seen_before ? seen_face_.width
+                                   : face_box_per_scale_ * pose_.scale() * scale_.factor / reduced.factor;
   }
-  const std::optional<FaceInitialization> found =
-      start_pose_ ? initializer_.PlaceAt(gray, camera_, *start_pose_)
-                  : initializer_.Place(gray, *model_, camera_, roi, expected_face_px, failed_detections_, &seen_face_,
+  std::optional<FaceInitialization> found =
+      start_pose_ ? initializer_.PlaceAt(gray, camera, reduced.FromFrame(*start_pose_))
+                  : initializer_.Place(gray, *model_, camera, roi, expected_face_px, failed_detections_, &seen_face_,
                                        seen_before);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
     ++failed_detections_;
-    return false;
+    return std::nullopt;
   }
   failed_detections_ = 0;
   seen_face_ = cv::Rect();
   // For a later re-detection's size (a given start has no box: kept as it was).
   if (!start_pose_) face_box_per_scale_ = found->face.width / found->pose.scale();
   start_pose_.reset();
-  const bool placed = AdoptPlacement(*found, gray, smooth, result);
-  if (placed) result->status = FrameStatus::kPlaced;
-  return placed;
+  return Rescaled(*found, reduced, ImageScale());
 }
 
-bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth,
-                              FrameResult* result) {
+cv::Mat Pipeline::DetectionGray(ImageScale* reduced) {
+  const int width = options_.max_detection_width_px;
+  reduced->factor = width > 0 ? std::max(1, input_size_.width / width) : 1;  // A whole factor.
+  const cv::Mat gray = ToGray8(input_, &input_gray_);
+  if (!reduced->reduces()) return gray;
+  cv::resize(gray(reduced->ToFrame(cv::Rect(cv::Point(), reduced->Reduced(input_size_)))), detection_gray_,
+             reduced->Reduced(input_size_), 0, 0, cv::INTER_AREA);
+  return detection_gray_;
+}
+
+double Pipeline::ScaleFor(const Pose& frame_pose) const {
+  if (options_.working_face_px == 0) return 1.0;
+  // The half step nearest the face's width over working_face_px; never
+  // below 64 pixels a side.
+  const double wanted = std::round(2.0 * kModelFaceWidth * frame_pose.scale() / options_.working_face_px) / 2.0;
+  const double most = std::max(1.0, std::floor(std::min(input_size_.width, input_size_.height) / 64.0));
+  return std::clamp(wanted, 1.0, most);
+}
+
+void Pipeline::SetScale(double factor) {
+  const ImageScale next{factor};
+  if (next.factor == scale_.factor) return;
+  Rescale(scale_, next, &focal_key_frames_);
+  scale_ = next;
+  frame_size_ = scale_.Reduced(input_size_);
+  camera_ = scale_.FromFrame(input_camera_);
+  converted_ = cv::Rect();
+}
+
+void Pipeline::ConvertRegion(const cv::Rect& region) {
+  const cv::Rect whole(0, 0, frame_size_.width, frame_size_.height);
+  // A small frame whole: it costs little, and its stages read it as before.
+  const cv::Rect wanted = input_.total() <= static_cast<size_t>(kWholeFramePixels) ? whole : region & whole;
+  if ((wanted & converted_) == wanted) return;
+  if (!scale_.reduces() && wanted == whole) {
+    work_gray_ = ToGray8(input_, &gray_);
+    converted_ = whole;
+    return;
+  }
+  // Sampled between the frame's pixels (a half factor), a region's edge is
+  // not as the whole frame's would be: two pixels more on each side, on the
+  // grain, so that what the stages read is.
+  const int pad = scale_.whole() ? 0 : 2;
+  const cv::Rect grown(wanted.x - pad, wanted.y - pad, wanted.width + 2 * pad, wanted.height + 2 * pad);
+  const cv::Rect todo = scale_.OnGrain(grown | converted_, whole);
+  converted_ = todo;
+  gray_.create(frame_size_, CV_8UC1);  // Kept when it has the size: what lies outside todo is not read.
+  const cv::Mat grey = ToGray8(input_(scale_.ToFrame(todo)), &roi_gray_);
+  cv::Mat target = gray_(todo);
+  if (!scale_.reduces()) {
+    grey.copyTo(target);
+  } else {
+    // Whole factors average each block (cv::INTER_AREA is quick for them);
+    // half factors sample (INTER_AREA's general case costs five times more).
+    cv::resize(grey, target, todo.size(), 0, 0, scale_.whole() ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
+  work_gray_ = gray_;
+}
+
+bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* result) {
   // The landmarks' identity, or eq. 18's mouth unit alone.
   if (found.shape.size() == shape_params_.size()) {
     shape_params_ = found.shape;
@@ -239,7 +317,8 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gr
   shape_ = model_->Deform(shape_params_, animation_params_);
   pose_ = found.pose;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
-  Smooth(gray, SmoothRegion(last_face_));  // What the new models sample.
+  Smooth(SmoothRegion(last_face_));  // What the new models sample.
+  const cv::Mat& smooth = smooth_;
   template_ = ExtractHeadTemplate(smooth, shape_, model_->triangles, pose_, camera_, options_.templ.grid, deformable_,
                                   options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
@@ -255,11 +334,12 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, const cv::Mat& gr
   flow_outliers_.assign(model_->NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
-  const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, gray.cols, gray.rows);
+  const cv::Rect face_roi = last_face_ & cv::Rect(0, 0, frame_size_.width, frame_size_.height);
   flow_reference_mean_ = flow_reference_std_ = 0.0;
   if (face_roi.area() >= 64) {
+    ConvertRegion(face_roi);
     cv::Scalar mean, stddev;
-    cv::meanStdDev(gray(face_roi), mean, stddev);
+    cv::meanStdDev(work_gray_(face_roi), mean, stddev);
     flow_reference_mean_ = mean[0];
     flow_reference_std_ = stddev[0];
   }
@@ -332,20 +412,21 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (static_cast<int>(key.points.size()) < options_.focal.min_points) return;
   focal_key_frames_.push_back(std::move(key));
   const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, camera_, frame_size_.width, options_.focal);
-  if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = estimate;  // A solved one is kept.
+  if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = InFrame(estimate, scale_);  // A solved one is kept.
   if (!estimate.trusted) return;
   // The focal length from now on; this frame (the last key frame) at its
   // pose in the solution, the key frames at theirs for the next estimate.
   const double aspect = camera_.fy / camera_.fx;
   camera_.fx = estimate.fx;
   camera_.fy = estimate.fx * aspect;
+  input_camera_ = scale_.ToFrame(camera_);
   for (size_t k = 0; k < focal_key_frames_.size(); ++k) focal_key_frames_[k].pose = estimate.poses[k];
   pose_ = estimate.poses.back();
   result->pose = pose_;
   result->focal_updated = true;
 }
 
-void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result) {
+void Pipeline::CheckDrift(FrameResult* result) {
   if (result->confidence < options_.drift_check_confidence) {
     frames_to_drift_check_ = std::min(frames_to_drift_check_, options_.drift_check_soon);
   }
@@ -354,15 +435,16 @@ void Pipeline::CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResul
   const auto t0 = Clock::now();
   const std::vector<Eigen::Vector2d> mesh =
       ProjectIbug68(shape_, model_->triangles, PoseCamera<double>(pose_.data(), camera_));
-  const std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(gray, mesh);
+  ConvertRegion(SmoothRegion(last_face_));  // Where the predictor reads.
+  const std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(work_gray_, mesh);
   result->drift_checked = true;
   result->drift = LandmarkDisagreement(mesh, seen);
   drift_strikes_ = result->drift > options_.max_drift_eye_distances ? drift_strikes_ + 1 : 0;
   if (drift_strikes_ >= options_.drift_checks) {
     // Placed again on this frame's points, from the tracked pose.
     if (const std::optional<FaceInitialization> found =
-            initializer_.PlaceOnPoints(gray, *model_, camera_, seen, last_face_, &pose_)) {
-      result->replaced = AdoptPlacement(*found, gray, smooth, result);
+            initializer_.PlaceOnPoints(work_gray_, *model_, camera_, seen, last_face_, &pose_)) {
+      result->replaced = AdoptPlacement(*found, result);
       result->head_lost = !result->replaced;
       if (!result->replaced) result->status = FrameStatus::kNoPose;
     }
@@ -396,25 +478,29 @@ void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   shape_ = model_->Deform(shape_params_, animation_params_);
 }
 
-void Pipeline::Smooth(const cv::Mat& gray, const cv::Rect& region) {
-  if (smooth_.size() != gray.size()) {
-    gray_float_.create(gray.size(), CV_32F);
-    smooth_.create(gray.size(), CV_32F);
+void Pipeline::Smooth(const cv::Rect& region) {
+  if (smooth_.size() != frame_size_) {
+    gray_float_.create(frame_size_, CV_32F);
+    smooth_.create(frame_size_, CV_32F);
     smooth_.setTo(0.0f);
   }
-  // The float copy reaches past the region by the blur's radius, so that the
-  // region's blur is the whole frame's blur there (the filter reads the
-  // pixels around a sub-image as its border).
-  const int radius = static_cast<int>(std::ceil(4.0 * options_.smooth_sigma_px)) + 1;
-  const cv::Rect whole(0, 0, gray.cols, gray.rows);
-  const cv::Rect padded =
-      cv::Rect(region.x - radius, region.y - radius, region.width + 2 * radius, region.height + 2 * radius) & whole;
-  gray(padded).convertTo(gray_float_(padded), CV_32F);
+  const cv::Rect padded = PaddedForSmoothing(region);
+  ConvertRegion(padded);
+  work_gray_(padded).convertTo(gray_float_(padded), CV_32F);
   if (options_.smooth_sigma_px > 0.0) {
     cv::GaussianBlur(gray_float_(region), smooth_(region), cv::Size(0, 0), options_.smooth_sigma_px);
   } else {
     gray_float_(region).copyTo(smooth_(region));
   }
+}
+
+cv::Rect Pipeline::PaddedForSmoothing(const cv::Rect& region) const {
+  // The float copy reaches past the region by the blur's radius, so that the
+  // region's blur is the whole frame's blur there (the filter reads the
+  // pixels around a sub-image as its border).
+  const int radius = static_cast<int>(std::ceil(4.0 * options_.smooth_sigma_px)) + 1;
+  const cv::Rect whole(0, 0, frame_size_.width, frame_size_.height);
+  return cv::Rect(region.x - radius, region.y - radius, region.width + 2 * radius, region.height + 2 * radius) & whole;
 }
 
 cv::Rect Pipeline::SmoothRegion(const cv::Rect& face) const {
@@ -432,28 +518,33 @@ void Pipeline::StartOver(const cv::Size& size) {
   last_face_ = cv::Rect();
   seen_face_ = cv::Rect();
   failed_detections_ = 0;
+  input_size_ = size;
+  input_camera_ = options_.camera.Resolve(size.width, size.height);
+  scale_ = ImageScale();
   frame_size_ = size;
-  camera_ = options_.camera.Resolve(frame_size_.width, frame_size_.height);
+  camera_ = input_camera_;
+  converted_ = cv::Rect();
   estimating_focal_ =
       options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_optical_flow;
   focal_key_frames_.clear();
   focal_estimate_ = FocalEstimate();
 }
 
-bool Pipeline::PrepareFrame(const cv::Mat& gray, FlowGain* gain) {
+bool Pipeline::CanTrack() const { return tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty()); }
+
+void Pipeline::PrepareFrame(FlowGain* gain) {
   // The smoothed float frame the template and the feature trackers sample,
   // made anew only around the face, where they sample: while tracking,
-  // around the last face; when not, by Initialize() around the face it places.
-  const bool can_track = tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty());
-  if (can_track) Smooth(gray, SmoothRegion(last_face_));
+  // around the last face; when not, by AdoptPlacement() around the face it
+  // places. The grey frame is converted once, where these read.
+  const cv::Rect flow_region = PlaceFlowRegion(last_face_, previous_flow_region_.size());
+  ConvertRegion(PaddedForSmoothing(SmoothRegion(last_face_)) | (options_.use_optical_flow ? flow_region : cv::Rect()));
+  Smooth(SmoothRegion(last_face_));
   // This frame's pyramid, built into the buffers of the frame before the
   // last: of a region around the face of the previous pyramid's size (the
   // two of a pair must be of one size), brought to the reference light.
-  *gain = options_.use_optical_flow ? FlowBrightnessGain(gray) : FlowGain();
-  if (can_track && options_.use_optical_flow) {
-    BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, previous_flow_region_.size()), *gain);
-  }
-  return can_track;
+  *gain = options_.use_optical_flow ? FlowBrightnessGain() : FlowGain();
+  if (options_.use_optical_flow) BuildFlowPyramid(flow_region, *gain);
 }
 
 Pose Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
@@ -541,8 +632,8 @@ void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, 
   flow_outliers_ = flow.outliers_next;
 }
 
-void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, const cv::Mat& gray,
-                      const FlowGain& gain, FrameResult* result) {
+void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, const FlowGain& gain,
+                      FrameResult* result) {
   result->status = refined.acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
   result->pose = pose_;
   result->confidence = !refined.acceptable     ? 0.0
@@ -553,17 +644,23 @@ void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, 
   // pyramid made anew at it.
   if (options_.use_optical_flow) {
     const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
-    if (next != flow_region_.size()) BuildFlowPyramid(gray, PlaceFlowRegion(last_face_, next), gain);
+    if (next != flow_region_.size()) BuildFlowPyramid(PlaceFlowRegion(last_face_, next), gain);
   }
   if (refined.acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(result);
 }
 
-void Pipeline::Reacquire(const cv::Mat& gray, FrameResult* result) {
+void Pipeline::Reacquire(FrameResult* result) {
+  const std::optional<FaceInitialization> found = Detect(result);
+  if (!found) return;
+  // The working scale for the face found, then the models at it.
+  SetScale(ScaleFor(found->pose));
+  if (!AdoptPlacement(Rescaled(*found, ImageScale(), scale_), result)) return;
+  result->status = FrameStatus::kPlaced;
   // The pyramid of a new placement: this frame as it is, the new reference light.
-  if (Initialize(gray, smooth_, result) && options_.use_optical_flow) BuildFlowPyramidForFace(gray, FlowGain());
+  if (options_.use_optical_flow) BuildFlowPyramidForFace(FlowGain());
 }
 
-void Pipeline::TrackHead(const cv::Mat& gray, const FlowGain& gain, FrameResult* result) {
+void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   const Pose previous = pose_;
   OpticalFlowResult flow;
   const Pose estimate = options_.use_optical_flow ? PreEstimate(&flow, result) : pose_;  // 1. (4.2.2)
@@ -571,15 +668,16 @@ void Pipeline::TrackHead(const cv::Mat& gray, const FlowGain& gain, FrameResult*
   result->motion_px = MeanMotionPx(estimate, previous);  // eq. 36
   const Refinement refined = Refine(estimate, result);   // 2. (4.2.3)
   Switch(refined, flow, result);                         // 3. (4.2.4)
+  result->motion_px *= scale_.factor;                    // Reported in the frame's pixels.
   if (!tracking_) {
-    Reacquire(gray, result);  // 6. Lost: the head searched for again in this same frame.
+    Reacquire(result);  // 6. Lost: the head searched for again in this same frame.
     return;
   }
-  Report(refined, flow, gray, gain, result);
+  Report(refined, flow, gain, result);
   // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
   if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, result);
   // 5. The landmarks' drift check.
-  if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(gray, smooth_, result);
+  if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(result);
 }
 
 FrameResult Pipeline::Track(const cv::Mat& frame) {
@@ -591,21 +689,26 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
     result.status = FrameStatus::kBadFrame;
     return result;
   }
-  if (frame.size() != frame_size_) StartOver(frame.size());
-  const auto t0 = Clock::now();
-  const cv::Mat gray = ToGray8(frame, &gray_);
-  FlowGain gain;
-  const bool can_track = PrepareFrame(gray, &gain);
-  result.timings.convert_ms = MsSince(t0);
-  if (can_track) {
-    TrackHead(gray, gain, &result);
+  if (frame.size() != input_size_) StartOver(frame.size());
+  input_ = frame;
+  converted_ = cv::Rect();
+  if (CanTrack()) {
+    const auto t0 = Clock::now();
+    FlowGain gain;
+    PrepareFrame(&gain);
+    result.timings.convert_ms = MsSince(t0);
+    TrackHead(gain, &result);
   } else {
-    Reacquire(gray, &result);
+    Reacquire(&result);
   }
   if (options_.use_optical_flow) {
     std::swap(previous_pyramid_, pyramid_);
     previous_flow_region_ = flow_region_;
   }
+  // The frame's pixels for the caller; the frame is not held past the call.
+  result.pose = scale_.ToFrame(result.pose);
+  input_ = cv::Mat();
+  work_gray_ = cv::Mat();
   result.timings.total_ms = MsSince(t_start);
   return result;
 }

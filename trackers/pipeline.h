@@ -10,6 +10,7 @@
 
 #include <facetrack/core/camera.h>
 #include <facetrack/core/candide_model.h>
+#include <facetrack/core/image_scale.h>
 #include <facetrack/core/pose.h>
 #include <facetrack/solvers/solve_options.h>
 #include <facetrack/trackers/eyebrow_tracker.h>
@@ -54,6 +55,20 @@ struct PipelineOptions {
   // size (core/camera.h): a pinhole by default, weak perspective for the
   // thesis's ablation rows. docs/camera.md.
   CameraOptions camera;
+  // The face width the per-frame stages work at, whatever the frame's size:
+  // where the placed face (1.22 model units times the pose's scale) is
+  // wider than 1.25 times this, the frame is reduced around the face
+  // (ImageScale) by the half step (1.5, 2, 2.5, ...) that brings the face
+  // nearest this width, chosen again at every placement. Every pixel option
+  // of the stages is then a pixel of the reduced frame; poses, the camera
+  // and every output stay in the frame's pixels. 0: never reduced. 0 or >= 48.
+  int working_face_px = 160;
+  // The detector (first placement and re-detection) works on the frame
+  // reduced by the whole factor that brings it to this width or just above
+  // (a 1920 px frame by 3, 1280 by 2), its result mapped back; min_face_px
+  // and the other detector sizes are then pixels of that reduced frame.
+  // 0: never reduced. 0 or >= 320.
+  int max_detection_width_px = 640;
   // A pinhole's focal length estimated from the video itself when none is
   // given (camera.fx == 0): from the key frames of the tracked head, once
   // they span enough rotation, and used when it is trusted. Off by default:
@@ -170,7 +185,9 @@ class Pipeline {
   const Eigen::VectorXd& animation() const { return animation_params_; }
   const CandideModel& model() const { return *model_; }
   // The camera of the poses (core/camera.h), valid once a frame was tracked.
-  const Camera& camera() const { return camera_; }
+  const Camera& camera() const { return input_camera_; }
+  // How the frame is reduced for the per-frame stages (working_face_px).
+  const ImageScale& working_scale() const { return scale_; }
   // The last focal estimate (not solved until the head has turned enough,
   // and none without a pinhole whose focal length is to be estimated).
   const FocalEstimate& focal_estimate() const { return focal_estimate_; }
@@ -185,10 +202,18 @@ class Pipeline {
     bool apply = false;  // False when the light is unchanged: no copy.
   };
   // Track()'s steps, in order.
-  void StartOver(const cv::Size& size);                    // A frame of a new size: nothing is tracked.
-  bool PrepareFrame(const cv::Mat& gray, FlowGain* gain);  // The smoothed frame and pyramid; false: not tracking.
-  void TrackHead(const cv::Mat& gray, const FlowGain& gain, FrameResult* result);  // 4.2.2-4.2.4, then 4.3.
-  void Reacquire(const cv::Mat& gray, FrameResult* result);  // 4.2.1: the head placed (again) in this frame.
+  void StartOver(const cv::Size& size);  // A frame of a new size: nothing is tracked.
+  bool CanTrack() const;                 // A head to follow from the last frame.
+  void PrepareFrame(FlowGain* gain);     // The grey and smoothed frame and the pyramid around the face.
+  void TrackHead(const FlowGain& gain, FrameResult* result);  // 4.2.2-4.2.4, then 4.3.
+  void Reacquire(FrameResult* result);  // 4.2.1: the head placed (again) in this frame.
+  // The working scale (PipelineOptions::working_face_px).
+  double ScaleFor(const Pose& frame_pose) const;  // The factor for a face placed at this pose of the frame.
+  void SetScale(double factor);                   // frame_size_ and camera_ for it.
+  // gray_ holding `region` (working pixels) of this frame, converted now
+  // where it was not yet in this frame; the whole frame where it is small.
+  void ConvertRegion(const cv::Rect& region);
+  cv::Mat DetectionGray(ImageScale* scale);  // The frame as the detector sees it, and how it is reduced.
   // TrackHead()'s steps.
   struct Refinement {
     Pose pose;
@@ -200,13 +225,15 @@ class Pipeline {
   double MeanMotionPx(const Pose& to, const Pose& from) const;         // eq. 36.
   Refinement Refine(const Pose& estimate, FrameResult* result) const;  // 4.2.3.
   void Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result);  // 4.2.4.
-  void Report(const Refinement& refined, const OpticalFlowResult& flow, const cv::Mat& gray, const FlowGain& gain,
-              FrameResult* result);  // The frame's pose, face box, next pyramid size, focal estimate.
-  bool Initialize(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  // The frame's pose, face box, next pyramid size, focal estimate.
+  void Report(const Refinement& refined, const OpticalFlowResult& flow, const FlowGain& gain, FrameResult* result);
+  // The detector's (or StartAt's) placement in this frame, in the frame's pixels.
+  std::optional<FaceInitialization> Detect(FrameResult* result);
   // The model, its templates and the flow's points made anew at a placement.
-  bool AdoptPlacement(const FaceInitialization& found, const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  // found in working pixels; gray_ is made to hold what the models read.
+  bool AdoptPlacement(const FaceInitialization& found, FrameResult* result);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).
-  void CheckDrift(const cv::Mat& gray, const cv::Mat& smooth, FrameResult* result);
+  void CheckDrift(FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
   // has turned far enough, estimates again and, when trusted, uses it.
   void UpdateFocalEstimate(FrameResult* result);
@@ -216,17 +243,18 @@ class Pipeline {
   void StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable);
   void AdvanceFocalTracks(const OpticalFlowResult& flow);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
-  FlowGain FlowBrightnessGain(const cv::Mat& gray) const;
+  FlowGain FlowBrightnessGain();
   // The size of the region the Lucas-Kanade pyramids cover for a face box:
   // `current` while it is large enough and not much larger.
   cv::Size FlowRegionSize(const cv::Rect& face, const cv::Size& current) const;
   cv::Rect PlaceFlowRegion(const cv::Rect& face, const cv::Size& size) const;
   // This frame's pyramid (pyramid_, flow_region_) of gray within region.
-  void BuildFlowPyramid(const cv::Mat& gray, const cv::Rect& region, const FlowGain& gain);
-  void BuildFlowPyramidForFace(const cv::Mat& gray, const FlowGain& gain);  // Around last_face_, a fresh size.
-  void Smooth(const cv::Mat& gray, const cv::Rect& region);                 // smooth_ within region (eq. 24's I).
+  void BuildFlowPyramid(const cv::Rect& region, const FlowGain& gain);
+  void BuildFlowPyramidForFace(const FlowGain& gain);  // Around last_face_, a fresh size.
+  void Smooth(const cv::Rect& region);                 // smooth_ within region (eq. 24's I).
   // The region smoothed for a face box: grown by smooth_region_margin of its size on each side, in the frame.
   cv::Rect SmoothRegion(const cv::Rect& face) const;
+  cv::Rect PaddedForSmoothing(const cv::Rect& region) const;  // What Smooth(region) reads of the grey frame.
   void ResetFlowPoints(const Pose& pose);
 
   std::shared_ptr<const CandideModel> model_;  // Never null.
@@ -238,8 +266,14 @@ class Pipeline {
   // Per-frame state.
   int frame_ = 0;
   bool tracking_ = false;
-  cv::Size frame_size_;
-  Camera camera_;  // options_.camera resolved for frame_size_, its focal length estimated later when not given.
+  cv::Mat input_;            // The frame Track() was given, during the call (a header, not a copy).
+  cv::Size input_size_;      // The frames' size.
+  Camera input_camera_;      // options_.camera resolved for input_size_, its focal length estimated later.
+  ImageScale scale_;         // The working scale: frame_size_ and camera_ are input_size_'s and input_camera_'s.
+  cv::Size frame_size_;      // The working frame's size.
+  Camera camera_;            // The working frame's camera.
+  cv::Rect converted_;       // What of gray_ holds this frame (working pixels).
+  cv::Mat input_gray_, detection_gray_;  // The frame in grey, and reduced for the detector.
   bool estimating_focal_ = false;  // camera_'s focal length is estimated from the video (not given).
   std::vector<FocalKeyFrame> focal_key_frames_;
   Eigen::Matrix3Xd focal_track_points_;         // The shape when the tracks started, model units.
@@ -259,6 +293,8 @@ class Pipeline {
   // images: the grey frame, this frame's pyramid (the one before the last
   // frame's, rebuilt in place), the frame as float and smoothed.
   cv::Mat gray_;
+  cv::Mat work_gray_;  // This frame in grey at the working scale: gray_, or the frame itself (8-bit grey, small).
+  cv::Mat roi_gray_;   // A region of the frame in grey, before it is reduced.
   std::vector<cv::Mat> pyramid_;
   cv::Mat flow_matched_;  // The pyramid's region brought to the reference light, when it had to be.
   // Where the pyramids lie in their frames: this frame's (pyramid_) and the
@@ -278,8 +314,10 @@ class Pipeline {
   int failed_detections_ = 0;       // Detector frames without a face since the last placement (the search schedule).
   int frames_to_drift_check_ = 0;   // Tracked frames until the next drift check.
   int drift_strikes_ = 0;           // Drift checks in a row that found the mesh off the landmarks.
-  cv::Rect seen_face_;              // A face the last (every-size) try found, its eyes not yet searched for.
-  cv::Rect last_face_;
+  // A face the last (every-size) try found, its eyes not yet searched for
+  // (the detector's pixels).
+  cv::Rect seen_face_;
+  cv::Rect last_face_;  // The tracked face's box, working pixels.
   // The Viola-Jones box's width per unit of pose scale when the model was
   // last placed: the face's expected box at the current scale.
   double face_box_per_scale_ = 0.0;

@@ -28,6 +28,7 @@ facetrack_cli_test(synth_writes_sequence 0 "wrote 1 sequences, 4 frames"
                    ${synth_tool} --only=lenna_zrot_fast --frames=4 --out_dir=${cli_out}/synth)
 facetrack_cli_test(synth_bad_format 2 "--format=gif: use avi, mp4 or png" ${synth_tool} --out_dir=${cli_out}/x --format=gif)
 facetrack_cli_test(synth_no_match 2 "matches no sequence" ${synth_tool} --out_dir=${cli_out}/x --only=nothing)
+facetrack_cli_test(synth_bad_size 2 "--size=1280: not a frame size" ${synth_tool} --out_dir=${cli_out}/x --size=1280)
 facetrack_cli_test(synth_negative_frames 2 "--frames must be in" ${synth_tool} --out_dir=${cli_out}/x --frames=-5)
 facetrack_cli_test(synth_bad_focal 2 "focal_px must be 0 .weak perspective. or in 50..100000"
                    ${synth_tool} --out_dir=${cli_out}/x --focal_px=10)
@@ -152,6 +153,11 @@ facetrack_cli_test(bench_needs_input 2 "give --video" ${bench_tool})
 facetrack_cli_test(bench_bad_cpu 2 "--cpu must be -1 or in 0.." ${bench_tool} --video=x.avi --cpu=999)
 facetrack_cli_test(bench_bad_restart 2 "--restart_every must be >= 0, got -1" ${bench_tool} --video=x.avi --restart_every=-1)
 facetrack_cli_test(bench_missing_video 1 "/nonexistent.avi: no such file" ${bench_tool} --video=/nonexistent.avi)
+facetrack_cli_test(bench_bad_size 2 "--sizes: '1280x' is not a frame size" ${bench_tool} --video=x.avi --sizes=640x480,1280x)
+# --sizes: the same clip scaled to two sizes, a row for each.
+facetrack_cli_test(bench_sizes 0 "lenna_zrot_fast_320x240.mp4 \\| 320x240.*lenna_zrot_fast_1280x720.mp4 \\| 1280x720"
+                   ${bench_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --sizes=320x240,1280x720)
+set_tests_properties(cli:bench_sizes PROPERTIES FIXTURES_REQUIRED synth_video)
 facetrack_cli_test(solver_bench_runs 0
                    "### registration \\(5 problems\\).*summed distance.*### template \\(5 problems\\).*TinySolver.*### eyebrow \\(5 problems\\)"
                    ${solver_bench_tool} --problems=5 --repeats=1)

@@ -110,3 +110,26 @@ TEST_CASE("A source decoding ahead can be dropped before its end", "[tools][fram
   CHECK(frame.size() == cv::Size(160, 120));
   // The destructor stops the thread that waits for room (no hang, no crash).
 }
+
+TEST_CASE("A source gives each frame in grey too, as the pipeline converts it, also decoding ahead",
+          "[tools][frames]") {
+  const facetrack::InputSpec input = NumberedVideo("grey", 12);
+  for (int depth : {0, 2}) {
+    INFO("depth " << depth);
+    facetrack::FrameSource source;
+    std::string error;
+    REQUIRE(source.Open(input, &error));
+    source.AlsoGrey();
+    if (depth > 0) source.StartDecodingAhead(depth);
+    cv::Mat frame, grey, expected;
+    int frames = 0;
+    while (source.Read(&frame, &error, nullptr, &grey)) {
+      REQUIRE(grey.type() == CV_8UC1);
+      cv::cvtColor(frame, expected, cv::COLOR_BGR2GRAY);
+      CHECK(Same(grey, expected));
+      ++frames;
+    }
+    CHECK(error.empty());
+    CHECK(frames == 12);
+  }
+}

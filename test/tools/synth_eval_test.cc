@@ -90,6 +90,27 @@ TEST_CASE("A vertex rendered at a known pose lands where the projection says, bo
   }
 }
 
+TEST_CASE("A sequence scaled to a larger frame shows the same scene, each point where the scaling puts it",
+          "[tools][synth]") {
+  facetrack::SequenceSpec spec = facetrack::StandardSet().front();
+  spec.focal_px = 600.0;
+  spec.occluder_from = cv::Point2d(100, 200);
+  const facetrack::SequenceSpec hd = facetrack::ScaledTo(spec, 1280, 720);  // k = 1.5, 160 px of margin on each side.
+  CHECK(hd.width == 1280);
+  CHECK(hd.height == 720);
+  CHECK(hd.focal_px == Approx(900.0));
+  CHECK(hd.occluder_from.x == Approx(1.5 * 100 + 0.25 + 160));
+  for (double frame : {0.0, 17.0, 60.5}) {
+    const facetrack::Pose a = facetrack::PoseAt(spec, frame), b = facetrack::PoseAt(hd, frame);
+    const facetrack::PoseCamera<double> small(a.data(), spec.MakeCamera()), large(b.data(), hd.MakeCamera());
+    for (int v : {2, 20, 53, 64}) {
+      const Eigen::Vector2d p = small.Project(Model().vertices.col(v)), q = large.Project(Model().vertices.col(v));
+      CHECK(q.x() == Approx(1.5 * p.x() + 0.25 + 160.0));
+      CHECK(q.y() == Approx(1.5 * p.y() + 0.25));
+    }
+  }
+}
+
 TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips the CSV", "[tools][synth]") {
   facetrack::SequenceSpec spec = facetrack::StandardSet()[8];  // lenna_yrot_normal
   REQUIRE(spec.name == "lenna_yrot_normal");

@@ -623,13 +623,71 @@ TEST_CASE("A face back at another size is re-acquired by the search at every siz
       const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(back));
       if (r.has_pose()) {
         frames_to_reacquire = k;
-        CHECK(r.pose.scale() == Approx(back.scale()).epsilon(0.08));
+        // The landmarks place it within 2 %. The eyes' re-detection on this
+        // 98 px face is coarser, and moves with the search's history: 2 to
+        // 14 % (86.2, 81.8, 87.9 and 91.0 for 80, from near faces of 150 and
+        // 160 and both schedules, before and after the working scale).
+        const double tolerance = facetrack::LandmarkDetector::Available() ? 0.05 : 0.15;
+        CHECK(r.pose.scale() == Approx(back.scale()).epsilon(tolerance));
         CHECK(std::abs(r.pose.tx() - back.tx()) < 6.0);
       }
     }
     INFO("redetect_full_search_every " << every << ": placed in frame " << frames_to_reacquire);
     CHECK(frames_to_reacquire >= 0);
     CHECK(frames_to_reacquire <= every);
+  }
+}
+
+TEST_CASE("A large face in a large frame is tracked at a reduced size, its poses in the frame's pixels",
+          "[trackers][pipeline]") {
+  // The scene of a 640x480 frame seen at twice the resolution, beside the
+  // optical axis of a pinhole: a face 317 px wide (reduced by 2 to 159 px),
+  // and one 238 px wide (reduced by 1.5, between the frame's pixels).
+  const facetrack::Camera camera = facetrack::Camera::Pinhole(1280.0, 1280.0, 639.5, 479.5);
+  cv::Mat background;
+  cv::resize(facetrack::test::Face().background, background, cv::Size(1280, 960), 0, 0, cv::INTER_LINEAR);
+  const Eigen::Matrix3Xd shape = Candide().Deform(facetrack::test::Face().identity,
+                                                  Eigen::VectorXd::Zero(Candide().animation_units.size()));
+  facetrack::PipelineOptions options;
+  options.camera.fx = 1280.0;
+  for (const auto& [scale, factor] : {std::pair<double, double>{260.0, 2.0}, {195.0, 1.5}}) {
+    auto truth_at = [scale = scale](int f) {
+      const double t = f / 30.0;
+      return Pose(6 * kDeg * std::sin(2 * facetrack::kPi * t), 15 * kDeg * std::sin(2 * facetrack::kPi * t), 0.0,
+                  scale, 760.0 + 40.0 * std::sin(2 * facetrack::kPi * t), 480.0);
+    };
+    for (const bool from_detector : {true, false}) {
+      INFO("scale " << scale << (from_detector ? ", from the detector" : ", from the true pose"));
+      facetrack::Pipeline pipeline(Candide(), options);
+      std::string error;
+      REQUIRE(pipeline.Init(&error));
+      if (!from_detector) pipeline.StartAt(truth_at(0));
+      double max_rotation_error_deg = 0.0, max_translation_error_px = 0.0;
+      for (int f = 0; f < 30; ++f) {
+        const Pose truth = truth_at(f);
+        cv::Mat frame;
+        facetrack::test::Face().head->Render(shape, truth, camera, background).bgr.convertTo(frame, CV_8UC3);
+        const facetrack::FrameResult r = pipeline.Track(frame);
+        REQUIRE(r.has_pose());
+        CHECK(pipeline.working_scale().factor == factor);  // working_face_px 160.
+        for (int k = 0; k < 3; ++k) {
+          max_rotation_error_deg =
+              std::max(max_rotation_error_deg, std::abs(Deg(r.pose.params[k] - truth.params[k])));
+        }
+        max_translation_error_px =
+            std::max(max_translation_error_px, std::hypot(r.pose.tx() - truth.tx(), r.pose.ty() - truth.ty()));
+        if (f == 0 && !from_detector) CHECK(r.pose.scale() == Approx(scale));
+      }
+      // The camera the caller sees is the frame's, not the reduced one's.
+      CHECK(pipeline.camera().fx == 1280.0);
+      CHECK(pipeline.camera().cx == 639.5);
+      INFO("max rotation error " << max_rotation_error_deg << " deg, translation " << max_translation_error_px
+                                 << " px");
+      // From the truth: as the 640x480 test's 1 deg and 1 px, the pixels
+      // the frame's. From the detector: its placement error stays.
+      CHECK(max_rotation_error_deg < (from_detector ? 4.0 : 1.0));
+      CHECK(max_translation_error_px < (from_detector ? 12.0 : 2.0));
+    }
   }
 }
 
@@ -737,4 +795,16 @@ TEST_CASE("PipelineOptions::Check rejects absurd values", "[trackers][pipeline]"
     CHECK_FALSE(options.Check(&error));
     CHECK(error.find("expression_point_weight") != std::string::npos);
   }
+  options = facetrack::test::WeakOptions();
+  options.working_face_px = 20;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("working_face_px must be 0 (never reduced) or >= 48, got 20") != std::string::npos);
+  options = facetrack::test::WeakOptions();
+  options.max_detection_width_px = 100;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("max_detection_width_px") != std::string::npos);
+  options = facetrack::test::WeakOptions();
+  options.templ.grid.min_grid_step = -0.1;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("min_grid_step") != std::string::npos);
 }

@@ -6,6 +6,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <facetrack/trackers/grey_frame.h>
+
 namespace facetrack {
 namespace {
 
@@ -99,6 +101,10 @@ FrameSource::Decoded FrameSource::Decode() {
       d.frame = std::move(spare_.back());
       spare_.pop_back();
     }
+    if (!spare_grey_.empty()) {
+      d.grey = std::move(spare_grey_.back());
+      spare_grey_.pop_back();
+    }
   }
   try {
     if (images_) {
@@ -116,6 +122,15 @@ FrameSource::Decoded FrameSource::Decode() {
     d.error = name_ + ": cannot decode frame " + std::to_string(decoded_ + 1) + ": " + e.what();
   }
   if (d.ok) ++decoded_;
+  if (d.ok && grey_) {
+    if (!FrameProblem(d.frame).empty()) {
+      d.ok = false;
+      d.error = name_ + ": frame " + std::to_string(decoded_) + ": " + FrameProblem(d.frame);
+    } else {
+      cv::Mat buffer = std::move(d.grey);
+      d.grey = ToGray8(d.frame, &buffer);
+    }
+  }
   d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return d;
 }
@@ -144,14 +159,21 @@ void FrameSource::DecodeLoop() {
   }
 }
 
-bool FrameSource::Read(cv::Mat* frame, std::string* error, double* decode_ms) {
+bool FrameSource::Read(cv::Mat* frame, std::string* error, double* decode_ms, cv::Mat* grey) {
   if (ended_) return false;
-  if (frame->u != nullptr && frame->u->refcount == 1 && frame->u->origdata != nullptr) {
-    // The caller's last frame, held by nobody else: decoded into again.
+  // The caller's last frame (and grey frame), held by nobody else: decoded into again.
+  auto held_alone = [](const cv::Mat* m) {
+    return m != nullptr && m->u != nullptr && m->u->refcount == 1 && m->u->origdata != nullptr;
+  };
+  {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (spare_.size() < depth_ + 1) spare_.push_back(std::move(*frame));
+    if (held_alone(frame) && spare_.size() < depth_ + 1) spare_.push_back(std::move(*frame));
+    if (held_alone(grey) && spare_grey_.size() < depth_ + 1) {
+      spare_grey_.push_back(std::move(*grey));
+    }
   }
   *frame = cv::Mat();
+  if (grey != nullptr) *grey = cv::Mat();
   Decoded d;
   if (thread_.joinable()) {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -168,6 +190,7 @@ bool FrameSource::Read(cv::Mat* frame, std::string* error, double* decode_ms) {
   if (!d.error.empty()) *error = d.error;
   if (!d.ok) return false;
   *frame = std::move(d.frame);
+  if (grey != nullptr) *grey = std::move(d.grey);
   return true;
 }
 

@@ -36,6 +36,10 @@ class FrameSource {
   // hands them out in the same order, with the same errors. Call once, after
   // Open.
   void StartDecodingAhead(int depth);
+  // From now on Read also gives each frame in 8-bit grey (ToGray8,
+  // trackers/grey_frame.h), converted where it is decoded: on the decoding
+  // thread when decoding ahead. Call after Open, before StartDecodingAhead.
+  void AlsoGrey() { grey_ = true; }
   // The next frame; false at the end, or with *error set when a frame cannot
   // be read (an image file that is not an image, a decoder's exception), and
   // false from then on.
@@ -43,7 +47,9 @@ class FrameSource {
   // decoding thread when decoding ahead, not the time Read waited). The
   // frame *frame held before, if nothing else refers to it, is decoded into
   // again: pass the same cv::Mat each time to save an allocation per frame.
-  bool Read(cv::Mat* frame, std::string* error, double* decode_ms = nullptr);
+  // With AlsoGrey(), *grey (if given) gets the frame in grey, decoded into
+  // again as *frame is; its conversion counts in *decode_ms.
+  bool Read(cv::Mat* frame, std::string* error, double* decode_ms = nullptr, cv::Mat* grey = nullptr);
 
   const std::string& name() const { return name_; }
   double fps() const { return fps_; }
@@ -52,6 +58,7 @@ class FrameSource {
  private:
   struct Decoded {
     cv::Mat frame;
+    cv::Mat grey;  // With grey_: the frame in grey (its own buffer, or a header of frame when it is grey).
     bool ok = false;
     std::string error;
     double ms = 0.0;
@@ -74,7 +81,9 @@ class FrameSource {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<Decoded> ahead_;
-  std::vector<cv::Mat> spare_;  // Frames given back by Read's caller, to decode into.
+  std::vector<cv::Mat> spare_;       // Frames given back by Read's caller, to decode into,
+  std::vector<cv::Mat> spare_grey_;  // and their grey buffers.
+  bool grey_ = false;
   size_t depth_ = 0;
   bool stop_ = false;
   bool ended_ = false;  // Read has met the end or an error: it reads no further.

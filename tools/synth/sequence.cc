@@ -48,6 +48,26 @@ Pose PoseAt(const SequenceSpec& spec, double frame) {
   return p;
 }
 
+SequenceSpec ScaledTo(SequenceSpec spec, int width, int height) {
+  const double k = std::min(static_cast<double>(width) / spec.width, static_cast<double>(height) / spec.height);
+  const double x0 = 0.5 * (k - 1.0) + 0.5 * (width - k * spec.width);
+  const double y0 = 0.5 * (k - 1.0) + 0.5 * (height - k * spec.height);
+  auto scale_track = [k](ParameterTrack* track, double offset) {
+    track->base = k * track->base + offset;
+    for (Wave& w : track->waves) w.amplitude *= k;
+  };
+  scale_track(&spec.pose[Pose::kScale], 0.0);
+  scale_track(&spec.pose[Pose::kTx], x0);
+  scale_track(&spec.pose[Pose::kTy], y0);
+  spec.focal_px *= k;
+  spec.occluder_size_px *= k;
+  spec.occluder_from = cv::Point2d(k * spec.occluder_from.x + x0, k * spec.occluder_from.y + y0);
+  spec.occluder_to = cv::Point2d(k * spec.occluder_to.x + x0, k * spec.occluder_to.y + y0);
+  spec.width = width;
+  spec.height = height;
+  return spec;
+}
+
 std::vector<double> AnimationAt(const SequenceSpec& spec, double frame) {
   std::vector<double> a;
   for (const ParameterTrack& t : spec.aus) a.push_back(t.Value(frame));

@@ -77,6 +77,14 @@ struct SequenceSpec {
   }
 };
 
+// The same scene in frames of another size: scaled by k = min(width / its
+// width, height / its height) and centred (pixel centres map as
+// x' = k x + (k - 1) / 2 + the margin): the head's scale, position and
+// motion, the focal length and the occluder scale with it; noise, light and
+// timing stay. The standard set at 1280x720 is the 640x480 set seen by a
+// camera of 1.5 times the resolution, with black-free margins of background.
+SequenceSpec ScaledTo(SequenceSpec spec, int width, int height);
+
 // The pose and animation units of a frame (0-based, may be fractional for blur).
 Pose PoseAt(const SequenceSpec& spec, double frame);
 std::vector<double> AnimationAt(const SequenceSpec& spec, double frame);

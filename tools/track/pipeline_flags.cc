@@ -50,6 +50,16 @@ DEFINE_double(template_loss_contrast, 0.25,
 DEFINE_int32(grid_step_px, 8,
              "Spacing of the template's points on the face, pixels in the first frame (smaller: more points, "
              "slower).");
+DEFINE_double(min_grid_step, 0.06,
+              "The least spacing of the template's points, model units: it caps their count (about 460) on large "
+              "faces (0: no cap).");
+DEFINE_int32(working_face_px, 160,
+             "The face width, pixels, the per-frame stages work at: where the face is wider than 1.25 times this "
+             "(an HD webcam's), the frame is reduced around it by the half step (1.5, 2, 2.5, ...) that brings it "
+             "nearest; poses and outputs stay in the frame's pixels (0: never reduced; docs/performance.md).");
+DEFINE_int32(max_detection_width_px, 640,
+             "The detector works on the frame reduced by a whole factor to about this width (1920 by 3, 1280 by "
+             "2), its result mapped back; --min_face_px is then in pixels of that frame (0: never reduced).");
 DEFINE_int32(flow_window_px, 13, "Lucas-Kanade window, pixels (odd).");
 DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels above the frame (more: faster motion followed).");
 DEFINE_int32(flow_iterations, 10, "Most solver iterations of each frame's motion estimate (the thesis: 10).");
@@ -246,6 +256,9 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
     return false;
   }
   options->templ.grid.grid_step_px = FLAGS_grid_step_px;
+  options->templ.grid.min_grid_step = FLAGS_min_grid_step;
+  options->working_face_px = FLAGS_working_face_px;
+  options->max_detection_width_px = FLAGS_max_detection_width_px;
   options->flow.window_px = FLAGS_flow_window_px;
   options->flow.pyramid_levels = FLAGS_flow_levels;
   options->flow.solve.max_iterations = FLAGS_flow_iterations;

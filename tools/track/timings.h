@@ -26,6 +26,9 @@ class StageTimings {
 
   void Add(const FrameResult& r);
   void AddDecode(double ms) { decode_.push_back(ms); }
+  // The frames added next are another pass over an input, with a fresh
+  // pipeline: its first placement counts as a first detection again.
+  void StartPass() { placed_ = false; }
   TimingStats Stats(const std::string& key) const;
 
   // The table in Markdown (with the decoding row when frames were timed).

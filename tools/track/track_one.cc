@@ -348,6 +348,7 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   }
   FrameSource source;
   if (!source.Open(request.input, &error)) return Failed(report, kInputBad, error);
+  source.AlsoGrey();  // Converted where it is decoded: on the second core when decoding ahead.
   if (request.decode_ahead) source.StartDecodingAhead(kDecodeAheadFrames);
   const CandideModel& model = pipeline->model();
   std::vector<int> au_index;
@@ -365,13 +366,13 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   ProgressLine progress(request.progress);
   std::vector<double> track_ms;
   std::string read_error;
-  cv::Mat frame;  // One for the whole input: Read decodes into it again.
+  cv::Mat frame, grey;  // One of each for the whole input: Read decodes into them again.
   while (request.max_frames == 0 || report.frames < request.max_frames) {
     double decode = 0.0;
-    if (!source.Read(&frame, &read_error, &decode)) break;
+    if (!source.Read(&frame, &read_error, &decode, &grey)) break;
     report.decode_ms += decode;
     report.stages.AddDecode(decode);
-    const FrameResult r = pipeline->Track(frame);
+    const FrameResult r = pipeline->Track(grey);
     if (r.status == FrameStatus::kBadFrame) {
       return Failed(report, kInputBad, source.name() + ": frame " + std::to_string(r.frame) + ": " + r.error);
     }
