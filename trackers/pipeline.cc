@@ -248,7 +248,11 @@ std::optional<FaceInitialization> Pipeline::Detect(FrameResult* result) {
 
 cv::Mat Pipeline::DetectionGray(ImageScale* reduced) {
   const int width = options_.max_detection_width_px;
-  reduced->factor = width > 0 ? std::max(1, input_size_.width / width) : 1;  // A whole factor.
+  // The power of two that leaves the frame at least `width` wide: cv::INTER_AREA's
+  // quick case, where a factor of 3 took longer than the search it saves.
+  int factor = 1;
+  while (width > 0 && input_size_.width / (2 * factor) >= width) factor *= 2;
+  reduced->factor = factor;
   const cv::Mat gray = ToGray8(input_, &input_gray_);
   if (!reduced->reduces()) return gray;
   cv::resize(gray(reduced->ToFrame(cv::Rect(cv::Point(), reduced->Reduced(input_size_)))), detection_gray_,

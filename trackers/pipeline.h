@@ -64,9 +64,9 @@ struct PipelineOptions {
   // and every output stay in the frame's pixels. 0: never reduced. 0 or >= 48.
   int working_face_px = 160;
   // The detector (first placement and re-detection) works on the frame
-  // reduced by the whole factor that brings it to this width or just above
-  // (a 1920 px frame by 3, 1280 by 2), its result mapped back; min_face_px
-  // and the other detector sizes are then pixels of that reduced frame.
+  // reduced by the power of two that leaves it at least this wide (1280 and
+  // 1920 px frames by 2, 3840 by 4), its result mapped back; min_face_px and
+  // the other detector sizes are then pixels of that reduced frame.
   // 0: never reduced. 0 or >= 320.
   int max_detection_width_px = 640;
   // A pinhole's focal length estimated from the video itself when none is

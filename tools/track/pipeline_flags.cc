@@ -58,8 +58,9 @@ DEFINE_int32(working_face_px, 160,
              "(an HD webcam's), the frame is reduced around it by the half step (1.5, 2, 2.5, ...) that brings it "
              "nearest; poses and outputs stay in the frame's pixels (0: never reduced; docs/performance.md).");
 DEFINE_int32(max_detection_width_px, 640,
-             "The detector works on the frame reduced by a whole factor to about this width (1920 by 3, 1280 by "
-             "2), its result mapped back; --min_face_px is then in pixels of that frame (0: never reduced).");
+             "The detector works on the frame reduced by the power of two that leaves it at least this wide (1280 "
+             "and 1920 by 2), its result mapped back; --min_face_px is then in pixels of that frame (0: never "
+             "reduced).");
 DEFINE_int32(flow_window_px, 13, "Lucas-Kanade window, pixels (odd).");
 DEFINE_int32(flow_levels, 3, "Lucas-Kanade pyramid levels above the frame (more: faster motion followed).");
 DEFINE_int32(flow_iterations, 10, "Most solver iterations of each frame's motion estimate (the thesis: 10).");
