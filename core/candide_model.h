@@ -18,6 +18,11 @@ struct DeformationUnit {
 };
 
 // The CANDIDE-3 wireframe model (thesis section 3.2) as read from a .wfm file.
+// The face's half width in model units (it spans x in [-0.61, 0.61];
+// docs/conventions.md): the scale error's lever and the face's width in
+// pixels, 2 * kModelHalfWidth * s.
+constexpr double kModelHalfWidth = 0.61;
+
 // Model frame as in docs/conventions.md: x toward the subject's left, y up, z
 // toward the camera.
 struct CandideModel {

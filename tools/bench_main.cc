@@ -153,10 +153,10 @@ bool TimeInput(const facetrack::CandideModel& model, const facetrack::PipelineOp
   const int sample_every = std::max(1, planned / 10);
   const auto t0 = Clock::now();
   int frames = 0;
+  cv::Mat frame, grey;  // One of each for the pass: Read decodes into them again.
   for (;;) {
     if (FLAGS_max_frames > 0 && frames >= FLAGS_max_frames) break;
     const auto t_read = Clock::now();
-    cv::Mat frame, grey;
     if (!source.Read(&frame, error, nullptr, &grey)) {
       if (!error->empty()) return false;
       break;

@@ -22,7 +22,6 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMaxFlowTurnRad = 0.5;          // 29 degrees: more than any head turns in one frame.
 constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
 constexpr int kFocalTrackWindowPx = 13;          // The focal tracks' Lucas-Kanade window, started at a guess.
-constexpr double kModelFaceWidth = 1.22;         // Model units across the face (docs/conventions.md).
 // Frames up to this many pixels are converted to grey whole; larger ones
 // only around the face, where the stages read.
 constexpr int kWholeFramePixels = 640 * 480;
@@ -264,7 +263,8 @@ double Pipeline::ScaleFor(const Pose& frame_pose) const {
   if (options_.working_face_px == 0) return 1.0;
   // The half step nearest the face's width over working_face_px; never
   // below 64 pixels a side.
-  const double wanted = std::round(2.0 * kModelFaceWidth * frame_pose.scale() / options_.working_face_px) / 2.0;
+  const double face_px = 2.0 * kModelHalfWidth * frame_pose.scale();
+  const double wanted = std::round(2.0 * face_px / options_.working_face_px) / 2.0;
   const double most = std::max(1.0, std::floor(std::min(input_size_.width, input_size_.height) / 64.0));
   return std::clamp(wanted, 1.0, most);
 }

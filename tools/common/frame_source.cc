@@ -123,9 +123,10 @@ FrameSource::Decoded FrameSource::Decode() {
   }
   if (d.ok) ++decoded_;
   if (d.ok && grey_) {
-    if (!FrameProblem(d.frame).empty()) {
+    const std::string problem = FrameProblem(d.frame);
+    if (!problem.empty()) {
       d.ok = false;
-      d.error = name_ + ": frame " + std::to_string(decoded_) + ": " + FrameProblem(d.frame);
+      d.error = name_ + ": frame " + std::to_string(decoded_) + ": " + problem;
     } else {
       cv::Mat buffer = std::move(d.grey);
       d.grey = ToGray8(d.frame, &buffer);

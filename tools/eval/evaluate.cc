@@ -8,10 +8,11 @@
 #include <map>
 #include <sstream>
 
+#include <facetrack/core/candide_model.h>
+
 namespace facetrack {
 namespace {
 
-constexpr double kHalfWidth = 0.61;        // Model units: the face's half width (conventions).
 constexpr double kLostRotationDeg = 15.0;  // Conventions: a frame with a larger rotation error is lost.
 
 std::string Fixed(double v, int digits = 2) {
@@ -49,12 +50,12 @@ SequenceErrors Evaluate(const std::string& name, const std::vector<TrackingRow>&
     if (!lost) {
       const Pose& v = it->second->pose;
       for (int k = 0; k < 3; ++k) d[k] = (v.params[k] - g.pose.params[k]) * kDegreesPerRadian;
-      d[3] = (v.scale() - g.pose.scale()) * kHalfWidth;
+      d[3] = (v.scale() - g.pose.scale()) * kModelHalfWidth;
       d[4] = v.tx() - g.pose.tx();
       d[5] = v.ty() - g.pose.ty();
       const double rotation_error = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
       const double translation_error = std::hypot(d[4], d[5]);
-      const double quarter_face = 0.5 * kHalfWidth * std::abs(g.pose.scale());  // (2 * 0.61 * s) / 4
+      const double quarter_face = 0.5 * kModelHalfWidth * std::abs(g.pose.scale());  // (2 * 0.61 * s) / 4
       lost = !(rotation_error <= kLostRotationDeg) || !(translation_error <= quarter_face);
     }
     if (lost) {
