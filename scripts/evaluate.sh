@@ -6,6 +6,7 @@
 #   scripts/evaluate.sh full_k --true_camera      # each sequence's own camera given (<name>.camera.txt)
 #   scripts/evaluate.sh no_flow --optical_flow=false
 #   SYNTH_SIZE=1280x720 scripts/evaluate.sh hd_truth --start_csv=build/synth_1280x720   # the set at HD
+#   SYNTH_IDENTITY=full scripts/evaluate.sh id_full   # heads of the photos' own proportions, in build/synth_fullid
 # Results: build/runs/NAME/ (CSVs, errors.md, errors.csv, plots/; the batch's
 # summary.csv and logs). Uses every core: facetrack-track's batch mode.
 set -euo pipefail
@@ -19,13 +20,19 @@ for a in "$@"; do
 done
 bin=build/bin
 # SYNTH_SIZE=WxH renders the same set in frames of that size (facetrack-synth --size), in build/synth_WxH.
+# SYNTH_IDENTITY=full renders every shape unit fitted to the photo (facetrack-synth --full_identity), in build/synth_fullid.
 synth=build/synth${SYNTH_SIZE:+_$SYNTH_SIZE}
 synth_flags=${SYNTH_SIZE:+--size=$SYNTH_SIZE}
+case "${SYNTH_IDENTITY:-}" in
+  "") ;;
+  full) synth=${synth}_fullid; synth_flags="$synth_flags --full_identity" ;;
+  *) echo "evaluate: SYNTH_IDENTITY is 'full' or unset, not '$SYNTH_IDENTITY'" >&2; exit 1 ;;
+esac
 # The set is rendered again when its list of sequences changes.
 stamp=$( ("$bin/facetrack-synth" --list; if [ -n "$synth_flags" ]; then echo "$synth_flags"; fi) | md5sum | cut -d' ' -f1)
 if [ "$(cat "$synth/.complete" 2>/dev/null)" != "$stamp" ]; then
   rm -rf "$synth"
-  # shellcheck disable=SC2086  # empty or one flag
+  # shellcheck disable=SC2086  # none, one or two flags, split on purpose
   "$bin/facetrack-synth" --out_dir="$synth" --contact_sheet="$synth/contact_sheet.jpg" $synth_flags
   echo "$stamp" > "$synth/.complete"
 fi

@@ -211,6 +211,10 @@ LandmarkFitOptions FaceInitializerOptions::DefaultPlacementFit() {
   // of the identity, only eq. 18's mouth unit, as the eyes' placement
   // (docs/placement.md measures the full identity).
   fit.shape_units = {"mouth_vertical_position"};
+  // Nor the expression: the placement takes the face for neutral, and
+  // units fitted to a detector's brow and lip points, then set to 0, had
+  // pulled the pose by what they took up (docs/placement.md).
+  fit.animation_units.clear();
   fit.solve.max_iterations = 20;
   return fit;
 }

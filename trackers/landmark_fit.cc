@@ -45,6 +45,81 @@ Pose InitialPose(const CandideModel& model, const std::vector<Eigen::Vector2d>& 
   return pose;
 }
 
+// A unit the fit frees: a shape unit or an animation unit, and its prior.
+struct FreeUnit {
+  bool shape;
+  int index;
+  double stddev;
+};
+
+// The units of `names` (shape units or animation units) appended to *free.
+bool ResolveUnits(const CandideModel& model, const std::vector<std::string>& names, double stddev, bool shape,
+                  std::vector<FreeUnit>* free, std::string* error) {
+  for (const std::string& name : names) {
+    const int i = shape ? model.FindShapeUnit(name) : model.FindAnimationUnit(name);
+    if (i < 0) {
+      *error = std::string("landmark fit: the model has no ") + (shape ? "shape" : "animation") + " unit '" + name +
+               "'";
+      return false;
+    }
+    free->push_back({shape, i, stddev});
+  }
+  return true;
+}
+
+// Per vertex, the free units' displacement vectors as columns (3 x K).
+std::vector<Eigen::Matrix3Xd> UnitBasis(const CandideModel& model, const std::vector<FreeUnit>& free) {
+  std::vector<Eigen::Matrix3Xd> basis(model.NumVertices(), Eigen::Matrix3Xd::Zero(3, free.size()));
+  for (size_t j = 0; j < free.size(); ++j) {
+    const DeformationUnit& unit =
+        free[j].shape ? model.shape_units[free[j].index] : model.animation_units[free[j].index];
+    for (const auto& [vertex, delta] : unit.displacements) basis[vertex].col(static_cast<Eigen::Index>(j)) += delta;
+  }
+  return basis;
+}
+
+Eigen::VectorXd PriorStddev(const std::vector<FreeUnit>& free) {
+  Eigen::VectorXd stddev(static_cast<Eigen::Index>(free.size()));
+  for (size_t j = 0; j < free.size(); ++j) stddev[static_cast<Eigen::Index>(j)] = free[j].stddev;
+  return stddev;
+}
+
+// The sum of squared distances of the correspondences' vertices of `shape`
+// at `pose` to their landmarks, pixels squared.
+double SquaredDistances(const Eigen::Matrix3Xd& shape, const Pose& pose, const Camera& camera,
+                        const std::vector<Eigen::Vector2d>& landmarks) {
+  const PoseCamera<double> projection(pose.data(), camera);
+  double sum_sq = 0.0;
+  for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
+    sum_sq += (projection.Project(Eigen::Vector3d(shape.col(c.vertex))) - CorrespondencePoint(c, landmarks))
+                  .squaredNorm();
+  }
+  return sum_sq;
+}
+
+bool CheckViews(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
+                std::string* error) {
+  if (views.empty()) {
+    *error = "identity fit: no views";
+    return false;
+  }
+  if (base_shape.size() != static_cast<Eigen::Index>(model.shape_units.size())) {
+    *error = "identity fit: the base shape has " + std::to_string(base_shape.size()) + " entries, the model " +
+             std::to_string(model.shape_units.size()) + " shape units";
+    return false;
+  }
+  for (size_t v = 0; v < views.size(); ++v) {
+    if (views[v].landmarks.size() != 68 ||
+        views[v].animation.size() != static_cast<Eigen::Index>(model.animation_units.size())) {
+      *error = "identity fit: view " + std::to_string(v) + " has " + std::to_string(views[v].landmarks.size()) +
+               " landmarks (68 needed) and " + std::to_string(views[v].animation.size()) + " animation entries (" +
+               std::to_string(model.animation_units.size()) + " needed)";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vector2d>& landmarks,
@@ -56,41 +131,17 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
     *error = "landmark fit needs the 68 iBUG landmarks, got " + std::to_string(landmarks.size());
     return false;
   }
-  // The free units: (is_shape, index) and their prior.
-  struct Free {
-    bool shape;
-    int index;
-    double stddev;
-  };
-  std::vector<Free> free;
-  for (const std::string& name : options.shape_units) {
-    const int i = model.FindShapeUnit(name);
-    if (i < 0) {
-      *error = "landmark fit: the model has no shape unit '" + name + "'";
-      return false;
-    }
-    free.push_back({true, i, options.shape_prior_stddev});
-  }
-  for (const std::string& name : options.animation_units) {
-    const int i = model.FindAnimationUnit(name);
-    if (i < 0) {
-      *error = "landmark fit: the model has no animation unit '" + name + "'";
-      return false;
-    }
-    free.push_back({false, i, options.animation_prior_stddev});
+  std::vector<FreeUnit> free;
+  if (!ResolveUnits(model, options.shape_units, options.shape_prior_stddev, true, &free, error) ||
+      !ResolveUnits(model, options.animation_units, options.animation_prior_stddev, false, &free, error)) {
+    return false;
   }
   const int k = static_cast<int>(free.size());
   if (k == 0) {
     *error = "landmark fit: no units to fit; give at least one shape or animation unit";
     return false;
   }
-  // Dense per-vertex basis of the free units (3 x K per vertex).
-  std::vector<Eigen::Matrix3Xd> basis(model.NumVertices(), Eigen::Matrix3Xd::Zero(3, k));
-  for (int j = 0; j < k; ++j) {
-    const DeformationUnit& unit =
-        free[j].shape ? model.shape_units[free[j].index] : model.animation_units[free[j].index];
-    for (const auto& [vertex, delta] : unit.displacements) basis[vertex].col(j) += delta;
-  }
+  const std::vector<Eigen::Matrix3Xd> basis = UnitBasis(model, free);
 
   Pose pose = start != nullptr ? *start : InitialPose(model, landmarks);
   Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(k);
@@ -105,9 +156,7 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
                              new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(),
                              coefficients.data());
   }
-  Eigen::VectorXd stddev(k);
-  for (int j = 0; j < k; ++j) stddev[j] = free[j].stddev;
-  problem.AddResidualBlock(new CoefficientPriorCost(stddev), nullptr, coefficients.data());
+  problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
   problem.SetParameterLowerBound(pose.data(), Pose::kScale, 1e-6);
   if (options.hold_tilt)
     problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
@@ -121,15 +170,59 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   fit->shape = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.shape_units.size()));
   fit->animation = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.animation_units.size()));
   for (int j = 0; j < k; ++j) (free[j].shape ? fit->shape : fit->animation)[free[j].index] = coefficients[j];
+  fit->rms_px = std::sqrt(SquaredDistances(model.Deform(fit->shape, fit->animation), pose, options.camera, landmarks) /
+                          Ibug68ToCandide().size());
+  return true;
+}
 
-  const Eigen::Matrix3Xd g = model.Deform(fit->shape, fit->animation);
-  double sum_sq = 0.0;
-  for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
-    sum_sq += (PoseCamera<double>(pose.data(), options.camera).Project(Eigen::Vector3d(g.col(c.vertex))) -
-               CorrespondencePoint(c, landmarks))
-                  .squaredNorm();
+bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
+                 const LandmarkFitOptions& options, IdentityFit* fit, std::string* error) {
+  CHECK(fit != nullptr);
+  CHECK(error != nullptr);
+  if (!options.Check(error) || !CheckViews(model, views, base_shape, error)) return false;
+  std::vector<FreeUnit> free;
+  if (!ResolveUnits(model, options.shape_units, options.shape_prior_stddev, true, &free, error)) return false;
+  if (free.empty()) {
+    *error = "identity fit: no shape units to fit";
+    return false;
   }
-  fit->rms_px = std::sqrt(sum_sq / Ibug68ToCandide().size());
+  const std::vector<Eigen::Matrix3Xd> basis = UnitBasis(model, free);
+  // The shared coefficients are offsets from base_shape: its prior's centre.
+  Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(free.size()));
+  fit->poses.clear();
+  for (const LandmarkView& view : views) fit->poses.push_back(view.pose);
+  ceres::Problem problem;
+  const double inv_sigma = 1.0 / options.landmark_stddev_px;
+  for (size_t v = 0; v < views.size(); ++v) {
+    // Each view's vertices with the identity's other units and its own expression.
+    const Eigen::Matrix3Xd base = model.Deform(base_shape, views[v].animation);
+    for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
+      ceres::LossFunction* robust =
+          options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
+      problem.AddResidualBlock(DeformablePointCost::Create(base.col(c.vertex), basis[c.vertex],
+                                                           CorrespondencePoint(c, views[v].landmarks), options.camera),
+                               new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP),
+                               fit->poses[v].data(), coefficients.data());
+    }
+    problem.SetParameterLowerBound(fit->poses[v].data(), Pose::kScale, 1e-6);
+  }
+  problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
+  if (options.hold_tilt)
+    problem.SetManifold(fit->poses[0].data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
+
+  fit->summary = Solve(options.solve, &problem);
+  if (!fit->summary.usable) {
+    *error = "identity fit did not converge: " + fit->summary.message;
+    return false;
+  }
+  fit->shape = base_shape;
+  for (size_t j = 0; j < free.size(); ++j) fit->shape[free[j].index] += coefficients[static_cast<Eigen::Index>(j)];
+  double sum_sq = 0.0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    sum_sq += SquaredDistances(model.Deform(fit->shape, views[v].animation), fit->poses[v], options.camera,
+                               views[v].landmarks);
+  }
+  fit->rms_px = std::sqrt(sum_sq / (views.size() * Ibug68ToCandide().size()));
   return true;
 }
 

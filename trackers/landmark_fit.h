@@ -64,4 +64,33 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
                          const LandmarkFitOptions& options, LandmarkFit* fit, std::string* error,
                          const Pose* start = nullptr);
 
+// One frame's view of the face for FitIdentity(): its 68 landmarks, the
+// tracked pose the fit starts from, and the frame's expression, held.
+struct LandmarkView {
+  std::vector<Eigen::Vector2d> landmarks;  // 68, in the iBUG order, the frame's pixels.
+  Pose pose;
+  Eigen::VectorXd animation;  // alpha of eq. 5, one entry per model animation unit.
+};
+
+// The identity of several views: one set of shape units for all, a pose per view.
+struct IdentityFit {
+  Eigen::VectorXd shape;   // sigma of eq. 5, one entry per model shape unit.
+  std::vector<Pose> poses;  // Per view, in the views' order.
+  double rms_px = 0.0;      // RMS distance of the fitted vertices to their landmarks, over every view.
+  SolveSummary summary;
+};
+
+// The shape units of options.shape_units fitted to several views of one
+// face at once (eq. 5's sigma shared, each view's pose of eq. 3, 4 free),
+// as one Ceres problem of DeformablePointCost residuals, with Huber's loss
+// (robust_loss_px) and the Gaussian prior of shape_prior_stddev around
+// `base_shape` (sigma, one entry per model shape unit), which also gives
+// the units not fitted. The views' expressions are held (animation_units is
+// not read); hold_tilt holds the first view's rx and ry. Poses differing
+// between the views tell the face's proportions from its turn, which one
+// view cannot (docs/placement.md). False with a message for bad options,
+// no view, a view without 68 landmarks or a wrong expression's size.
+bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
+                 const LandmarkFitOptions& options, IdentityFit* fit, std::string* error);
+
 }  // namespace facetrack

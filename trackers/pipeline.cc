@@ -73,9 +73,31 @@ FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
 
 }  // namespace
 
+bool IdentityOptions::Check(std::string* error) const {
+  return OptionCheck("identity", error)
+             .That(views == 0 || views >= 2, "views must be 0 (never) or >= 2, got " + std::to_string(views))
+             .AtLeast("every", every, 1)
+             .Above("max_turn_deg", max_turn_deg, 0.0)
+             .InRange("min_confidence", min_confidence, 0.0, 1.0)
+             .Above("max_landmark_rms", max_landmark_rms, 0.0)
+             .ok() &&
+         fit.Check(error);
+}
+
+LandmarkFitOptions IdentityOptions::DefaultFit() {
+  LandmarkFitOptions fit;
+  fit.shape_units.erase(std::remove(fit.shape_units.begin(), fit.shape_units.end(), "mouth_vertical_position"),
+                        fit.shape_units.end());
+  fit.animation_units.clear();  // Each view's expression is the tracked one.
+  fit.robust_loss_px = 4.0;     // The placement's: a detector's stray points.
+  fit.hold_tilt = true;
+  fit.solve.max_iterations = 30;
+  return fit;
+}
+
 bool PipelineOptions::Check(std::string* error) const {
   return init.Check(error) && flow.Check(error) && templ.Check(error) && mouth.Check(error) && eyebrows.Check(error) &&
-         camera.Check(error) && focal.Check(error) &&
+         camera.Check(error) && focal.Check(error) && identity.Check(error) &&
          OptionCheck("", error)
              .That(use_optical_flow || use_template, "at least one of the optical flow and the template stage must run")
              .AtLeast("reproject_motion_px", reproject_motion_px, 0.0)
@@ -322,17 +344,8 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   pose_ = found.pose;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(SmoothRegion(last_face_));  // What the new models sample.
-  const cv::Mat& smooth = smooth_;
-  template_ = ExtractHeadTemplate(smooth, shape_, model_->triangles, pose_, camera_, options_.templ.grid, deformable_,
-                                  options_.expression_point_weight);
-  template_state_ = InitialTemplateState(template_);
-  mouth_ = options_.use_mouth ? MakeMouthModel(*model_, shape_, smooth, pose_, camera_, options_.mouth) : MouthModel();
+  MakeModels(smooth_, pose_);
   mouth_history_ = MouthMatchHistory();
-  for (int side = 0; side < 2; ++side) {
-    eyebrows_[side] = options_.use_eyebrows
-                          ? MakeEyebrowModel(*model_, shape_, side == 0, smooth, pose_, camera_, options_.eyebrows)
-                          : EyebrowModel();
-  }
   ResetFlowPoints(pose_);
   if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
   flow_outliers_.assign(model_->NumVertices(), false);
@@ -352,7 +365,98 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   result->pose = pose_;
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
+  StartIdentity(result);
   return tracking_;
+}
+
+void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
+  const Eigen::Matrix3Xd neutral =
+      model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
+  template_ = ExtractHeadTemplate(smooth, neutral, model_->triangles, pose, camera_, options_.templ.grid, deformable_,
+                                  options_.expression_point_weight);
+  template_state_ = InitialTemplateState(template_);
+  mouth_ = options_.use_mouth ? MakeMouthModel(*model_, neutral, smooth, pose, camera_, options_.mouth) : MouthModel();
+  for (int side = 0; side < 2; ++side) {
+    eyebrows_[side] = options_.use_eyebrows
+                          ? MakeEyebrowModel(*model_, neutral, side == 0, smooth, pose, camera_, options_.eyebrows)
+                          : EyebrowModel();
+  }
+}
+
+void Pipeline::StartIdentity(FrameResult* result) {
+  identity_views_.clear();
+  identity_open_ = false;
+  if (!tracking_ || options_.identity.views == 0 || !initializer_.uses_landmarks()) return;
+  const auto t0 = Clock::now();
+  // The placement's frame, to make the models again from: they take the
+  // face as it was placed, with its expression taken for neutral.
+  ConvertRegion(SmoothRegion(last_face_));
+  placement_gray_ = work_gray_.clone();
+  placement_smooth_ = smooth_.clone();
+  identity_open_ = AddIdentityView();
+  frames_to_identity_view_ = options_.identity.every;
+  result->timings.identity_ms += MsSince(t0);
+}
+
+bool Pipeline::AddIdentityView() {
+  const std::vector<Eigen::Vector2d> mesh =
+      ProjectIbug68(shape_, model_->triangles, PoseCamera<double>(pose_.data(), camera_));
+  ConvertRegion(SmoothRegion(last_face_));  // Where the predictor reads.
+  std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(work_gray_, mesh);
+  if (seen.size() != 68) return false;
+  identity_views_.push_back({std::move(seen), pose_, animation_params_});
+  return true;
+}
+
+void Pipeline::TakeIdentityView(FrameResult* result) {
+  const IdentityOptions& o = options_.identity;
+  if (--frames_to_identity_view_ > 0) return;
+  // A frame that does not qualify: the next one is tried.
+  const double max_turn = o.max_turn_deg * kPi / 180.0;
+  if (std::abs(pose_.rx()) > max_turn || std::abs(pose_.ry()) > max_turn || result->confidence < o.min_confidence) {
+    return;
+  }
+  const auto t0 = Clock::now();
+  frames_to_identity_view_ = o.every;
+  if (AddIdentityView() && static_cast<int>(identity_views_.size()) >= o.views) AdoptIdentity(result);
+  result->timings.identity_ms += MsSince(t0);
+}
+
+void Pipeline::AdoptIdentity(FrameResult* result) {
+  identity_open_ = false;
+  result->identity_fitted = true;
+  LandmarkFitOptions options = options_.identity.fit;
+  options.camera = camera_;
+  IdentityFit fit;
+  std::string error;
+  if (!FitIdentity(*model_, identity_views_, shape_params_, options, &fit, &error)) {
+    LOG(WARNING) << "frame " << frame_ << ": " << error << "; the identity stays as placed";
+    return;
+  }
+  double eye_distance = 0.0;
+  for (const LandmarkView& view : identity_views_) {
+    const std::vector<Eigen::Vector2d>& p = view.landmarks;
+    eye_distance += (0.5 * (p[42] + p[45]) - 0.5 * (p[36] + p[39])).norm() / identity_views_.size();
+  }
+  if (fit.rms_px > options_.identity.max_landmark_rms * std::max(eye_distance, 1.0)) return;
+  // The placement made again with the identity: the pose the fit gives its
+  // frame, eq. 18's lip line located again at that pose, the models cut
+  // from that frame. The expression tracked since stays.
+  const Pose& placed = fit.poses.front();
+  shape_params_ = fit.shape;
+  shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
+  MakeModels(placement_smooth_, placed);
+  shape_ = model_->Deform(shape_params_, animation_params_);
+  // This frame's pose for the new model: the fit's, refined by the new template.
+  FrameResult scratch;
+  const Refinement refined = Refine(pose_, &scratch);
+  pose_ = refined.acceptable ? refined.pose : fit.poses.back();
+  if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
+  ResetFlowPoints(pose_);
+  if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
+  last_face_ = ProjectedBox(shape_, pose_, camera_);
+  result->pose = pose_;
+  result->identity_adopted = true;
 }
 
 void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable) {
@@ -674,13 +778,15 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   Switch(refined, flow, result);                         // 3. (4.2.4)
   result->motion_px *= scale_.factor;                    // Reported in the frame's pixels.
   if (!tracking_) {
-    Reacquire(result);  // 6. Lost: the head searched for again in this same frame.
+    Reacquire(result);  // Lost: the head searched for again in this same frame.
     return;
   }
   Report(refined, flow, gain, result);
   // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
   if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, result);
-  // 5. The landmarks' drift check.
+  // 5. A view of the face for its identity, and with the last, the identity.
+  if (identity_open_ && refined.acceptable) TakeIdentityView(result);
+  // 6. The landmarks' drift check.
   if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(result);
 }
 

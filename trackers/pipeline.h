@@ -17,11 +17,37 @@
 #include <facetrack/trackers/face_initializer.h>
 #include <facetrack/trackers/focal_estimator.h>
 #include <facetrack/trackers/head_template.h>
+#include <facetrack/trackers/landmark_fit.h>
 #include <facetrack/trackers/mouth_tracker.h>
 #include <facetrack/trackers/optical_flow_tracker.h>
 #include <facetrack/trackers/template_tracker.h>
 
 namespace facetrack {
+
+// The identity from several frames (docs/placement.md): the shape units
+// fitted to the landmark predictor's points in views of the tracked face,
+// then held until the next placement. Needs the landmark predictor
+// (FaceInitializerOptions::use_landmarks).
+struct IdentityOptions {
+  // Views of one placement the identity is fitted to: the placement's frame
+  // and the tracked frames after it that qualify. 0 (the default): never,
+  // the mean identity with eq. 18's mouth unit, as the eyes' placement has.
+  // On real faces 5 views bring the mesh's 68 points 30 % nearer the
+  // predictor's in later frames; on the synthetic set they cost pose
+  // accuracy (docs/placement.md). 0 or >= 2.
+  int views = 0;
+  int every = 5;                // Tracked frames at least between two views. >= 1.
+  double max_turn_deg = 20.0;   // A view's yaw and pitch at most this, where the predictor's points are good. > 0.
+  double min_confidence = 0.8;  // A view's confidence (FrameResult) at least this. In [0, 1].
+  // A fit leaving the points further than this share of their eye distance
+  // (RMS over the views) is not adopted. > 0.
+  double max_landmark_rms = 0.12;
+  LandmarkFitOptions fit = DefaultFit();
+  bool Check(std::string* error) const;
+  // Every shape unit but eq. 18's mouth unit, which the lip line gives;
+  // Huber's loss at 4 px; the first view's tilt held, as the placement's.
+  static LandmarkFitOptions DefaultFit();
+};
 
 struct PipelineOptions {
   FaceInitializerOptions init;     // Viola-Jones initialisation (4.2.1).
@@ -90,6 +116,7 @@ struct PipelineOptions {
   double drift_check_confidence = 0.8;    // In [0, 1].
   double max_drift_eye_distances = 0.15;  // > 0.
   int drift_checks = 2;                   // >= 1.
+  IdentityOptions identity;
   bool Check(std::string* error) const;
 };
 
@@ -120,12 +147,18 @@ struct FrameResult {
   bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
   double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
   bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
+  // This frame's landmarks completed the identity's views (IdentityOptions):
+  // the identity was fitted and, where it is good, adopted (identity_adopted):
+  // the models made anew from the placement's frame, the pose fitted again.
+  bool identity_fitted = false;
+  bool identity_adopted = false;
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
     double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, mouth_ms = 0,
            eyebrows_ms = 0, total_ms = 0;
-    double drift_ms = 0;  // The drift check, and a re-placement it made.
+    double drift_ms = 0;     // The drift check, and a re-placement it made.
+    double identity_ms = 0;  // The identity's view (a prediction) and its fit.
   } timings;
 };
 
@@ -232,8 +265,17 @@ class Pipeline {
   // The model, its templates and the flow's points made anew at a placement.
   // found in working pixels; gray_ is made to hold what the models read.
   bool AdoptPlacement(const FaceInitialization& found, FrameResult* result);
+  // The models (template, mouth, eyebrows) made from `smooth` at `pose` with shape_params_.
+  void MakeModels(const cv::Mat& smooth, const Pose& pose);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).
   void CheckDrift(FrameResult* result);
+  // The identity's steps (IdentityOptions): a placement's frame kept and its
+  // view taken; a tracked frame's view taken when it qualifies; with the
+  // last view, the fit, and the models made again with it.
+  void StartIdentity(FrameResult* result);
+  void TakeIdentityView(FrameResult* result);
+  bool AddIdentityView();  // This frame's predicted points at pose_; false where the predictor found none.
+  void AdoptIdentity(FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
   // has turned far enough, estimates again and, when trusted, uses it.
   void UpdateFocalEstimate(FrameResult* result);
@@ -314,6 +356,13 @@ class Pipeline {
   int failed_detections_ = 0;       // Detector frames without a face since the last placement (the search schedule).
   int frames_to_drift_check_ = 0;   // Tracked frames until the next drift check.
   int drift_strikes_ = 0;           // Drift checks in a row that found the mesh off the landmarks.
+  // The identity's views since the placement, taken while identity_open_;
+  // the placement's frame (grey and smoothed, working pixels) to make the
+  // models again from.
+  std::vector<LandmarkView> identity_views_;
+  bool identity_open_ = false;
+  int frames_to_identity_view_ = 0;
+  cv::Mat placement_gray_, placement_smooth_;
   // A face the last (every-size) try found, its eyes not yet searched for
   // (the detector's pixels).
   cv::Rect seen_face_;

@@ -180,3 +180,116 @@ TEST_CASE("The landmark fit refuses absurd robust and prior settings, naming the
   CHECK(error.find("robust_loss_px") != std::string::npos);
   CHECK(error.find("-1") != std::string::npos);
 }
+
+namespace {
+
+// A pinhole of 0.9 frame widths at 640x480, the synthetic set's default.
+facetrack::Camera SetCamera() {
+  facetrack::Camera camera = facetrack::Camera::WeakPerspective();
+  camera.model = facetrack::Camera::Model::kPinhole;
+  camera.fx = camera.fy = 576.0;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  return camera;
+}
+
+// The landmarks of `shape` at `pose` through `camera`, with uniform noise of
+// sd 1 px and, on four points, a detector's stray 30 px.
+std::vector<Eigen::Vector2d> NoisyLandmarks(const Eigen::Matrix3Xd& shape, const facetrack::Pose& pose,
+                                            const facetrack::Camera& camera, unsigned seed) {
+  std::srand(seed);
+  auto noise = [] { return (std::rand() / static_cast<double>(RAND_MAX) - 0.5) * 2.0 * 1.7; };
+  std::vector<Eigen::Vector2d> landmarks(68, Eigen::Vector2d::Zero());
+  const facetrack::PoseCamera<double> view(pose.data(), camera);
+  for (const facetrack::LandmarkCorrespondence& c : facetrack::Ibug68ToCandide()) {
+    const Eigen::Vector2d p = view.Project(Eigen::Vector3d(shape.col(c.vertex)));
+    for (int l : c.landmarks) {
+      if (l >= 0) landmarks[l] = p + Eigen::Vector2d(noise(), noise());
+    }
+  }
+  for (int l : {3, 21, 48, 62}) landmarks[(l + seed) % 68] += Eigen::Vector2d(24.0, -18.0);
+  return landmarks;
+}
+
+}  // namespace
+
+TEST_CASE("FitIdentity recovers a face's shape units from several noisy views", "[trackers][landmarks]") {
+  const facetrack::CandideModel& m = Candide();
+  const facetrack::Camera camera = SetCamera();
+  // A face of its own proportions, with eq. 18's mouth unit already known.
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(m.shape_units.size());
+  truth[m.FindShapeUnit("eyes_vertical_position")] = 0.4;
+  truth[m.FindShapeUnit("eye_separation_distance")] = -0.3;
+  truth[m.FindShapeUnit("eyebrows_vertical_position")] = 0.5;
+  truth[m.FindShapeUnit("mouth_width")] = 0.4;
+  truth[m.FindShapeUnit("mouth_vertical_position")] = -0.2;
+  Eigen::VectorXd base = Eigen::VectorXd::Zero(m.shape_units.size());
+  base[m.FindShapeUnit("mouth_vertical_position")] = -0.2;
+  // Five views: frontal first (its tilt held, as the placement's), then
+  // turned up to 18 degrees, the eyebrows raised in one.
+  const std::vector<facetrack::Pose> poses = {
+      {0.0, 0.0, 0.05, 130.0, 330.0, 250.0},   {0.15, 0.1, 0.0, 128.0, 320.0, 245.0},
+      {-0.1, -0.3, -0.1, 132.0, 300.0, 240.0}, {0.2, 0.25, 0.1, 131.0, 340.0, 255.0},
+      {-0.2, 0.0, 0.0, 129.0, 315.0, 235.0}};
+  std::vector<facetrack::LandmarkView> views;
+  for (size_t v = 0; v < poses.size(); ++v) {
+    Eigen::VectorXd alpha = Eigen::VectorXd::Zero(m.animation_units.size());
+    if (v == 3) alpha[m.FindAnimationUnit("raise_l_m_eyebrow")] = 0.08;
+    // The tracker's pose as the start: a degree and two pixels off.
+    facetrack::Pose start = poses[v];
+    start.params[facetrack::Pose::kRz] += 0.02;
+    start.params[facetrack::Pose::kTx] += 2.0;
+    if (v == 0) start = poses[v];  // The held view's tilt is the true one.
+    views.push_back({NoisyLandmarks(m.Deform(truth, alpha), poses[v], camera, 11 + v), start, alpha});
+  }
+  facetrack::LandmarkFitOptions options = facetrack::LandmarkFitOptions();
+  options.shape_units.erase(std::find(options.shape_units.begin(), options.shape_units.end(), "mouth_vertical_position"));
+  options.animation_units.clear();
+  options.robust_loss_px = 4.0;
+  options.hold_tilt = true;
+  options.landmark_stddev_px = 1.0;
+  options.camera = camera;
+  facetrack::IdentityFit fit;
+  std::string error;
+  REQUIRE(facetrack::FitIdentity(m, views, base, options, &fit, &error));
+  REQUIRE(fit.poses.size() == views.size());
+  // The units the landmarks see (eye corners, brows, mouth corners) within
+  // 0.1 (1 px at this scale); the mouth unit, not fitted, kept.
+  for (const char* unit : {"eyes_vertical_position", "eye_separation_distance", "eyebrows_vertical_position",
+                           "mouth_width"}) {
+    INFO(unit);
+    CHECK(fit.shape[m.FindShapeUnit(unit)] == Approx(truth[m.FindShapeUnit(unit)]).margin(0.1));
+  }
+  CHECK(fit.shape[m.FindShapeUnit("mouth_vertical_position")] == -0.2);
+  CHECK(fit.poses[0].rx() == views[0].pose.rx());
+  CHECK(fit.poses[0].ry() == views[0].pose.ry());
+  for (size_t v = 0; v < poses.size(); ++v) {
+    INFO("view " << v);
+    for (int k = 0; k < 3; ++k) CHECK(std::abs(fit.poses[v].params[k] - poses[v].params[k]) * 57.2958 < 1.0);
+    CHECK(fit.poses[v].scale() == Approx(poses[v].scale()).epsilon(0.01));
+  }
+  // Without the robust loss the stray points pull the units further.
+  facetrack::LandmarkFitOptions plain = options;
+  plain.robust_loss_px = 0.0;
+  facetrack::IdentityFit plain_fit;
+  REQUIRE(facetrack::FitIdentity(m, views, base, plain, &plain_fit, &error));
+  CHECK((plain_fit.shape - truth).norm() > (fit.shape - truth).norm());
+}
+
+TEST_CASE("FitIdentity refuses no views, a view without 68 points and a wrong shape size", "[trackers][landmarks]") {
+  const facetrack::CandideModel& m = Candide();
+  const Eigen::VectorXd base = Eigen::VectorXd::Zero(m.shape_units.size());
+  const Eigen::VectorXd alpha = Eigen::VectorXd::Zero(m.animation_units.size());
+  facetrack::IdentityFit fit;
+  std::string error;
+  CHECK_FALSE(facetrack::FitIdentity(m, {}, base, facetrack::LandmarkFitOptions(), &fit, &error));
+  CHECK(error.find("no views") != std::string::npos);
+  const facetrack::Pose pose(0, 0, 0, 100, 320, 240);
+  std::vector<facetrack::LandmarkView> views = {{std::vector<Eigen::Vector2d>(68), pose, alpha},
+                                                {std::vector<Eigen::Vector2d>(12), pose, alpha}};
+  CHECK_FALSE(facetrack::FitIdentity(m, views, base, facetrack::LandmarkFitOptions(), &fit, &error));
+  CHECK(error.find("view 1 has 12 landmarks") != std::string::npos);
+  views.pop_back();
+  CHECK_FALSE(facetrack::FitIdentity(m, views, Eigen::VectorXd::Zero(3), facetrack::LandmarkFitOptions(), &fit, &error));
+  CHECK(error.find("base shape has 3 entries") != std::string::npos);
+}

@@ -144,3 +144,45 @@ TEST_CASE("A drift check places a drifted model again within its checks", "[trac
   for (int f = 0; f < 12; ++f) later += pipeline.Track(facetrack::test::RenderAt(truth, kPinhole)).replaced;
   CHECK(later == 0);
 }
+
+TEST_CASE("The identity fitted over views brings the mesh nearer the landmarks of later frames", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // No identity views without the predictor.
+  // The head turns to 12 degrees of yaw and nods; from frame 20 on the
+  // drift checks (which never re-place here) measure the mesh against the
+  // predictor's points, on frames no view was taken from.
+  auto pose_at = [](int f) {
+    return Pose(6 * kDegree * std::sin(0.21 * f), 12 * kDegree * std::sin(0.13 * f), 0.0, 130.0, 320.0, 240.0);
+  };
+  auto run = [&](int views, int* adopted_at) {
+    facetrack::PipelineOptions options;
+    options.identity.views = views;
+    options.identity.every = 3;
+    options.drift_check_every = 1;
+    options.max_drift_eye_distances = 1e9;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    double later = 0.0;
+    int checked = 0;
+    for (int f = 0; f < 40; ++f) {
+      const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), kPinhole));
+      REQUIRE(r.has_pose());
+      if (r.identity_adopted && *adopted_at < 0) *adopted_at = r.frame;
+      if (f >= 20 && r.drift_checked) {
+        later += r.drift;
+        ++checked;
+      }
+    }
+    REQUIRE(checked == 20);
+    return later / checked;
+  };
+  int adopted_at = -1, never = -1;
+  const double with_identity = run(4, &adopted_at);
+  const double mean_identity = run(0, &never);
+  INFO("mean disagreement in frames 21-40: " << with_identity << " with the identity (adopted in frame " << adopted_at
+                                              << "), " << mean_identity << " without");
+  CHECK(never == -1);
+  // The placement's view, then one every 3 tracked frames: frames 4, 7, 10.
+  CHECK(adopted_at == 10);
+  CHECK(with_identity < 0.85 * mean_identity);  // 0.049 against 0.061.
+}

@@ -94,6 +94,11 @@ DEFINE_int32(drift_check_every, 0,
 DEFINE_double(drift_threshold, 0.15,
               "A drift check finds the mesh off when its 68 points are this far from the landmarks on average, in "
               "eye distances.");
+DEFINE_int32(identity_views, 0,
+             "With --init=landmarks: fit the face's shape units to the landmarks of this many views of it (the "
+             "placement's frame and near-frontal tracked frames after it), then hold them; 5 fits real faces' "
+             "68 points better, for --landmarks (0: the mean identity; docs/placement.md).");
+DEFINE_int32(identity_every, 5, "Tracked frames at least between two views of --identity_views.");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try and the one after "
@@ -281,6 +286,8 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.landmark_model = FLAGS_landmark_model;
   options->drift_check_every = FLAGS_drift_check_every;
   options->max_drift_eye_distances = FLAGS_drift_threshold;
+  options->identity.views = FLAGS_identity_views;
+  options->identity.every = FLAGS_identity_every;
   options->init.min_face_px = FLAGS_min_face_px;
   options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;

@@ -162,6 +162,7 @@ void Count(const FrameResult& r, TrackReport* report) {
   report->detections += r.status == FrameStatus::kPlaced;
   report->drift_checks += r.drift_checked;
   report->replacements += r.replaced;
+  report->identities += r.identity_adopted;
   if (r.status == FrameStatus::kPlaced) report->template_points = r.template_points;
 }
 
@@ -402,12 +403,12 @@ std::string SummaryLine(const TrackRequest& request, const TrackReport& report) 
   char text[512];
   std::snprintf(
       text, sizeof(text),
-      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d drift "
-      "checks, %d re-placements; tracking "
+      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d "
+      "identities fitted, %d drift checks, %d re-placements; tracking "
       "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
       request.input.Name().c_str(), report.frames, report.tracked, 100.0 * report.tracked / std::max(1, report.frames),
-      report.head_losses, report.detections, report.template_points, report.drift_checks, report.replacements,
-      report.tracking_ms / std::max(1, report.frames), report.median_ms, report.decode_ms / std::max(1, report.frames),
+      report.head_losses, report.detections, report.template_points, report.identities, report.drift_checks,
+      report.replacements, report.tracking_ms / std::max(1, report.frames), report.median_ms, report.decode_ms / std::max(1, report.frames),
       report.camera.c_str(), request.out_csv.c_str(), request.overlay.empty() ? "" : ", ", request.overlay.c_str());
   return text;
 }
