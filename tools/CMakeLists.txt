@@ -52,6 +52,7 @@ function(facetrack_tool name source)
 endfunction()
 
 facetrack_tool(facetrack-model model_main.cc)
+target_link_libraries(facetrack-model PRIVATE facetrack_synth)
 facetrack_tool(facetrack-synth synth_main.cc)
 target_link_libraries(facetrack-synth PRIVATE facetrack_synth opencv_videoio)
 facetrack_tool(facetrack-track track_main.cc)

@@ -25,6 +25,8 @@
 #include <facetrack/tools/common/data_flags.h>
 #include <facetrack/tools/common/draw.h>
 #include <facetrack/tools/common/landmarks_io.h>
+#include <facetrack/tools/common/csv.h>
+#include <facetrack/tools/synth/head_renderer.h>
 #include <facetrack/trackers/landmark_fit.h>
 
 DEFINE_string(
@@ -33,6 +35,10 @@ DEFINE_string(
 DEFINE_string(out, "model.png", "Output PNG: the model fitted to the photo.");
 DEFINE_bool(crop, true, "Crop the picture to the face (the landmarks' box, widened).");
 DEFINE_bool(list_units, false, "Print every animation and shape unit with its column name.");
+DEFINE_string(unit_figure, "",
+              "Optional PNG: the face photo rendered on the model, frontal, at 0, half and all of each tracked "
+              "animation unit's range, the mesh drawn over it: what the CSV's unit values look like "
+              "(docs/feature_tracking.md). Then exits.");
 DEFINE_bool(derive_ibug68, false,
             "Derive the 68 landmarks' points on the CANDIDE surface from the annotated photos of <data_dir>/faces "
             "and print them as core/landmarks.cc's table and docs/landmarks.md's (docs/landmarks.md says how).");
@@ -142,6 +148,62 @@ int DeriveIbug68(const facetrack::CandideModel& model, const std::string& faces_
 
 }  // namespace
 
+// The units' ranges in the figure: the trackers' upper bounds
+// (MouthTrackerOptions, EyebrowTrackerOptions).
+double FigureRange(const std::string& unit) {
+  if (unit.find("eyebrow") != std::string::npos) return 0.15;
+  if (unit == "jaw_drop") return 1.2;
+  return 1.0;
+}
+
+// --unit_figure: a row per tracked unit, its name and value above each tile.
+int WriteUnitFigure(const facetrack::CandideModel& model, const std::string& face, const std::string& path) {
+  std::unique_ptr<facetrack::TexturedHead> head;
+  Eigen::VectorXd identity;
+  std::string error;
+  if (!facetrack::LoadTexturedHead(model, face, false, &head, &identity, &error)) return Fail(kExitBadInput, error);
+  constexpr int kTile = 180, kLabel = 190;
+  const std::vector<std::string>& units = facetrack::TrackedAnimationUnits();
+  cv::Mat figure(static_cast<int>(units.size()) * (kTile + 22) + 10, kLabel + 3 * (kTile + 6), CV_8UC3,
+                 cv::Scalar(255, 255, 255));
+  // Frontal, the face about 240 px wide; a brow's tile the upper face, a
+  // mouth's the lower.
+  const facetrack::Pose pose(0.0, 0.0, 0.0, 200.0, 200.0, 200.0);
+  const facetrack::Camera camera = facetrack::Camera::WeakPerspective();
+  const cv::Mat background(400, 400, CV_32FC3, cv::Scalar(235, 235, 235));
+  for (size_t u = 0; u < units.size(); ++u) {
+    const int index = model.FindAnimationUnit(units[u]);
+    if (index < 0) return Fail(kExitBadInput, "the model has no animation unit " + units[u]);
+    const int y = 10 + static_cast<int>(u) * (kTile + 22);
+    cv::putText(figure, units[u], cv::Point(8, y + kTile / 2 + 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0),
+                1, cv::LINE_AA);
+    const bool brow = units[u].find("eyebrow") != std::string::npos;
+    const cv::Rect crop(200 - kTile / 2, brow ? 130 - kTile / 2 : 265 - kTile / 2, kTile, kTile);
+    for (int k = 0; k < 3; ++k) {
+      const double value = 0.5 * k * FigureRange(units[u]);
+      Eigen::VectorXd alpha = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.animation_units.size()));
+      alpha[index] = value;
+      const Eigen::Matrix3Xd shape = model.Deform(identity, alpha);
+      cv::Mat frame;
+      head->Render(shape, pose, camera, background).bgr.convertTo(frame, CV_8UC3);
+      cv::Mat mesh = frame.clone();  // The mesh at 40 %, so the face shows through.
+      facetrack::DrawWireframe(shape, model.triangles, pose, camera, cv::Scalar(40, 190, 255), true, &mesh);
+      cv::addWeighted(mesh, 0.4, frame, 0.6, 0.0, frame);
+      const int x = kLabel + k * (kTile + 6);
+      frame(crop).copyTo(figure(cv::Rect(x, y + 16, kTile, kTile)));
+      char label[32];
+      std::snprintf(label, sizeof(label), "%.3g", value);
+      cv::putText(figure, label, cv::Point(x + 4, y + 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                  cv::LINE_AA);
+    }
+  }
+  const std::string temp = facetrack::TempPathFor(path);
+  if (!cv::imwrite(temp, figure, {cv::IMWRITE_JPEG_QUALITY, 85})) return Fail(kExitBadInput, path + ": cannot write the picture");
+  if (!facetrack::RenameIntoPlace(temp, path, &error)) return Fail(kExitBadInput, error);
+  std::printf("wrote %s\n", path.c_str());
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (const int status = facetrack::InitTool(
           "Draws the CANDIDE-3 model fitted to a face photo.\n  facetrack-model --face=PHOTO --out=PNG", &argc, &argv))
@@ -166,6 +228,7 @@ int main(int argc, char** argv) {
 
   std::string face = FLAGS_face;
   if (!std::filesystem::exists(face)) face = (std::filesystem::path(data.faces) / FLAGS_face).string();
+  if (!FLAGS_unit_figure.empty()) return WriteUnitFigure(model, face, FLAGS_unit_figure);
   const cv::Mat photo = cv::imread(face, cv::IMREAD_UNCHANGED);
   if (photo.empty()) return Fail(kExitBadInput, face + ": cannot read the face photo");
   const std::string landmark_file = facetrack::FindLandmarkFile(face);

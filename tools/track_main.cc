@@ -57,6 +57,9 @@ DEFINE_string(contact_sheet, "",
               "Optional JPEG/PNG: 12 overlay frames spread over the input, in a 4 x 3 grid, for a quick look.");
 DEFINE_string(mouth_figure, "",
               "Optional PNG (with --mouth): the mouth units over time above a strip of 10 rectified mouths.");
+DEFINE_string(eyebrow_figure, "",
+              "Optional PNG: the eyebrow units over time above a strip of 10 pairs of brows rectified as the tracker "
+              "matches them (a glasses rim painted out).");
 DEFINE_int32(max_frames, 0, "Stop after this many frames (0: all).");
 DEFINE_double(fps, 0.0,
               "Frames per second of the input, for the CSV's timestamps and the overlay video (0: the video's own; "
@@ -92,7 +95,7 @@ std::string ResultSettings() {
   static const std::set<std::string> kNotResults = {
       "video",        "images",   "input_dir",       "input_list", "out_dir",        "out_csv", "jobs",
       "resume",       "shard",    "input_timeout_s", "overlays",   "contact_sheets", "overlay", "contact_sheet",
-      "mouth_figure", "progress", "decode_ahead",    "timings",    "camera"};
+      "mouth_figure", "eyebrow_figure", "progress", "decode_ahead", "timings", "camera"};
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   std::vector<std::string> lines;
@@ -144,10 +147,10 @@ int main(int argc, char** argv) {
   facetrack::BatchOptions batch_options;
   if (batch) {
     if (!FLAGS_out_csv.empty() || !FLAGS_overlay.empty() || !FLAGS_contact_sheet.empty() ||
-        !FLAGS_mouth_figure.empty()) {
+        !FLAGS_mouth_figure.empty() || !FLAGS_eyebrow_figure.empty()) {
       return Fail(kExitBadFlags,
-                  "--out_dir names the outputs itself: leave out --out_csv, --overlay and --contact_sheet (use "
-                  "--overlays, --contact_sheets)");
+                  "--out_dir names the outputs itself: leave out --out_csv, --overlay, --contact_sheet and the "
+                  "figures (use --overlays, --contact_sheets)");
     }
     if (FLAGS_camera >= 0) return Fail(kExitBadFlags, "--camera cannot be part of a batch");
     if (videos.empty() && FLAGS_images.empty() && FLAGS_input_dir.empty() && FLAGS_input_list.empty()) {
@@ -175,6 +178,9 @@ int main(int argc, char** argv) {
     }
     if (FLAGS_out_csv.empty()) return Fail(kExitBadFlags, "--out_csv is required (or --out_dir for a batch)");
     if (!FLAGS_mouth_figure.empty() && !options.use_mouth) return Fail(kExitBadFlags, "--mouth_figure needs --mouth");
+    if (!FLAGS_eyebrow_figure.empty() && !options.use_eyebrows) {
+      return Fail(kExitBadFlags, "--eyebrow_figure needs the eyebrows (--eyebrows)");
+    }
     if (!FLAGS_overlay.empty()) {
       const std::string ext = std::filesystem::path(FLAGS_overlay).extension().string();
       if (ext != ".avi" && ext != ".mp4") return Fail(kExitBadFlags, "--overlay must end in .avi or .mp4");
@@ -235,6 +241,7 @@ int main(int argc, char** argv) {
   request.overlay = FLAGS_overlay;
   request.contact_sheet = FLAGS_contact_sheet;
   request.mouth_figure = FLAGS_mouth_figure;
+  request.eyebrow_figure = FLAGS_eyebrow_figure;
   request.progress = FLAGS_progress;
   request.decode_ahead = FLAGS_decode_ahead;
   const facetrack::TrackReport report = facetrack::TrackOne(&pipeline, request);

@@ -20,13 +20,69 @@ constexpr double kBrowRegionWidening = 1.3;
 // to 0.1) has the brow fitted again from neutral (TrackEyebrow).
 constexpr double kFarOut = 2.0 / 3.0;
 
+// The share of the columns (the middle 70 % of them) where `row` of the
+// rectified image is darker by `contrast` than the rows `gap` above and
+// below: how much of it is a thin dark line across the brow.
+double LineCoverage(const cv::Mat& rectified, int row, int gap, double contrast) {
+  if (row - gap < 0 || row + gap >= rectified.rows) return 0.0;
+  const int c0 = rectified.cols * 15 / 100, c1 = rectified.cols - c0;
+  int dark = 0;
+  for (int c = c0; c < c1; ++c) {
+    const float v = rectified.at<float>(row, c);
+    dark += std::min(rectified.at<float>(row - gap, c), rectified.at<float>(row + gap, c)) - v >= contrast;
+  }
+  return static_cast<double>(dark) / (c1 - c0);
+}
+
+// The row within [from, to] whose line covers the most columns, and that coverage.
+std::pair<int, double> BestLine(const cv::Mat& rectified, int from, int to, int gap, double contrast) {
+  std::pair<int, double> best{-1, 0.0};
+  for (int row = std::max(0, from); row <= std::min(rectified.rows - 1, to); ++row) {
+    const double coverage = LineCoverage(rectified, row, gap, contrast);
+    if (coverage > best.second) best = {row, coverage};
+  }
+  return best;
+}
+
+// Glasses: a rim's top bar below the brow's corners (EyebrowModel::rim_row),
+// found at initialisation.
+// Searched from the row above the brow's corners down to two rows above
+// the eye's top (`eye_top_row`), whose lid is a dark line too.
+void FindRim(const EyebrowTrackerOptions& options, const cv::Mat& rectified, double eye_top_row, EyebrowModel* brow) {
+  if (options.rim_coverage <= 0.0) return;
+  const int from = cvRound(std::max(brow->centres[0].y(), brow->centres[2].y())) - 1;
+  const int to = cvRound(eye_top_row) - 2;
+  const auto [row, coverage] = BestLine(rectified, from, to, options.rim_gap_px, options.rim_contrast);
+  if (row < 0 || coverage < options.rim_coverage) return;
+  brow->rim_row = row;
+}
+
+// The rim painted out of a rectified brow: found again within rim_gap_px
+// rows of where it was (the glasses sit in front of the face, so they
+// shift against it as the head turns), the rows between rim_gap_px above
+// and below it replaced, column by column, by the line between those two.
+void PaintOutRim(const EyebrowModel& brow, const EyebrowTrackerOptions& options, cv::Mat* rectified) {
+  if (brow.rim_row < 0) return;
+  const int gap = options.rim_gap_px;
+  int row = BestLine(*rectified, brow.rim_row - gap, brow.rim_row + gap, gap, options.rim_contrast).first;
+  if (row < 0) row = brow.rim_row;
+  // The rows the line test calls the line: up to 2 gap - 1 thick.
+  const int top = row - gap, bottom = row + gap;
+  if (top < 0 || bottom >= rectified->rows) return;
+  for (int c = 0; c < rectified->cols; ++c) {
+    const float a = rectified->at<float>(top, c), b = rectified->at<float>(bottom, c);
+    for (int r = top + 1; r < bottom; ++r) {
+      rectified->at<float>(r, c) = a + (b - a) * static_cast<float>(r - top) / static_cast<float>(bottom - top);
+    }
+  }
+}
+
 // One fit of eq. 48 in the brow rectified with `animation` (into
 // *rectified), from zero: the parts' displacements in *x, not yet clamped.
 SolveSummary FitBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
                      const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
                      const Eigen::VectorXd& animation, cv::Mat* rectified, Eigen::Vector3d* x) {
-  cv::Mat mask;
-  brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, camera, rectified, &mask);
+  *rectified = RenderBrow(brow, model, identity, image, pose, camera, options, animation);
   // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
   // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
   const EyebrowCost cost(*rectified, brow.centres, brow.templates, options.shape_weight);
@@ -67,6 +123,9 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
              .Above("raise_max", raise_max, raise_min)
              .InRange("outer_inset", outer_inset, 0.0, 0.5)
              .InRange("neutral_recheck", neutral_recheck, 0.0, 1.0)
+             .InRange("rim_coverage", rim_coverage, 0.0, 1.0)
+             .Above("rim_contrast", rim_contrast, 0.0)
+             .InRange("rim_gap_px", rim_gap_px, 1, 4)
              .ok() &&
          solve.Check(error);
 }
@@ -80,6 +139,7 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
                           left ? "raise_l_m_eyebrow" : "raise_r_m_eyebrow",
                           left ? "raise_l_i_eyebrow" : "raise_r_i_eyebrow"};
   const int vertices[3] = {outer, mid_top, inner};
+  const int eye_top = left ? 21 : 54;  // The upper lid's middle.
   Eigen::Vector2d parts[3] = {shape.col(outer).head<2>(),
                               0.5 * (shape.col(mid_top).head<2>() + shape.col(mid_bottom).head<2>()),
                               shape.col(inner).head<2>()};
@@ -97,8 +157,10 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
   cv::Mat rectified, mask;
   brow.region.Render(image, shape, model.triangles, pose, camera, &rectified, &mask);
   brow.valid = true;
+  for (int i = 0; i < 3; ++i) brow.centres.push_back(brow.region.ToPixel(parts[i]));
+  FindRim(options, rectified, brow.region.ToPixel(shape.col(eye_top).head<2>()).y(), &brow);
+  PaintOutRim(brow, options, &rectified);
   for (int i = 0; i < 3; ++i) {
-    brow.centres.push_back(brow.region.ToPixel(parts[i]));
     const cv::Rect r(cvRound(brow.centres[i].x() - (options.template_w_px - 1) / 2.0),
                      cvRound(brow.centres[i].y() - (options.template_h_px - 1) / 2.0), options.template_w_px,
                      options.template_h_px);
@@ -118,6 +180,15 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
     if (brow.units[i] < 0 || brow.rates[i] == 0.0) brow.valid = false;
   }
   return brow;
+}
+
+cv::Mat RenderBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
+                   const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
+                   const Eigen::VectorXd& animation) {
+  cv::Mat rectified, mask;
+  brow.region.Render(image, model.Deform(identity, animation), model.triangles, pose, camera, &rectified, &mask);
+  PaintOutRim(brow, options, &rectified);
+  return rectified;
 }
 
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,

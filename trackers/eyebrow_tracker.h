@@ -27,6 +27,18 @@ struct EyebrowTrackerOptions {
   // error there is under this share of its error at the estimate takes that
   // fit (TrackEyebrow; not in the thesis). 0: never. 0..1.
   double neutral_recheck = 0.5;
+  // Glasses (not in the thesis): a rim's top bar below the brow is a dark
+  // line straight across the rectified brow, which the brow's templates
+  // would follow. At initialisation a row darker than the rows rim_gap_px
+  // above and below it by rim_contrast grey levels, in at least
+  // rim_coverage of the columns, below the brow's corners, is taken for a
+  // rim (up to 2 rim_gap_px - 1 rows thick); it is then found again in
+  // every frame near where it was and painted out of the rectified image
+  // (the templates' too) before the fit (docs/feature_tracking.md,
+  // "Glasses"). rim_coverage 0: never. 0..1.
+  double rim_coverage = 0.6;
+  double rim_contrast = 10.0;  // > 0.
+  int rim_gap_px = 2;          // 1..4.
   SolveOptions solve{10};
   bool Check(std::string* error) const;
 };
@@ -40,6 +52,9 @@ struct EyebrowModel {
   std::vector<cv::Mat> templates;        // CV_32FC1.
   int units[3] = {-1, -1, -1};           // raise_{l,r}_{o,m,i}_eyebrow.
   double rates[3] = {0, 0, 0};           // Their vertical motion per unit at the part's vertex, model units.
+  // A glasses rim found below the brow at initialisation
+  // (EyebrowTrackerOptions::rim_coverage): its row in the rectified image; -1: none.
+  int rim_row = -1;
   bool valid = false;
 };
 
@@ -48,6 +63,13 @@ struct EyebrowModel {
 EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left,
                               const cv::Mat& image, const Pose& pose, const Camera& camera,
                               const EyebrowTrackerOptions& options);
+
+// eq. 41: the brow rectified with the model deformed to `identity` and
+// `animation`, a rim found at initialisation painted out: what the fit
+// matches the templates in. CV_32FC1, size_px a side.
+cv::Mat RenderBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
+                   const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
+                   const Eigen::VectorXd& animation);
 
 struct EyebrowResult {
   double displacement_px[3] = {0, 0, 0};  // The fit's part offsets, rectified pixels (down positive).

@@ -569,6 +569,17 @@ cv::Mat Pipeline::NeutralMouthImage() const {
   return rectified;
 }
 
+cv::Mat Pipeline::EyebrowImage() const {
+  if (!eyebrows_[0].valid || !eyebrows_[1].valid || !tracking_ || smooth_.empty()) return cv::Mat();
+  cv::Mat both;
+  cv::hconcat(RenderBrow(eyebrows_[1], *model_, shape_params_, smooth_, pose_, camera_, options_.eyebrows,
+                         animation_params_),
+              RenderBrow(eyebrows_[0], *model_, shape_params_, smooth_, pose_, camera_, options_.eyebrows,
+                         animation_params_),
+              both);
+  return both;
+}
+
 void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {

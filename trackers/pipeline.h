@@ -194,6 +194,12 @@ class Pipeline {
   // tracker sees it before explaining it, for pictures. Empty when the mouth
   // is not tracked or the head was not tracked in the last frame.
   cv::Mat NeutralMouthImage() const;
+  // Both eyebrows rectified as the eyebrow tracker matches them in the last
+  // frame tracked (RenderBrow: with their units, a glasses rim painted
+  // out), side by side as in the picture: the subject's right brow on the
+  // left. Empty when the eyebrows are not tracked or the head was not
+  // tracked in the last frame.
+  cv::Mat EyebrowImage() const;
 
   // Forgets the tracked head (for a cut in the video, or to time
   // re-detection): the next frame runs the detector again, first around

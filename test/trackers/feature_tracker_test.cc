@@ -233,6 +233,51 @@ TEST_CASE("The outer eyebrow parts follow their brows under a model placed 4.5 %
   CHECK(at_default < at_vertex);
 }
 
+TEST_CASE("A glasses rim under the brow is painted out, and the brows follow their units", "[trackers][eyebrows]") {
+  // Dark rims 4 px thick, their top bars just under the brows; the head
+  // turned a little, so that the rims, in front of the face, shift against it.
+  const facetrack::Glasses dark{facetrack::GlassesStyle::kDark, false};
+  const Pose turned(4 * kDeg, -6 * kDeg, 0.0, 130.0, 320.0, 240.0);
+  const Eigen::VectorXd truth = Animation({{"raise_l_i_eyebrow", 0.05},
+                                           {"raise_l_m_eyebrow", 0.05},
+                                           {"raise_l_o_eyebrow", 0.04},
+                                           {"raise_r_i_eyebrow", -0.04},
+                                           {"raise_r_m_eyebrow", -0.05},
+                                           {"raise_r_o_eyebrow", -0.03}});
+  const cv::Mat neutral = SmoothFloat(facetrack::test::RenderWithGlasses(dark, kFrontal));
+  const cv::Mat frame = SmoothFloat(facetrack::test::RenderWithGlasses(dark, turned, kWeak, truth));
+  const facetrack::EyebrowTrackerOptions options;
+  for (bool left : {true, false}) {
+    INFO((left ? "left" : "right"));
+    CHECK(facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, options).rim_row >= 0);
+    // No glasses, no rim.
+    CHECK(facetrack::MakeEyebrowModel(Candide(), Identity(), left, SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak,
+                                      options)
+              .rim_row == -1);
+  }
+  // The brows tracked from neutral at the turned pose, all six units.
+  auto worst = [&](const facetrack::EyebrowTrackerOptions& o) {
+    double error = 0.0;
+    for (bool left : {true, false}) {
+      const facetrack::EyebrowModel brow =
+          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, o);
+      REQUIRE(brow.valid);
+      Eigen::VectorXd alpha = Animation({});
+      for (int f = 0; f < 8; ++f) {
+        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, o, &alpha);
+      }
+      for (int unit : brow.units) error = std::max(error, std::abs(alpha[unit] - truth[unit]));
+    }
+    return error;
+  };
+  facetrack::EyebrowTrackerOptions no_removal = options;
+  no_removal.rim_coverage = 0.0;
+  const double with_removal = worst(options), without = worst(no_removal);
+  INFO("worst unit error: " << with_removal << " with the rim painted out, " << without << " without");
+  CHECK(with_removal < 0.02);
+  CHECK(without > 2.0 * with_removal);
+}
+
 TEST_CASE("An eyebrow part lifted to its bound comes back through the fit from neutral", "[trackers][eyebrows]") {
   // The outer parts raised to the bound (as an occluder dragged Takeo's left
   // one) in front of neutral brows, under the Viola-Jones placement.

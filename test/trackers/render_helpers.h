@@ -70,6 +70,18 @@ inline cv::Mat RenderAt(const Pose& pose, const Camera& camera = kWeak, Eigen::V
   return bgr;
 }
 
+// The same with glasses on (tools/synth/sequence.h).
+inline cv::Mat RenderWithGlasses(const Glasses& glasses, const Pose& pose, const Camera& camera = kWeak,
+                                 Eigen::VectorXd alpha = Eigen::VectorXd()) {
+  const RenderedFace& f = Face();
+  if (alpha.size() == 0) alpha = Eigen::VectorXd::Zero(Candide().animation_units.size());
+  cv::Mat frame = f.head->Render(Candide().Deform(f.identity, alpha), pose, camera, f.background).bgr.clone();
+  DrawGlasses(glasses, Candide().Deform(f.identity, Eigen::VectorXd::Zero(alpha.size())), pose, camera, &frame);
+  cv::Mat bgr;
+  frame.convertTo(bgr, CV_8UC3);
+  return bgr;
+}
+
 inline cv::Mat Gray(const cv::Mat& bgr) {
   cv::Mat g;
   cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);

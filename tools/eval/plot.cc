@@ -84,7 +84,7 @@ cv::Mat PlotSequence(const std::string& title, const std::vector<TrackingRow>& t
   return canvas;
 }
 
-cv::Mat PlotMouthUnits(const std::string& title, const std::vector<TrackingRow>& rows,
+cv::Mat PlotUnits(const std::string& title, const std::vector<TrackingRow>& rows,
                        const std::vector<std::string>& unit_names, const std::vector<std::pair<int, cv::Mat>>& strip) {
   constexpr int kTileW = 150, kTileH = 90, kMargin = 40, kTitle = 60, kPlotH = 260;
   const int tiles = std::max<int>(1, static_cast<int>(strip.size()));
@@ -119,10 +119,11 @@ cv::Mat PlotMouthUnits(const std::string& title, const std::vector<TrackingRow>&
     cv::line(canvas, to_px(frame, lo), to_px(frame, hi), cv::Scalar(170, 220, 170), 1);
   }
   cv::rectangle(canvas, panel, cv::Scalar(0, 0, 0), 1);
-  const cv::Scalar colors[] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 220), cv::Scalar(0, 150, 0),
-                               cv::Scalar(160, 0, 160)};
+  const cv::Scalar colors[] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 220),   cv::Scalar(0, 150, 0),
+                               cv::Scalar(160, 0, 160), cv::Scalar(0, 140, 220), cv::Scalar(120, 120, 120)};
+  const int label_w = (plot_w - 20) / std::max<int>(1, static_cast<int>(unit_names.size()));
   for (size_t u = 0; u < unit_names.size(); ++u) {
-    const cv::Scalar color = colors[u % 4];
+    const cv::Scalar color = colors[u % 6];
     const TrackingRow* prev = nullptr;
     for (const TrackingRow& r : rows) {
       if (!r.success || u >= r.aus.size() || !std::isfinite(r.aus[u])) {
@@ -134,8 +135,8 @@ cv::Mat PlotMouthUnits(const std::string& title, const std::vector<TrackingRow>&
       }
       prev = &r;
     }
-    cv::putText(canvas, unit_names[u], cv::Point(panel.x + 10 + static_cast<int>(u) * 210, panel.y + kPlotH + 22),
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, color, 1, cv::LINE_AA);
+    cv::putText(canvas, unit_names[u], cv::Point(panel.x + 10 + static_cast<int>(u) * label_w, panel.y + kPlotH + 22),
+                cv::FONT_HERSHEY_SIMPLEX, unit_names.size() > 4 ? 0.4 : 0.5, color, 1, cv::LINE_AA);
   }
   char range[96];
   std::snprintf(range, sizeof(range), "units [%.2f, %.2f], frames 1..%d", lo + pad, hi - pad, max_frame);

@@ -15,12 +15,13 @@ namespace facetrack {
 cv::Mat PlotSequence(const std::string& title, const std::vector<TrackingRow>& tracked,
                      const std::vector<TrackingRow>& truth);
 
-// The mouth units over time (one panel, a line per unit; frames without a
-// pose left blank) above a strip of the mouth's rectified images at some
-// frames, each marked on the time axis, so that a reader sees whether the
-// openings were caught (issue 5). unit_names: the au_* columns of `rows`, in
-// order; strip: (frame, CV_32FC1 image) pairs.
-cv::Mat PlotMouthUnits(const std::string& title, const std::vector<TrackingRow>& rows,
+// Animation units over time (one panel, a line per unit, up to six
+// colours; frames without a pose left blank) above a strip of a feature's
+// rectified images at some frames, each marked on the time axis, so that a
+// reader sees whether the movements were caught (issue 5): the mouth's or
+// the eyebrows'. unit_names: the au_* columns of `rows`, in order; strip:
+// (frame, CV_32FC1 image) pairs.
+cv::Mat PlotUnits(const std::string& title, const std::vector<TrackingRow>& rows,
                        const std::vector<std::string>& unit_names, const std::vector<std::pair<int, cv::Mat>>& strip);
 
 }  // namespace facetrack

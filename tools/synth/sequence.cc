@@ -74,6 +74,71 @@ std::vector<double> AnimationAt(const SequenceSpec& spec, double frame) {
   return a;
 }
 
+void DrawGlasses(const Glasses& glasses, const Eigen::Matrix3Xd& neutral_shape, const Pose& pose,
+                 const Camera& camera, cv::Mat* image) {
+  if (glasses.style == GlassesStyle::kNone) return;
+  const PoseCamera<double> view(pose.data(), camera);
+  // The lenses' centres: the eyes' (their corners' means), the subject's left first.
+  const Eigen::Vector3d eyes[2] = {0.5 * (neutral_shape.col(20) + neutral_shape.col(23)),
+                                   0.5 * (neutral_shape.col(53) + neutral_shape.col(56))};
+  const double half_w = 0.2, half_h = 0.13, corner = 0.06, front = 0.12;
+  // A point of the rim at parameter t in [0, 1) (counter-clockwise, from the
+  // outer side), for the eye whose centre is `c`; `outer` is +1 for the
+  // subject's left eye (model x > 0).
+  auto rim_point = [&](const Eigen::Vector3d& c, double t) {
+    const double a = 2.0 * kPi * t;
+    // A superellipse: flat bars, rounded corners.
+    const double ca = std::cos(a), sa = std::sin(a);
+    const double e = 2.0 * corner / (half_w + half_h);
+    const double x = half_w * std::copysign(std::pow(std::abs(ca), e), ca);
+    const double y = half_h * std::copysign(std::pow(std::abs(sa), e), sa);
+    const double outward = c.x() > 0 ? x : -x;  // Towards the temple.
+    const double z = c.z() + front - 0.25 * std::max(0.0, outward) * std::max(0.0, outward) / half_w;
+    return Eigen::Vector3d(c.x() + x, c.y() - 0.02 + y, z);
+  };
+  const double thick_units = glasses.style == GlassesStyle::kDark ? 0.03 : 0.009;
+  const int thickness = std::max(1, cvRound(thick_units * pose.scale()));
+  const cv::Scalar colour = glasses.style == GlassesStyle::kDark ? cv::Scalar(28, 26, 30) : cv::Scalar(95, 105, 115);
+  constexpr int kSteps = 64;
+  std::vector<cv::Point> rims[2];
+  for (int side = 0; side < 2; ++side) {
+    for (int k = 0; k < kSteps; ++k) {
+      const Eigen::Vector2d p = view.Project(rim_point(eyes[side], static_cast<double>(k) / kSteps));
+      rims[side].emplace_back(cvRound(p.x() * 16), cvRound(p.y() * 16));  // 4 fractional bits.
+    }
+  }
+  cv::polylines(*image, std::vector<std::vector<cv::Point>>{rims[0], rims[1]}, true, colour, thickness, cv::LINE_AA, 4);
+  // The bridge: an arc between the rims' inner sides, a little above the eyes.
+  std::vector<cv::Point> bridge;
+  const Eigen::Vector3d from = rim_point(eyes[0], 0.5), to = rim_point(eyes[1], 0.5);  // Inner sides.
+  for (int k = 0; k <= 8; ++k) {
+    const double u = k / 8.0;
+    Eigen::Vector3d q = (1.0 - u) * from + u * to;
+    q.y() += 0.03 * std::sin(kPi * u);
+    q.z() += 0.03 * std::sin(kPi * u);
+    const Eigen::Vector2d p = view.Project(q);
+    bridge.emplace_back(cvRound(p.x() * 16), cvRound(p.y() * 16));
+  }
+  cv::polylines(*image, std::vector<std::vector<cv::Point>>{bridge}, false, colour, thickness, cv::LINE_AA, 4);
+  if (!glasses.glare) return;
+  // The glare: a soft bright streak in each lens's upper half, moving
+  // across the lens as the head turns (a light in front and above).
+  for (int side = 0; side < 2; ++side) {
+    const Eigen::Vector3d c = eyes[side] + Eigen::Vector3d(-0.6 * half_w * std::sin(pose.ry()) * 2.0,
+                                                           0.45 * half_h, front);
+    const Eigen::Vector2d p = view.Project(c);
+    cv::Mat glow = cv::Mat::zeros(image->size(), CV_32FC1);
+    cv::ellipse(glow, cv::Point(cvRound(p.x()), cvRound(p.y())),
+                cv::Size(std::max(2, cvRound(0.09 * pose.scale())), std::max(1, cvRound(0.03 * pose.scale()))),
+                -25.0 + pose.rz() * 180.0 / kPi, 0, 360, 1.0, cv::FILLED, cv::LINE_AA);
+    cv::GaussianBlur(glow, glow, cv::Size(0, 0), std::max(1.0, 0.015 * pose.scale()));
+    cv::Mat glow3;
+    cv::merge(std::vector<cv::Mat>{glow, glow, glow}, glow3);
+    // Towards white by up to 70 %.
+    *image += (cv::Scalar::all(255.0) - *image).mul(0.7 * glow3);
+  }
+}
+
 SequenceRenderer::SequenceRenderer(const SequenceSpec& spec, const CandideModel& model, const TexturedHead& head,
                                    const Eigen::VectorXd& shape_params, const cv::Mat& background_bgr8)
     : spec_(spec), model_(model), head_(head), shape_params_(shape_params), rng_(spec.seed) {
@@ -84,6 +149,7 @@ SequenceRenderer::SequenceRenderer(const SequenceSpec& spec, const CandideModel&
   cv::Mat resized;
   cv::resize(background_bgr8, resized, cv::Size(spec.width, spec.height), 0, 0, cv::INTER_AREA);
   resized.convertTo(background_, CV_32FC3);
+  neutral_ = model.Deform(shape_params, Eigen::VectorXd::Zero(model.animation_units.size()));
 }
 
 cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
@@ -96,9 +162,11 @@ cv::Mat SequenceRenderer::Render(int frame, TrackingRow* truth) {
     Eigen::VectorXd alpha = Eigen::VectorXd::Zero(model_.animation_units.size());
     const std::vector<double> aus = AnimationAt(spec_, t);
     for (size_t i = 0; i < aus.size(); ++i) alpha[au_index_[i]] = aus[i];
-    const TexturedHead::Frame f =
-        head_.Render(model_.Deform(shape_params_, alpha), PoseAt(spec_, t), spec_.MakeCamera(), background_);
-    sum += f.bgr;
+    const Pose pose = PoseAt(spec_, t);
+    const TexturedHead::Frame f = head_.Render(model_.Deform(shape_params_, alpha), pose, spec_.MakeCamera(), background_);
+    cv::Mat bgr = f.bgr;
+    DrawGlasses(spec_.glasses, neutral_, pose, spec_.MakeCamera(), &bgr);
+    sum += bgr;
     if (std::abs(dt) < 1e-12 || (k == spec_.blur_samples / 2 && face_mask.empty())) face_mask = f.face_mask;
   }
   cv::Mat image = sum / static_cast<double>(spec_.blur_samples);
@@ -332,6 +400,19 @@ std::vector<SequenceSpec> StandardSet() {
       g.pose[Pose::kRy].waves.push_back({15 * kDeg, 100.0, 0.0});
       set.push_back(g);
     }
+  }
+  // Glasses (issue 19), after the rest so that their seeds stay: the
+  // eyebrow sequences again, dark rims on the moving head, thin rims with
+  // glare on the still one.
+  const std::vector<SequenceSpec> without = set;
+  for (const SequenceSpec& s : without) {
+    const bool moving = s.name.find("_eyebrows_moving") != std::string::npos;
+    if (!moving && s.name.find("_eyebrows_still") == std::string::npos) continue;
+    SequenceSpec g = s;
+    g.name = s.name.substr(0, s.name.find('_')) + (moving ? "_glasses_eyebrows_moving" : "_glasses_eyebrows_still");
+    g.glasses = moving ? Glasses{GlassesStyle::kDark, false} : Glasses{GlassesStyle::kThin, true};
+    g.seed = 1000 + set.size();
+    set.push_back(g);
   }
   return set;
 }

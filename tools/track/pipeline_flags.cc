@@ -109,6 +109,9 @@ DEFINE_double(redetect_split_face_px, 80.0, "Where the every-size search splits 
 DEFINE_int32(redetect_full_eye_face_px, 160,
              "A re-detection's thorough eye search (every second try): its first eye cascade on the face reduced to "
              "this width, pixels (0: full resolution); the further cascades stay at the quick tries' 120 px.");
+DEFINE_double(eyebrow_rim_coverage, 0.6,
+              "A glasses rim below a brow is found where a thin dark line crosses this share of the rectified brow, "
+              "and painted out before the brow is matched (0: never; docs/feature_tracking.md, \"Glasses\").");
 DEFINE_double(eyebrow_outer_inset, 0.15,
               "The outer eyebrow part's centre this share of the way from the brow's outer vertex to its middle "
               "(0..0.5; 0 is the thesis's corner).");
@@ -293,6 +296,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;
   options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
   options->eyebrows.outer_inset = FLAGS_eyebrow_outer_inset;
+  options->eyebrows.rim_coverage = FLAGS_eyebrow_rim_coverage;
   options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;

@@ -183,13 +183,18 @@ TrackingRow RowOf(const Pipeline& pipeline, const FrameResult& r, int frame_numb
   return row;
 }
 
-// --mouth_figure: the mouth units of every frame, and the neutral rectified
-// mouth at kTiles frames spread over the run.
-class MouthFigure {
+// --mouth_figure and --eyebrow_figure: a feature's units in every frame,
+// and its rectified image at kTiles frames spread over the run.
+class UnitFigure {
  public:
-  MouthFigure(const TrackRequest& request, int planned) : path_(request.mouth_figure), planned_(planned) {
+  enum class Feature { kMouth, kEyebrows };
+  UnitFigure(const TrackRequest& request, int planned, Feature feature)
+      : feature_(feature),
+        path_(feature == Feature::kMouth ? request.mouth_figure : request.eyebrow_figure),
+        planned_(planned) {
     for (size_t k = 0; k < request.au_names.size(); ++k) {
-      if (request.au_names[k].find("eyebrow") == std::string::npos) {
+      const bool brow = request.au_names[k].find("eyebrow") != std::string::npos;
+      if (brow == (feature == Feature::kEyebrows)) {
         units_.push_back(request.au_names[k]);
         columns_.push_back(static_cast<int>(k));
       }
@@ -198,32 +203,36 @@ class MouthFigure {
 
   void Add(const Pipeline& pipeline, const FrameResult& r, const TrackingRow& row) {
     if (path_.empty()) return;
-    TrackingRow mouth_row = row;
-    mouth_row.aus.clear();
-    for (int k : columns_) mouth_row.aus.push_back(k < static_cast<int>(row.aus.size()) ? row.aus[k] : 0.0);
-    rows_.push_back(mouth_row);
+    TrackingRow unit_row = row;
+    unit_row.aus.clear();
+    for (int k : columns_) unit_row.aus.push_back(k < static_cast<int>(row.aus.size()) ? row.aus[k] : 0.0);
+    rows_.push_back(unit_row);
     const int every = std::max(1, planned_ / kTiles);
-    if (r.has_pose() && (row.frame - 1) % every == every / 2 && static_cast<int>(mouths_.size()) < kTiles) {
-      const cv::Mat image = pipeline.NeutralMouthImage();
-      if (!image.empty()) mouths_.emplace_back(row.frame, image.clone());
+    if (r.has_pose() && (row.frame - 1) % every == every / 2 && static_cast<int>(tiles_.size()) < kTiles) {
+      const cv::Mat image = feature_ == Feature::kMouth ? pipeline.NeutralMouthImage() : pipeline.EyebrowImage();
+      if (!image.empty()) tiles_.emplace_back(row.frame, image.clone());
     }
   }
 
   bool Write(const std::string& source_name, std::string* error) const {
     if (path_.empty() || rows_.empty()) return true;
+    const bool mouth = feature_ == Feature::kMouth;
     const cv::Mat figure =
-        PlotMouthUnits(source_name + ": mouth units, and the mouth rectified without them", rows_, units_, mouths_);
-    return WriteImage(figure, path_, "mouth figure", error);
+        PlotUnits(source_name + (mouth ? ": mouth units, and the mouth rectified without them"
+                                       : ": eyebrow units, and the brows rectified as the tracker matches them"),
+                  rows_, units_, tiles_);
+    return WriteImage(figure, path_, mouth ? "mouth figure" : "eyebrow figure", error);
   }
 
  private:
   static constexpr int kTiles = 10;
+  Feature feature_;
   std::string path_;
   int planned_;
   std::vector<std::string> units_;
   std::vector<int> columns_;
   std::vector<TrackingRow> rows_;
-  std::vector<std::pair<int, cv::Mat>> mouths_;
+  std::vector<std::pair<int, cv::Mat>> tiles_;
 };
 
 // --overlay and --contact_sheet: one drawing of a frame serves both. Frames
@@ -363,7 +372,8 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   const int planned = PlannedFrames(request, source);
   const double fps = request.fps > 0.0 ? request.fps : source.fps();
   Pictures pictures(request, fps, planned);
-  MouthFigure mouth_figure(request, planned);
+  UnitFigure mouth_figure(request, planned, UnitFigure::Feature::kMouth);
+  UnitFigure eyebrow_figure(request, planned, UnitFigure::Feature::kEyebrows);
   ProgressLine progress(request.progress);
   std::vector<double> track_ms;
   std::string read_error;
@@ -389,10 +399,12 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     }
     csv.Write(row);
     mouth_figure.Add(*pipeline, r, row);
+    eyebrow_figure.Add(*pipeline, r, row);
     if (!pictures.Add(frame, *pipeline, r, row, &error)) return Failed(report, kInputBad, error);
     progress.Update(report.frames, planned, report.tracked);
   }
-  if (!pictures.Finish(&error) || !mouth_figure.Write(source.name(), &error)) {
+  if (!pictures.Finish(&error) || !mouth_figure.Write(source.name(), &error) ||
+      !eyebrow_figure.Write(source.name(), &error)) {
     return Failed(report, kInputBad, error);
   }
   report.median_ms = ComputeStats(track_ms).median;

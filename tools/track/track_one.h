@@ -22,6 +22,7 @@ struct TrackRequest {
   std::string overlay;        // Optional .avi (MJPG) or .mp4 (MPEG-4).
   std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
   std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
+  std::string eyebrow_figure;  // Optional PNG: the eyebrow units over time above 10 rectified pairs of brows.
   int max_frames = 0;         // 0: all.
   double fps = 0.0;           // Frames per second of the timestamps and the overlay: 0 takes the input's (25 where
                               // it gives none, as a folder of images). >= 0.
