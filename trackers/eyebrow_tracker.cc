@@ -44,10 +44,9 @@ std::pair<int, double> BestLine(const cv::Mat& rectified, int from, int to, int 
   return best;
 }
 
-// Glasses: a rim's top bar below the brow's corners (EyebrowModel::rim_row),
-// found at initialisation.
-// Searched from the row above the brow's corners down to two rows above
-// the eye's top (`eye_top_row`), whose lid is a dark line too.
+// Glasses: a rim's top bar below the brow (EyebrowModel::rim_row), found at
+// initialisation, searched from the row above the brow's corners down to
+// two rows above the eye's top (`eye_top_row`), whose lid is a dark line too.
 void FindRim(const EyebrowTrackerOptions& options, const cv::Mat& rectified, double eye_top_row, EyebrowModel* brow) {
   if (options.rim_coverage <= 0.0) return;
   const int from = cvRound(std::max(brow->centres[0].y(), brow->centres[2].y())) - 1;

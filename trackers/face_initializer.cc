@@ -372,8 +372,12 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
   return init;
 }
 
+double LandmarkEyeDistance(const std::vector<Eigen::Vector2d>& points) {
+  return (0.5 * (points[42] + points[45]) - 0.5 * (points[36] + points[39])).norm();
+}
+
 double LandmarkDisagreement(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& reference) {
-  const double eye_distance = (0.5 * (reference[42] + reference[45]) - 0.5 * (reference[36] + reference[39])).norm();
+  const double eye_distance = LandmarkEyeDistance(reference);
   double sum = 0.0;
   for (int i = 17; i < 68; ++i) sum += (points[i] - reference[i]).norm();
   return sum / 51.0 / std::max(eye_distance, 1.0);

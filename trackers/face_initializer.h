@@ -224,6 +224,10 @@ Pose PoseFromEyes(const CandideModel& model, const cv::Point2d& right_eye, const
 // eye distances of `reference` (the means of its eye corners).
 double LandmarkDisagreement(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& reference);
 
+// The distance between the eye centres (the means of each eye's corners) of
+// 68 points, pixels.
+double LandmarkEyeDistance(const std::vector<Eigen::Vector2d>& points);
+
 // The model's eye centres (subject's right, left): the means of the eye corners.
 Eigen::Vector3d ModelRightEye(const CandideModel& model);
 Eigen::Vector3d ModelLeftEye(const CandideModel& model);

@@ -97,6 +97,24 @@ double SquaredDistances(const Eigen::Matrix3Xd& shape, const Pose& pose, const C
   return sum_sq;
 }
 
+// One view's residuals: each correspondence's vertex of `base` moved by the
+// free units (`basis`), projected at `pose` against its landmark. Scaled by
+// 1/sigma so that the prior is weighed in the same units (Huber's loss,
+// where asked for, on the distance in pixels before that).
+void AddViewResiduals(const Eigen::Matrix3Xd& base, const std::vector<Eigen::Matrix3Xd>& basis,
+                      const std::vector<Eigen::Vector2d>& landmarks, const LandmarkFitOptions& options, double* pose,
+                      double* coefficients, ceres::Problem* problem) {
+  const double inv_sigma = 1.0 / options.landmark_stddev_px;
+  for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
+    ceres::LossFunction* robust = options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
+    problem->AddResidualBlock(DeformablePointCost::Create(base.col(c.vertex), basis[c.vertex],
+                                                          CorrespondencePoint(c, landmarks), options.camera),
+                              new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose,
+                              coefficients);
+  }
+  problem->SetParameterLowerBound(pose, Pose::kScale, 1e-6);
+}
+
 bool CheckViews(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
                 std::string* error) {
   if (views.empty()) {
@@ -146,18 +164,8 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   Pose pose = start != nullptr ? *start : InitialPose(model, landmarks);
   Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(k);
   ceres::Problem problem;
-  const double inv_sigma = 1.0 / options.landmark_stddev_px;
-  for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
-    // Scale the residual by 1/sigma so the prior is weighed in the same units
-    // (Huber's loss, where asked for, on the distance in pixels before that).
-    ceres::LossFunction* robust = options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
-    problem.AddResidualBlock(DeformablePointCost::Create(model.vertices.col(c.vertex), basis[c.vertex],
-                                                         CorrespondencePoint(c, landmarks), options.camera),
-                             new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP), pose.data(),
-                             coefficients.data());
-  }
+  AddViewResiduals(model.vertices, basis, landmarks, options, pose.data(), coefficients.data(), &problem);
   problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
-  problem.SetParameterLowerBound(pose.data(), Pose::kScale, 1e-6);
   if (options.hold_tilt)
     problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
 
@@ -192,19 +200,10 @@ bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& vie
   fit->poses.clear();
   for (const LandmarkView& view : views) fit->poses.push_back(view.pose);
   ceres::Problem problem;
-  const double inv_sigma = 1.0 / options.landmark_stddev_px;
   for (size_t v = 0; v < views.size(); ++v) {
     // Each view's vertices with the identity's other units and its own expression.
-    const Eigen::Matrix3Xd base = model.Deform(base_shape, views[v].animation);
-    for (const LandmarkCorrespondence& c : Ibug68ToCandide()) {
-      ceres::LossFunction* robust =
-          options.robust_loss_px > 0.0 ? new ceres::HuberLoss(options.robust_loss_px) : nullptr;
-      problem.AddResidualBlock(DeformablePointCost::Create(base.col(c.vertex), basis[c.vertex],
-                                                           CorrespondencePoint(c, views[v].landmarks), options.camera),
-                               new ceres::ScaledLoss(robust, inv_sigma * inv_sigma, ceres::TAKE_OWNERSHIP),
-                               fit->poses[v].data(), coefficients.data());
-    }
-    problem.SetParameterLowerBound(fit->poses[v].data(), Pose::kScale, 1e-6);
+    AddViewResiduals(model.Deform(base_shape, views[v].animation), basis, views[v].landmarks, options,
+                     fit->poses[v].data(), coefficients.data(), &problem);
   }
   problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
   if (options.hold_tilt)

@@ -412,7 +412,7 @@ void Pipeline::TakeIdentityView(FrameResult* result) {
   const IdentityOptions& o = options_.identity;
   if (--frames_to_identity_view_ > 0) return;
   // A frame that does not qualify: the next one is tried.
-  const double max_turn = o.max_turn_deg * kPi / 180.0;
+  const double max_turn = o.max_turn_deg * kRadiansPerDegree;
   if (std::abs(pose_.rx()) > max_turn || std::abs(pose_.ry()) > max_turn || result->confidence < o.min_confidence) {
     return;
   }
@@ -424,7 +424,6 @@ void Pipeline::TakeIdentityView(FrameResult* result) {
 
 void Pipeline::AdoptIdentity(FrameResult* result) {
   identity_open_ = false;
-  result->identity_fitted = true;
   LandmarkFitOptions options = options_.identity.fit;
   options.camera = camera_;
   IdentityFit fit;
@@ -434,10 +433,8 @@ void Pipeline::AdoptIdentity(FrameResult* result) {
     return;
   }
   double eye_distance = 0.0;
-  for (const LandmarkView& view : identity_views_) {
-    const std::vector<Eigen::Vector2d>& p = view.landmarks;
-    eye_distance += (0.5 * (p[42] + p[45]) - 0.5 * (p[36] + p[39])).norm() / identity_views_.size();
-  }
+  for (const LandmarkView& view : identity_views_) eye_distance += LandmarkEyeDistance(view.landmarks);
+  eye_distance /= identity_views_.size();
   if (fit.rms_px > options_.identity.max_landmark_rms * std::max(eye_distance, 1.0)) return;
   // The placement made again with the identity: the pose the fit gives its
   // frame, eq. 18's lip line located again at that pose, the models cut
@@ -447,7 +444,8 @@ void Pipeline::AdoptIdentity(FrameResult* result) {
   shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
   MakeModels(placement_smooth_, placed);
   shape_ = model_->Deform(shape_params_, animation_params_);
-  // This frame's pose for the new model: the fit's, refined by the new template.
+  // This frame's pose for the new model: the tracked one refined by the new
+  // template, or the fit's where that refinement is not acceptable.
   FrameResult scratch;
   const Refinement refined = Refine(pose_, &scratch);
   pose_ = refined.acceptable ? refined.pose : fit.poses.back();

@@ -32,7 +32,7 @@ struct IdentityOptions {
   // Views of one placement the identity is fitted to: the placement's frame
   // and the tracked frames after it that qualify. 0 (the default): never,
   // the mean identity with eq. 18's mouth unit, as the eyes' placement has.
-  // On real faces 5 views bring the mesh's 68 points 30 % nearer the
+  // On real faces the views bring the mesh's 68 points nearer the
   // predictor's in later frames; on the synthetic set they cost pose
   // accuracy (docs/placement.md). 0 or >= 2.
   int views = 0;
@@ -147,10 +147,9 @@ struct FrameResult {
   bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
   double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
   bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
-  // This frame's landmarks completed the identity's views (IdentityOptions):
-  // the identity was fitted and, where it is good, adopted (identity_adopted):
-  // the models made anew from the placement's frame, the pose fitted again.
-  bool identity_fitted = false;
+  // This frame's landmarks completed the identity's views (IdentityOptions),
+  // and the identity fitted to them was adopted: the models made anew from
+  // the placement's frame, the pose fitted again.
   bool identity_adopted = false;
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;

@@ -82,9 +82,9 @@ void DrawGlasses(const Glasses& glasses, const Eigen::Matrix3Xd& neutral_shape, 
   const Eigen::Vector3d eyes[2] = {0.5 * (neutral_shape.col(20) + neutral_shape.col(23)),
                                    0.5 * (neutral_shape.col(53) + neutral_shape.col(56))};
   const double half_w = 0.2, half_h = 0.13, corner = 0.06, front = 0.12;
-  // A point of the rim at parameter t in [0, 1) (counter-clockwise, from the
-  // outer side), for the eye whose centre is `c`; `outer` is +1 for the
-  // subject's left eye (model x > 0).
+  // A point of the rim at parameter t in [0, 1) (counter-clockwise from
+  // model x, so 0.5 is the side towards the nose for the subject's left eye
+  // and towards the temple for the right), for the eye whose centre is `c`.
   auto rim_point = [&](const Eigen::Vector3d& c, double t) {
     const double a = 2.0 * kPi * t;
     // A superellipse: flat bars, rounded corners.
@@ -130,7 +130,7 @@ void DrawGlasses(const Glasses& glasses, const Eigen::Matrix3Xd& neutral_shape, 
     cv::Mat glow = cv::Mat::zeros(image->size(), CV_32FC1);
     cv::ellipse(glow, cv::Point(cvRound(p.x()), cvRound(p.y())),
                 cv::Size(std::max(2, cvRound(0.09 * pose.scale())), std::max(1, cvRound(0.03 * pose.scale()))),
-                -25.0 + pose.rz() * 180.0 / kPi, 0, 360, 1.0, cv::FILLED, cv::LINE_AA);
+                -25.0 + pose.rz() * kDegreesPerRadian, 0, 360, 1.0, cv::FILLED, cv::LINE_AA);
     cv::GaussianBlur(glow, glow, cv::Size(0, 0), std::max(1.0, 0.015 * pose.scale()));
     cv::Mat glow3;
     cv::merge(std::vector<cv::Mat>{glow, glow, glow}, glow3);
