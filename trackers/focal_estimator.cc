@@ -1,6 +1,5 @@
 #include <facetrack/trackers/focal_estimator.h>
 
-#include <ceres/ceres.h>
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -10,64 +9,102 @@
 #include <map>
 
 #include <facetrack/core/option_check.h>
-#include <facetrack/solvers/deformable_point_cost.h>
-#include <facetrack/solvers/focal_registration_cost.h>
-#include <facetrack/solvers/solve.h>
 
 namespace facetrack {
 namespace {
 
-// The angle of the rotation between two poses, degrees.
+// The angle between the directions two poses turn the face to (the
+// model's z axis rotated), degrees: a turn out of the picture's plane. A
+// roll about the line of sight shows no depth, and is not counted.
 double AngleBetweenDeg(const Pose& a, const Pose& b) {
-  const Eigen::Matrix3d ra = RotationMatrix(a.rx(), a.ry(), a.rz());
-  const Eigen::Matrix3d rb = RotationMatrix(b.rx(), b.ry(), b.rz());
-  const double c = std::clamp(((ra.transpose() * rb).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * kDegreesPerRadian;
+  const Eigen::Vector3d za = RotationMatrix(a.rx(), a.ry(), a.rz()).col(2);
+  const Eigen::Vector3d zb = RotationMatrix(b.rx(), b.ry(), b.rz()).col(2);
+  return std::acos(std::clamp(za.dot(zb), -1.0, 1.0)) * kDegreesPerRadian;
 }
 
-// The focal length's standard deviation at the solution, from the
-// problem's covariance with the residuals' variance measured on them.
-double FocalSd(ceres::Problem* problem, double* focal, double variance) {
-  ceres::Covariance::Options options;
-  // Sparse QR: the pose blocks do not couple with each other. A
-  // rank-deficient problem fails here, which counts as an unbounded spread.
-  options.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{focal, focal}};
-  if (!covariance.Compute(blocks, problem)) return std::numeric_limits<double>::infinity();
-  double c = 0.0;
-  if (!covariance.GetCovarianceBlock(focal, focal, &c)) return std::numeric_limits<double>::infinity();
-  return std::sqrt(std::max(0.0, c * variance));
+// One focal length tried: each key frame's template error and pose there.
+struct Trial {
+  std::vector<double> zssd;
+  std::vector<Pose> poses;
+};
+
+// The key frames fitted through `camera`, each from its tracked pose, to
+// the template cut through it, without the points in `hidden` (per key
+// frame; empty: none). A fit that fails counts as uncorrelated.
+Trial Try(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& cut, const Eigen::Matrix3Xd& shape,
+          const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, const TemplateTrackerOptions& fit,
+          const std::vector<std::vector<bool>>& hidden, std::vector<std::vector<bool>>* outliers = nullptr) {
+  const HeadTemplate head = cut(camera);
+  const std::vector<Eigen::Vector3d> points = TemplatePoints(head, shape, triangles);
+  Trial trial;
+  for (size_t i = 0; i < key_frames.size(); ++i) {
+    const FocalKeyFrame& k = key_frames[i];
+    TemplateTrackState state = InitialTemplateState(head);
+    if (!hidden.empty() && static_cast<int>(hidden[i].size()) == head.size()) state.outliers = hidden[i];
+    const TemplateResult r = RefinePose(k.smooth, head, points, state, k.pose, camera, fit);
+    if (outliers) outliers->push_back(r.next.outliers);
+    const bool usable = r.summary.usable && r.points_used > 0;
+    trial.zssd.push_back(usable ? r.zssd : 2.0);
+    trial.poses.push_back(usable ? r.pose : k.pose);
+  }
+  return trial;
+}
+
+// The focal length of least summed error over the key frames whose index
+// has the parity `parity` (-1: all), from the trials: the best one and a
+// parabola in ln f through it and its neighbours. *inside: the best is not
+// the range's first or last.
+double Minimum(const std::map<double, Trial>& trials, int parity, bool* inside) {
+  std::vector<double> f, cost;
+  for (const auto& [fx, trial] : trials) {
+    double sum = 0.0;
+    for (size_t k = 0; k < trial.zssd.size(); ++k) {
+      if (parity < 0 || static_cast<int>(k % 2) == parity) sum += trial.zssd[k];
+    }
+    f.push_back(fx);
+    cost.push_back(sum);
+  }
+  const size_t best = std::min_element(cost.begin(), cost.end()) - cost.begin();
+  *inside = best > 0 && best + 1 < f.size();
+  if (!*inside) return f[best];
+  const double x0 = std::log(f[best - 1]), x1 = std::log(f[best]), x2 = std::log(f[best + 1]);
+  const double y0 = cost[best - 1], y1 = cost[best], y2 = cost[best + 1];
+  // The vertex of the parabola through the three points (unequal steps).
+  const double d0 = (y1 - y0) / (x1 - x0), d1 = (y2 - y1) / (x2 - x1);
+  const double curvature = (d1 - d0) / (x2 - x0);
+  if (curvature <= 0.0) return f[best];
+  const double vertex = 0.5 * (x0 + x1) - d0 / (2.0 * curvature);
+  return std::exp(std::clamp(vertex, x0, x2));
 }
 
 }  // namespace
 
 bool FocalEstimatorOptions::Check(std::string* error) const {
   return OptionCheck("focal estimate", error)
-             .InRange("max_key_frames", max_key_frames, 4, 100)
-             .Above("key_frame_turn_deg", key_frame_turn_deg, 0.0)
-             .AtLeast("min_points", min_points, 6)
-             .AtLeast("max_tracks", max_tracks, min_points)
-             .Above("min_spread_deg", min_spread_deg, 0.0)
-             .Above("max_relative_sd", max_relative_sd, 0.0)
-             .That(min_widths > 0.0 && min_widths < max_widths, "range must have 0 < min_widths < max_widths, got " +
-                                                                    OptionValue(min_widths) + ".." +
-                                                                    OptionValue(max_widths))
-             .Above("huber_px", huber_px, 0.0)
-             .Above("offset_sd", offset_sd, 0.0)
-             .ok() &&
-         solve.Check(error);
+      .InRange("max_key_frames", max_key_frames, 4, 100)
+      .Above("key_frame_turn_deg", key_frame_turn_deg, 0.0)
+      .InRange("min_key_frames", min_key_frames, 4, max_key_frames)
+      .Above("min_spread_deg", min_spread_deg, 0.0)
+      .Above("max_disagreement", max_disagreement, 0.0)
+      .That(min_widths > 0.0 && min_widths < max_widths, "range must have 0 < min_widths < max_widths, got " +
+                                                             OptionValue(min_widths) + ".." + OptionValue(max_widths))
+      .Above("coarse_step", coarse_step, 1.0)
+      .Above("fine_step", fine_step, 1.0)
+      .AtLeast("max_iterations", max_iterations, 1)
+      .ok();
 }
 
 std::string FocalEstimate::Describe() const {
-  char text[200];
+  char text[240];
   if (!solved) {
     std::snprintf(text, sizeof(text), "focal length not estimated: %d key frames spanning %.0f deg", key_frames,
                   spread_deg);
   } else {
     std::snprintf(text, sizeof(text),
-                  "focal length %.0f px +- %.1f %% (%s) from %d key frames spanning %.0f deg, %.2f px RMS, %.1f ms", fx,
-                  100.0 * relative_sd, trusted ? "used" : "not trusted", key_frames, spread_deg, rms_px, time_ms);
+                  "focal length %.0f px (%s; halves %.0f and %.0f px) from %d key frames spanning %.0f deg, "
+                  "template error %.3f, %d focal lengths tried in %.0f ms",
+                  fx, trusted ? "used" : "not trusted", halves_fx[0], halves_fx[1], key_frames, spread_deg, zssd,
+                  evaluations, time_ms);
   }
   return text;
 }
@@ -91,64 +128,58 @@ bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pos
   return true;
 }
 
-FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, const Camera& camera, int width,
+FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& cut,
+                                  const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                  const Camera& camera, int width, const TemplateTrackerOptions& templ,
                                   const FocalEstimatorOptions& options) {
   CHECK(camera.pinhole()) << "the focal estimate needs a pinhole camera";
   const auto t0 = std::chrono::steady_clock::now();
   FocalEstimate estimate;
   estimate.key_frames = static_cast<int>(key_frames.size());
   estimate.spread_deg = RotationSpreadDeg(key_frames);
-  if (estimate.key_frames < 4 || estimate.spread_deg < options.min_spread_deg) return estimate;
+  if (estimate.key_frames < options.min_key_frames || estimate.spread_deg < options.min_spread_deg) return estimate;
 
-  // Every key frame's pose and the one focal length, from the camera's.
-  double focal = camera.fx;
-  estimate.poses.reserve(key_frames.size());
-  for (const FocalKeyFrame& k : key_frames) estimate.poses.push_back(k.pose);
-  ceres::Problem problem;
-  int residuals = 0;
-  std::map<int, Eigen::Vector2d> offsets;  // Per track.
-  for (const FocalKeyFrame& k : key_frames) {
-    for (int t : k.tracks) offsets.emplace(t, Eigen::Vector2d::Zero());
+  // Each fit is the template tracker's, converged further, with the model's
+  // depth as it is (a fitted depth gain would take up the perspective the
+  // search measures) and every point counted.
+  TemplateTrackerOptions fit = templ;
+  fit.depth_gain_stddev = 0.0;
+  fit.solve.max_iterations = options.max_iterations;
+  // The points each key frame leaves out, the same for every focal length
+  // tried: eq. 33's outliers of a fit through the camera as it is (the
+  // parts the turn hides, mostly).
+  std::vector<std::vector<bool>> hidden;
+  Try(key_frames, cut, shape, triangles, camera, fit, {}, &hidden);
+  fit.remove_outliers = true;
+  const double aspect = camera.fy / camera.fx;
+  std::map<double, Trial> trials;
+  auto try_at = [&](double fx) {
+    Camera c = camera;
+    c.fx = fx;
+    c.fy = fx * aspect;
+    return trials.emplace(fx, Try(key_frames, cut, shape, triangles, c, fit, hidden)).first;
+  };
+  // Coarse over the range, then fine around the best.
+  const double low = options.min_widths * width, high = options.max_widths * width;
+  for (double fx = low; fx <= high * 1.0001; fx *= options.coarse_step) try_at(fx);
+  bool inside = false;
+  const double coarse = Minimum(trials, -1, &inside);
+  for (double fx = coarse / options.coarse_step * options.fine_step; fx < coarse * options.coarse_step;
+       fx *= options.fine_step) {
+    if (fx > low && fx < high) try_at(fx);
   }
-  for (size_t f = 0; f < key_frames.size(); ++f) {
-    for (size_t i = 0; i < key_frames[f].points.size(); ++i) {
-      problem.AddResidualBlock(
-          FocalRegistrationCost::Create(key_frames[f].points[i], key_frames[f].observed_px[i], camera),
-          new ceres::HuberLoss(options.huber_px), estimate.poses[f].data(), &focal,
-          offsets[key_frames[f].tracks[i]].data());
-      residuals += 2;
-    }
-  }
-  // The offsets are small: a weak prior keeps a track seen in one view from wandering.
-  for (auto& [track, offset] : offsets) {
-    problem.AddResidualBlock(new CoefficientPriorCost(Eigen::Vector2d::Constant(options.offset_sd)), nullptr,
-                             offset.data());
-    residuals += 2;
-  }
-  problem.SetParameterLowerBound(&focal, 0, options.min_widths * width);
-  problem.SetParameterUpperBound(&focal, 0, options.max_widths * width);
-  // The offsets eliminated first, as bundle adjustment eliminates its
-  // points (no residual holds two of them): the system left is the poses'
-  // and the focal length's, 6K + 1 unknowns.
-  ceres::Solver::Options solver = CeresSolverOptions(options.solve);
-  solver.linear_solver_type = ceres::DENSE_SCHUR;
-  auto* ordering = new ceres::ParameterBlockOrdering;
-  for (auto& [track, offset] : offsets) ordering->AddElementToGroup(offset.data(), 0);
-  for (Pose& pose : estimate.poses) ordering->AddElementToGroup(pose.data(), 1);
-  ordering->AddElementToGroup(&focal, 1);
-  solver.linear_solver_ordering.reset(ordering);
-  const SolveSummary summary = Solve(solver, &problem);
-  if (!summary.usable || !std::isfinite(focal)) return estimate;
-
+  // The estimate, and the halves' for the trust.
+  estimate.fx = Minimum(trials, -1, &inside);
+  bool inside_even = false, inside_odd = false;
+  estimate.halves_fx[0] = Minimum(trials, 0, &inside_even);
+  estimate.halves_fx[1] = Minimum(trials, 1, &inside_odd);
+  estimate.disagreement = std::abs(std::log(estimate.halves_fx[0] / estimate.halves_fx[1]));
+  estimate.evaluations = static_cast<int>(trials.size()) + 1;
+  const Trial at = try_at(estimate.fx)->second;
+  estimate.poses = at.poses;
+  for (double z : at.zssd) estimate.zssd += z / at.zssd.size();
   estimate.solved = true;
-  estimate.fx = focal;
-  const int parameters = 6 * estimate.key_frames + 2 * static_cast<int>(offsets.size()) + 1;
-  const double variance = 2.0 * summary.final_cost / std::max(1, residuals - parameters);
-  estimate.rms_px = std::sqrt(2.0 * summary.final_cost / std::max(1, residuals));
-  estimate.relative_sd = FocalSd(&problem, &focal, variance) / focal;
-  // At a bound the solution is the bound's, not the views'.
-  const bool at_bound = focal <= options.min_widths * width * 1.001 || focal >= options.max_widths * width * 0.999;
-  estimate.trusted = !at_bound && estimate.relative_sd <= options.max_relative_sd;
+  estimate.trusted = inside && inside_even && inside_odd && estimate.disagreement <= options.max_disagreement;
   estimate.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return estimate;
 }

@@ -1,81 +1,97 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <facetrack/core/camera.h>
 #include <facetrack/core/pose.h>
-#include <facetrack/solvers/solve_options.h>
+#include <facetrack/trackers/head_template.h>
+#include <facetrack/trackers/template_tracker.h>
 
 namespace facetrack {
 
 // The focal length from the video itself (docs/camera.md): key frames of
-// the tracked head, each its pose and the image points of the rigid
-// vertices' own tracks (the Pipeline's), and one Ceres problem over them
-// whose parameters are every key frame's pose, an offset per track and one
-// focal length shared by all (solvers/focal_registration_cost.h). A head that turns shows the depth of
-// the face in the perspective of each view, and the focal length is the one
-// that explains all the views with one rigid model.
+// the tracked head (each its smoothed frame, pose and shape) and a search
+// over the focal length for the camera under which the placement's template
+// best matches them all. For each focal length tried the template is cut
+// from the placement's frame through that camera and each key frame's pose
+// is fitted to it (RefinePose, the template tracker's TemplateCost); the
+// template's ZSSD-N (eq. 26) summed over the key frames is the search's
+// cost. A head that turns shows the depth of the face in the perspective of
+// each view, and under a wrong focal length no pose matches every view.
 struct FocalEstimatorOptions {
   int max_key_frames = 12;          // Key frames kept; later frames are not taken. 4..100.
-  // A frame becomes a key frame when its rotation is at least this far from
-  // every key frame's, degrees. > 0.
+  // A frame becomes a key frame when the face has turned at least this far
+  // from every key frame's direction (out of the picture's plane: a roll
+  // about the line of sight shows no depth), degrees. > 0.
   double key_frame_turn_deg = 5.0;
-  int min_points = 20;              // Points a frame needs to be a key frame. >= 6.
-  int max_tracks = 100;             // Rigid vertices followed for the estimate (every k-th). >= min_points.
-  // The estimate is tried once the key frames' rotations span this much
-  // (the largest angle between two of them), degrees. > 0.
-  double min_spread_deg = 15.0;
-  // The estimate is trusted, and used, when its standard deviation (from
-  // the problem's covariance) is below this share of it. > 0.
-  double max_relative_sd = 0.03;
+  int min_key_frames = 8;  // The estimate is tried from this many key frames on. 4..max_key_frames.
+  // ... and once their directions span this much (the largest angle between
+  // two of them), degrees. > 0.
+  double min_spread_deg = 30.0;
+  // The estimate is trusted, and used, when the estimates of the even and
+  // the odd key frames alone differ by at most this share, and neither is
+  // at the searched range's end. > 0.
+  double max_disagreement = 0.05;
   // The focal lengths searched, in frame widths: 0.3 is a 118 degree lens,
   // 4 a 14 degree one. 0 < min < max.
   double min_widths = 0.3, max_widths = 4.0;
-  double huber_px = 2.0;            // The robust loss's scale: flow points off by more count less. > 0.
-  double offset_sd = 0.03;          // The prior on a track's offset from its vertex, model units. > 0.
-  SolveOptions solve{50, 1e-8, 1e-10, 1e-8};
+  // The search's steps: focal lengths this factor apart over the whole
+  // range, then fine_step apart within a coarse step of the best. > 1.
+  double coarse_step = 1.25, fine_step = 1.05;
+  int max_iterations = 30;  // Of each key frame's pose fit. >= 1.
   bool Check(std::string* error) const;
 };
 
-// One key frame: the head's pose then, and the model's points (the shape
-// where their tracks started, model units) with the tracks' image points.
+// One key frame: the head's pose then and the smoothed frame (CV_32FC1, as
+// the template tracker reads it).
 struct FocalKeyFrame {
   Pose pose;
-  std::vector<int> tracks;  // Per point: which track (the same point in every key frame).
-  std::vector<Eigen::Vector3d> points;
-  std::vector<Eigen::Vector2d> observed_px;
+  cv::Mat smooth;
 };
 
 // What an estimate gave.
 struct FocalEstimate {
-  bool solved = false;          // The problem was solved (enough key frames and spread).
-  bool trusted = false;         // solved, and relative_sd <= max_relative_sd.
+  bool solved = false;          // Searched (enough key frames and spread).
+  bool trusted = false;         // solved, the halves agree and nothing is at the range's end.
   double fx = 0.0;              // The focal length, pixels (fy at the camera's aspect).
-  double relative_sd = 0.0;     // Its standard deviation over it.
-  double spread_deg = 0.0;      // The largest angle between two key frames' rotations.
+  double halves_fx[2] = {0.0, 0.0};  // The even and the odd key frames' estimates.
+  double disagreement = 0.0;         // |ln(halves_fx[0] / halves_fx[1])|.
+  double spread_deg = 0.0;           // The largest angle between two key frames' face directions.
   int key_frames = 0;
-  double rms_px = 0.0;          // The points' residual at the solution.
-  std::vector<Pose> poses;      // Each key frame's pose at the solution.
-  double time_ms = 0.0;         // The solve and the covariance.
+  double zssd = 0.0;        // The template's mean ZSSD-N over the key frames at fx.
+  int evaluations = 0;      // Focal lengths tried.
+  std::vector<Pose> poses;  // Each key frame's pose fitted at fx.
+  double time_ms = 0.0;
   std::string Describe() const; // One line for the log.
 };
 
-// The largest angle between two poses' rotations, degrees.
+// The largest angle between two key frames' face directions, degrees.
 double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames);
 
 // Whether a tracked frame at `pose` is to be a key frame: room left, and its
-// rotation key_frame_turn_deg or more from every key frame's.
+// face direction key_frame_turn_deg or more from every key frame's.
 bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pose,
                    const FocalEstimatorOptions& options);
 
-// The estimate over `key_frames` through `camera` (a pinhole: its principal
-// point and aspect are kept, its fx is the start), for frames `width` wide.
-// Not solved (and nothing else set but spread_deg and key_frames) below four
-// key frames or min_spread_deg.
-FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, const Camera& camera, int width,
+// The placement's template cut through `camera` on `shape` (the
+// Pipeline's), without the points the tracked expressions move: the search
+// must not see an expression's change, nor the expression the trackers fit
+// under the wrong camera, as perspective.
+using TemplateThrough = std::function<HeadTemplate(const Camera& camera)>;
+
+// The estimate over `key_frames`, for frames `width` wide: `shape` is the
+// neutral shape the template is on; `camera` a pinhole whose principal point
+// and aspect are kept; `templ` the template tracker's options (its depth gain
+// is left out of the search's fits). Not solved (nothing set but spread_deg
+// and key_frames) below min_key_frames or min_spread_deg.
+FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& cut,
+                                  const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                  const Camera& camera, int width, const TemplateTrackerOptions& templ,
                                   const FocalEstimatorOptions& options);
 
 }  // namespace facetrack

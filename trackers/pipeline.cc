@@ -19,9 +19,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kMaxFlowTurnRad = 0.5;          // 29 degrees: more than any head turns in one frame.
-constexpr double kMaxFocalTrackOffsetPx = 10.0;  // A focal track this far from its flow point is dropped.
-constexpr int kFocalTrackWindowPx = 13;          // The focal tracks' Lucas-Kanade window, started at a guess.
+constexpr double kMaxFlowTurnRad = 0.5;  // 29 degrees: more than any head turns in one frame.
 // Frames up to this many pixels are converted to grey whole; larger ones
 // only around the face, where the stages read.
 constexpr int kWholeFramePixels = 640 * 480;
@@ -57,16 +55,10 @@ FaceInitialization Rescaled(FaceInitialization found, const ImageScale& from, co
   return found;
 }
 
-// The focal estimate's key frames and result from one scale to another.
-void Rescale(const ImageScale& from, const ImageScale& to, std::vector<FocalKeyFrame>* key_frames) {
-  for (FocalKeyFrame& key : *key_frames) {
-    key.pose = to.FromFrame(from.ToFrame(key.pose));
-    for (Eigen::Vector2d& p : key.observed_px) p = to.FromFrame(from.ToFrame(p));
-  }
-}
+// The focal estimate's result from the working scale to the frame's.
 FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
   estimate.fx *= scale.factor;
-  estimate.rms_px *= scale.factor;
+  for (double& fx : estimate.halves_fx) fx *= scale.factor;
   for (Pose& p : estimate.poses) p = scale.ToFrame(p);
   return estimate;
 }
@@ -294,7 +286,7 @@ double Pipeline::ScaleFor(const Pose& frame_pose) const {
 void Pipeline::SetScale(double factor) {
   const ImageScale next{factor};
   if (next.factor == scale_.factor) return;
-  Rescale(scale_, next, &focal_key_frames_);
+  focal_key_frames_.clear();  // Their frames are of the old scale; a placement follows.
   scale_ = next;
   frame_size_ = scale_.Reduced(input_size_);
   camera_ = scale_.FromFrame(input_camera_);
@@ -347,7 +339,7 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   MakeModels(smooth_, pose_);
   mouth_history_ = MouthMatchHistory();
   ResetFlowPoints(pose_);
-  if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
+  focal_key_frames_.clear();  // Of the models replaced.
   flow_outliers_.assign(model_->NumVertices(), false);
   bad_frames_ = 0;
   tracking_ = template_.size() >= 20;
@@ -365,11 +357,14 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   result->pose = pose_;
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
+  const bool identity = options_.identity.views > 0 && initializer_.uses_landmarks();
+  if (tracking_ && (identity || estimating_focal_)) KeepPlacementFrame();
   StartIdentity(result);
   return tracking_;
 }
 
 void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
+  placement_pose_ = pose;
   const Eigen::Matrix3Xd neutral =
       model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
   template_ = ExtractHeadTemplate(smooth, neutral, model_->triangles, pose, camera_, options_.templ.grid, deformable_,
@@ -388,14 +383,31 @@ void Pipeline::StartIdentity(FrameResult* result) {
   identity_open_ = false;
   if (!tracking_ || options_.identity.views == 0 || !initializer_.uses_landmarks()) return;
   const auto t0 = Clock::now();
-  // The placement's frame, to make the models again from: they take the
-  // face as it was placed, with its expression taken for neutral.
-  ConvertRegion(SmoothRegion(last_face_));
-  placement_gray_ = work_gray_.clone();
-  placement_smooth_ = smooth_.clone();
   identity_open_ = AddIdentityView();
   frames_to_identity_view_ = options_.identity.every;
   result->timings.identity_ms += MsSince(t0);
+}
+
+void Pipeline::KeepPlacementFrame() {
+  // The models take the face as it was placed, with its expression taken
+  // for neutral.
+  ConvertRegion(SmoothRegion(last_face_));
+  placement_gray_ = work_gray_.clone();
+  placement_smooth_ = smooth_.clone();
+}
+
+void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result) {
+  shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
+  MakeModels(placement_smooth_, placed);
+  shape_ = model_->Deform(shape_params_, animation_params_);
+  FrameResult scratch;
+  const Refinement refined = Refine(pose_, &scratch);
+  pose_ = refined.acceptable ? refined.pose : fallback;
+  if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
+  ResetFlowPoints(pose_);
+  focal_key_frames_.clear();  // Of the models replaced.
+  last_face_ = ProjectedBox(shape_, pose_, camera_);
+  result->pose = pose_;
 }
 
 bool Pipeline::AddIdentityView() {
@@ -439,96 +451,35 @@ void Pipeline::AdoptIdentity(FrameResult* result) {
   // The placement made again with the identity: the pose the fit gives its
   // frame, eq. 18's lip line located again at that pose, the models cut
   // from that frame. The expression tracked since stays.
-  const Pose& placed = fit.poses.front();
-  shape_params_ = fit.shape;
-  shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
-  MakeModels(placement_smooth_, placed);
-  shape_ = model_->Deform(shape_params_, animation_params_);
   // This frame's pose for the new model: the tracked one refined by the new
   // template, or the fit's where that refinement is not acceptable.
-  FrameResult scratch;
-  const Refinement refined = Refine(pose_, &scratch);
-  pose_ = refined.acceptable ? refined.pose : fit.poses.back();
-  if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
-  ResetFlowPoints(pose_);
-  if (estimating_focal_) StartFocalTracks(flow_points_, flow_active_);
-  last_face_ = ProjectedBox(shape_, pose_, camera_);
-  result->pose = pose_;
+  shape_params_ = fit.shape;
+  PlaceAgain(fit.poses.front(), fit.poses.back(), result);
   result->identity_adopted = true;
-}
-
-void Pipeline::StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable) {
-  ++focal_track_generation_;
-  focal_track_points_ = shape_;
-  focal_tracks_ = points;
-  focal_track_ok_.assign(model_->NumVertices(), false);
-  // At most max_tracks of the rigid vertices, every k-th: Lucas-Kanade's
-  // cost grows with the points.
-  std::vector<int> rigid;
-  for (int i = 0; i < model_->NumVertices(); ++i) {
-    if (usable[i] && !deformable_[i]) rigid.push_back(i);
-  }
-  const size_t every = (rigid.size() + options_.focal.max_tracks - 1) / std::max(1, options_.focal.max_tracks);
-  for (size_t k = 0; k < rigid.size(); k += std::max<size_t>(1, every)) focal_track_ok_[rigid[k]] = true;
-}
-
-void Pipeline::AdvanceFocalTracks(const OpticalFlowResult& flow) {
-  // Lucas-Kanade of the tracks themselves, on the flow's pyramids, until
-  // the key frames are all taken. Each search starts where the flow's
-  // motion at the vertex takes the track, so two pyramid levels suffice.
-  if (static_cast<int>(focal_key_frames_.size()) >= options_.focal.max_key_frames) return;
-  focal_guesses_.resize(focal_tracks_.size());
-  for (int i = 0; i < model_->NumVertices(); ++i) {
-    focal_guesses_[i] = focal_tracks_[i];
-    if (flow.tracked_ok[i]) focal_guesses_[i] += flow.tracked[i] - flow_points_[i];
-  }
-  OpticalFlowOptions refine = options_.flow;
-  refine.window_px = kFocalTrackWindowPx;
-  refine.pyramid_levels = std::min(1, options_.flow.pyramid_levels);
-  TrackPoints(previous_pyramid_, pyramid_, focal_tracks_, focal_track_ok_, refine, previous_flow_region_.tl(),
-              flow_region_.tl(), &focal_tracked_, &focal_tracked_ok_, &focal_guesses_);
-  for (int i = 0; i < model_->NumVertices(); ++i) {
-    // A track lost, rejected by eq. 23 at its vertex, or far from where the
-    // flow took the vertex (occluded, or slid along an edge) ends.
-    focal_track_ok_[i] =
-        focal_track_ok_[i] && focal_tracked_ok_[i] && flow.tracked_ok[i] && !flow.outliers_next[i] &&
-        (focal_tracked_[i] - flow.tracked[i]).squaredNorm() <= kMaxFocalTrackOffsetPx * kMaxFocalTrackOffsetPx;
-    if (focal_track_ok_[i]) focal_tracks_[i] = focal_tracked_[i];
-  }
-  // Tracks die out; a few above the points a key frame needs, new ones
-  // start where this frame's flow took the vertices (their offsets are
-  // their own).
-  if (std::count(focal_track_ok_.begin(), focal_track_ok_.end(), true) < options_.focal.min_points + 4) {
-    std::vector<bool> usable(model_->NumVertices());
-    for (int i = 0; i < model_->NumVertices(); ++i) usable[i] = flow.tracked_ok[i] && !flow.outliers_next[i];
-    StartFocalTracks(flow.tracked, usable);
-  }
 }
 
 void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
-  FocalKeyFrame key;
-  key.pose = pose_;
-  for (int i = 0; i < model_->NumVertices(); ++i) {
-    if (!focal_track_ok_[i]) continue;
-    key.tracks.push_back(focal_track_generation_ * model_->NumVertices() + i);
-    key.points.push_back(focal_track_points_.col(i));
-    key.observed_px.push_back(focal_tracks_[i]);
-  }
-  if (static_cast<int>(key.points.size()) < options_.focal.min_points) return;
-  focal_key_frames_.push_back(std::move(key));
-  const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, camera_, frame_size_.width, options_.focal);
+  focal_key_frames_.push_back({pose_, smooth_.clone()});
+  const Eigen::Matrix3Xd neutral =
+      model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
+  const auto cut = [&](const Camera& camera) {
+    return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement_pose_, camera,
+                               options_.templ.grid, deformable_, 0.0);
+  };
+  const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, cut, neutral, model_->triangles, camera_,
+                                                     frame_size_.width, options_.templ, options_.focal);
   if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = InFrame(estimate, scale_);  // A solved one is kept.
   if (!estimate.trusted) return;
-  // The focal length from now on; this frame (the last key frame) at its
-  // pose in the solution, the key frames at theirs for the next estimate.
+  // The focal length from now on, the models cut again through it from the
+  // placement's frame, this frame (the last key frame) at its pose in the
+  // estimate where the new template does not refine it.
   const double aspect = camera_.fy / camera_.fx;
   camera_.fx = estimate.fx;
   camera_.fy = estimate.fx * aspect;
   input_camera_ = scale_.ToFrame(camera_);
-  for (size_t k = 0; k < focal_key_frames_.size(); ++k) focal_key_frames_[k].pose = estimate.poses[k];
-  pose_ = estimate.poses.back();
-  result->pose = pose_;
+  PlaceAgain(placement_pose_, estimate.poses.back(), result);
+  estimating_focal_ = false;
   result->focal_updated = true;
 }
 
@@ -642,7 +593,7 @@ void Pipeline::StartOver(const cv::Size& size) {
   camera_ = input_camera_;
   converted_ = cv::Rect();
   estimating_focal_ =
-      options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_optical_flow;
+      options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_template;
   focal_key_frames_.clear();
   focal_estimate_ = FocalEstimate();
 }
@@ -749,8 +700,7 @@ void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, 
   flow_outliers_ = flow.outliers_next;
 }
 
-void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, const FlowGain& gain,
-                      FrameResult* result) {
+void Pipeline::Report(const Refinement& refined, const FlowGain& gain, FrameResult* result) {
   result->status = refined.acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
   result->pose = pose_;
   result->confidence = !refined.acceptable     ? 0.0
@@ -763,7 +713,7 @@ void Pipeline::Report(const Refinement& refined, const OpticalFlowResult& flow, 
     const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
     if (next != flow_region_.size()) BuildFlowPyramid(PlaceFlowRegion(last_face_, next), gain);
   }
-  if (refined.acceptable && estimating_focal_ && flow.ok) UpdateFocalEstimate(result);
+  if (refined.acceptable && estimating_focal_) UpdateFocalEstimate(result);
 }
 
 void Pipeline::Reacquire(FrameResult* result) {
@@ -781,7 +731,6 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   const Pose previous = pose_;
   OpticalFlowResult flow;
   const Pose estimate = options_.use_optical_flow ? PreEstimate(&flow, result) : pose_;  // 1. (4.2.2)
-  if (estimating_focal_) AdvanceFocalTracks(flow);
   result->motion_px = MeanMotionPx(estimate, previous);  // eq. 36
   const Refinement refined = Refine(estimate, result);   // 2. (4.2.3)
   Switch(refined, flow, result);                         // 3. (4.2.4)
@@ -790,7 +739,7 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
     Reacquire(result);  // Lost: the head searched for again in this same frame.
     return;
   }
-  Report(refined, flow, gain, result);
+  Report(refined, gain, result);
   // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
   if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, result);
   // 5. A view of the face for its identity, and with the last, the identity.

@@ -96,10 +96,10 @@ struct PipelineOptions {
   // 0: never reduced. 0 or >= 320.
   int max_detection_width_px = 640;
   // A pinhole's focal length estimated from the video itself when none is
-  // given (camera.fx == 0): from the key frames of the tracked head, once
-  // they span enough rotation, and used when it is trusted. Off by default:
-  // its own spread is not yet a reliable measure of its error
-  // (docs/camera.md).
+  // given (camera.fx == 0) and the template stage runs: searched over the
+  // key frames of the tracked head once the face has turned enough, and
+  // used when it is trusted. Off by default: its trust does not see a bias
+  // the views share (docs/camera.md).
   bool estimate_focal = false;
   FocalEstimatorOptions focal;
   // Drift checks, with the landmark placement (init.use_landmarks;
@@ -264,7 +264,7 @@ class Pipeline {
   Refinement Refine(const Pose& estimate, FrameResult* result) const;  // 4.2.3.
   void Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result);  // 4.2.4.
   // The frame's pose, face box, next pyramid size, focal estimate.
-  void Report(const Refinement& refined, const OpticalFlowResult& flow, const FlowGain& gain, FrameResult* result);
+  void Report(const Refinement& refined, const FlowGain& gain, FrameResult* result);
   // The detector's (or StartAt's) placement in this frame, in the frame's pixels.
   std::optional<FaceInitialization> Detect(FrameResult* result);
   // The model, its templates and the flow's points made anew at a placement.
@@ -274,21 +274,25 @@ class Pipeline {
   void MakeModels(const cv::Mat& smooth, const Pose& pose);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).
   void CheckDrift(FrameResult* result);
-  // The identity's steps (IdentityOptions): a placement's frame kept and its
-  // view taken; a tracked frame's view taken when it qualifies; with the
-  // last view, the fit, and the models made again with it.
+  // The placement's frame kept (grey and smoothed) where the identity or
+  // the focal estimate will make the models again from it.
+  void KeepPlacementFrame();
+  // The placement made again at `placed` from its frame, through camera_:
+  // eq. 18's lip line located again, the models cut again; then this
+  // frame's pose refined by the new template (`fallback` where that is not
+  // acceptable) and the flow's points put back on the model.
+  void PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result);
+  // The identity's steps (IdentityOptions): the placement's view taken; a
+  // tracked frame's view taken when it qualifies; with the last view, the
+  // fit, and the models made again with it.
   void StartIdentity(FrameResult* result);
   void TakeIdentityView(FrameResult* result);
   bool AddIdentityView();  // This frame's predicted points at pose_; false where the predictor found none.
   void AdoptIdentity(FrameResult* result);
   // Takes this tracked frame as a key frame of the focal estimate when it
-  // has turned far enough, estimates again and, when trusted, uses it.
+  // has turned far enough, estimates again and, when trusted, uses it (the
+  // models made again through the new camera) and estimates no more.
   void UpdateFocalEstimate(FrameResult* result);
-  // The focal estimate's own tracks: the rigid vertices' image points since
-  // the model was placed, moved by each frame's optical flow and never
-  // re-projected from the pose (which would make them the camera's guess).
-  void StartFocalTracks(const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& usable);
-  void AdvanceFocalTracks(const OpticalFlowResult& flow);
   void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
   FlowGain FlowBrightnessGain();
   // The size of the region the Lucas-Kanade pyramids cover for a face box:
@@ -322,14 +326,7 @@ class Pipeline {
   cv::Rect converted_;       // What of gray_ holds this frame (working pixels).
   cv::Mat input_gray_, detection_gray_;  // The frame in grey, and reduced for the detector.
   bool estimating_focal_ = false;  // camera_'s focal length is estimated from the video (not given).
-  std::vector<FocalKeyFrame> focal_key_frames_;
-  Eigen::Matrix3Xd focal_track_points_;         // The shape when the tracks started, model units.
-  std::vector<Eigen::Vector2d> focal_tracks_;   // Per vertex: its image point now.
-  std::vector<bool> focal_track_ok_;            // Per vertex: followed without a break since then.
-  int focal_track_generation_ = 0;              // Tracks started anew get new ids in the key frames.
-  std::vector<Eigen::Vector2d> focal_tracked_;  // This frame's Lucas-Kanade of them (buffers kept).
-  std::vector<bool> focal_tracked_ok_;
-  std::vector<Eigen::Vector2d> focal_guesses_;  // Where this frame's searches start.
+  std::vector<FocalKeyFrame> focal_key_frames_;  // Since the last placement (or identity).
   FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;
@@ -368,6 +365,7 @@ class Pipeline {
   bool identity_open_ = false;
   int frames_to_identity_view_ = 0;
   cv::Mat placement_gray_, placement_smooth_;
+  Pose placement_pose_;  // Where the models were last cut at, in that frame.
   // A face the last (every-size) try found, its eyes not yet searched for
   // (the detector's pixels).
   cv::Rect seen_face_;

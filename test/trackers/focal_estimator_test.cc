@@ -16,78 +16,90 @@ namespace {
 
 constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 
-// Key frames of the neutral model seen through `truth` at poses turning by
-// up to `turn_deg` on each axis, their points with Gaussian noise of
-// noise_px and one point in ten thrown up to 15 px off (flow's outliers);
-// the poses given to the estimate are the true ones perturbed, as a
-// tracker under the wrong focal length would have them.
-std::vector<FocalKeyFrame> NoisyKeyFrames(const Camera& truth, double turn_deg, double noise_px, uint32_t seed) {
+const Pose kStart(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);  // The placement's frame: frontal.
+
+// Key frames of the rendered head seen through `truth`, the even ones
+// through `even` where given, at poses turning by up to `turn_deg` on each
+// axis; the poses given to the estimate are the true ones perturbed (1 deg,
+// 2 px), as a tracker under the wrong focal length would have them.
+std::vector<FocalKeyFrame> RenderedKeyFrames(const Camera& truth, double turn_deg, uint32_t seed,
+                                             const Camera* even = nullptr) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, noise_px), perturb(0.0, 1.0);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const Eigen::Matrix3Xd& shape = facetrack::test::Candide().vertices;
+  std::normal_distribution<double> perturb(0.0, 1.0);
   std::vector<FocalKeyFrame> frames;
-  for (int k = 0; k < 10; ++k) {
-    const double a = 2.0 * 3.14159265358979323846 * k / 10.0;
-    const Pose pose(turn_deg * kDeg * std::sin(a), turn_deg * kDeg * std::cos(a), 0.3 * turn_deg * kDeg * std::sin(2 * a),
-                    130.0 + 5.0 * std::sin(a), 320.0 + 60.0 * std::cos(a), 240.0 + 30.0 * std::sin(a));
-    const facetrack::PoseCamera<double> view(pose.data(), truth);
-    const std::vector<bool> visible = facetrack::VisibleVertices(
-        shape.cols(), facetrack::test::Candide().triangles,
-        facetrack::FrontFacingTriangles(shape, facetrack::test::Candide().triangles, view.rotation, view.Viewer()));
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / 8.0;
+    const Pose pose(turn_deg * kDeg * std::sin(a), turn_deg * kDeg * std::cos(a),
+                    0.3 * turn_deg * kDeg * std::sin(2 * a), 130.0 + 5.0 * std::sin(a), 320.0 + 60.0 * std::cos(a),
+                    240.0 + 30.0 * std::sin(a));
     FocalKeyFrame frame;
     frame.pose = pose;
     for (int i = 0; i < 3; ++i) frame.pose.params[i] += perturb(rng) * kDeg;
     frame.pose.params[Pose::kTx] += 2.0 * perturb(rng);
-    for (int i = 0; i < shape.cols(); ++i) {
-      if (!visible[i]) continue;
-      Eigen::Vector2d uv = view.Project(shape.col(i)) + Eigen::Vector2d(noise(rng), noise(rng));
-      if (unit(rng) < 0.1) uv += Eigen::Vector2d(15.0 * (unit(rng) - 0.5), 15.0 * (unit(rng) - 0.5));
-      frame.tracks.push_back(i);
-      frame.points.push_back(shape.col(i));
-      frame.observed_px.push_back(uv);
-    }
+    frame.smooth = facetrack::test::SmoothFloat(facetrack::test::RenderAt(pose, even && k % 2 == 0 ? *even : truth));
     frames.push_back(frame);
   }
   return frames;
 }
 
+// The placement's template through a camera, cut from the frontal frame
+// rendered through `truth`.
+facetrack::TemplateThrough Cut(const Camera& truth) {
+  const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(kStart, truth));
+  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
+      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  return [placed, shape](const Camera& camera) {
+    return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, kStart, camera, {});
+  };
+}
+
+facetrack::FocalEstimate Estimate(const std::vector<FocalKeyFrame>& frames, const Camera& truth,
+                                  const facetrack::FocalEstimatorOptions& options) {
+  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
+  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
+      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  return facetrack::EstimateFocalLength(frames, Cut(truth), shape, facetrack::test::Candide().triangles, prior, 640,
+                                        facetrack::TemplateTrackerOptions(), options);
+}
+
 }  // namespace
 
-TEST_CASE("The focal estimate recovers a known focal length from noisy tracks of a turning head",
+TEST_CASE("The focal estimate recovers a known focal length from rendered views of a turning head",
           "[trackers][focal]") {
   const facetrack::FocalEstimatorOptions options;
   for (double widths : {0.6, 0.9, 1.4}) {
     const Camera truth = Camera::Pinhole(widths * 640.0, widths * 640.0, 319.5, 239.5);
-    const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
-    const facetrack::FocalEstimate e =
-        facetrack::EstimateFocalLength(NoisyKeyFrames(truth, 25.0, 0.5, 3), prior, 640, options);
+    const facetrack::FocalEstimate e = Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, options);
     INFO(widths << " widths: " << e.Describe());
     REQUIRE(e.solved);
     CHECK(e.trusted);
-    CHECK(std::abs(e.fx / truth.fx - 1.0) < 0.05);
-    // One pose per key frame comes back, for the pipeline to go on from.
-    CHECK(e.poses.size() == 10);
+    // Measured: +4.7 %, 0.0 % and -6.5 % (the narrow lens shows the least
+    // perspective); the issue's goal is 10 %.
+    CHECK(std::abs(e.fx / truth.fx - 1.0) < 0.1);
+    // One pose per key frame comes back, for the pipeline to go on from,
+    // nearer the truth than the tracker's.
+    REQUIRE(e.poses.size() == 8);
+    CHECK(std::abs(e.poses[2].ry() - 0.0) < 0.5 * kDeg);
   }
 }
 
-TEST_CASE("The focal estimate says when the head has not turned enough", "[trackers][focal]") {
+TEST_CASE("The focal estimate says when the head has not turned enough, or the views disagree", "[trackers][focal]") {
   const facetrack::FocalEstimatorOptions options;
   const Camera truth = Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
-  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
-  // 5 degrees each way: a spread of 10, under the 15 the estimate waits for.
-  const facetrack::FocalEstimate small = facetrack::EstimateFocalLength(NoisyKeyFrames(truth, 5.0, 0.5, 4), prior, 640, options);
+  // 5 degrees each way: a spread of about 10, under the 20 the estimate waits for.
+  const facetrack::FocalEstimate small = Estimate(RenderedKeyFrames(truth, 5.0, 4), truth, options);
   INFO(small.Describe());
   CHECK_FALSE(small.solved);
   CHECK_FALSE(small.trusted);
   CHECK(small.spread_deg < options.min_spread_deg);
-  // Enough turn but points far noisier than flow's: solved, not trusted.
-  const facetrack::FocalEstimate noisy =
-      facetrack::EstimateFocalLength(NoisyKeyFrames(truth, 10.0, 6.0, 5), prior, 640, options);
-  INFO(noisy.Describe());
-  CHECK(noisy.solved);
-  CHECK_FALSE(noisy.trusted);
-  CHECK(noisy.relative_sd > options.max_relative_sd);
+  // Enough turn, but the even views through a lens of half the focal
+  // length: the halves disagree, and the estimate is not used.
+  const Camera wide = Camera::Pinhole(288.0, 288.0, 319.5, 239.5);
+  const facetrack::FocalEstimate mixed = Estimate(RenderedKeyFrames(truth, 20.0, 5, &wide), truth, options);
+  INFO(mixed.Describe());
+  CHECK(mixed.solved);
+  CHECK_FALSE(mixed.trusted);
+  CHECK(mixed.disagreement > options.max_disagreement);
 }
 
 TEST_CASE("A frame is a key frame only when it has turned away from every key frame", "[trackers][focal]") {
@@ -114,6 +126,10 @@ TEST_CASE("FocalEstimatorOptions::Check names the value refused", "[trackers][fo
   options.min_widths = 5.0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("min_widths") != std::string::npos);
+  options = facetrack::FocalEstimatorOptions();
+  options.min_key_frames = 20;  // More than max_key_frames.
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("min_key_frames") != std::string::npos);
 }
 
 TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and tracks on with it",
@@ -159,8 +175,8 @@ TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and
   CHECK(estimated.updated_at > 0);
   CHECK(std::abs(estimated.fx / truth.fx - 1.0) < 0.1);
   CHECK(prior.fx == 640.0);
-  // Measured: 1.63 deg with the estimate (356 px), 2.68 with the prior, and
-  // 0.74 given the true focal length.
+  // Measured: 0.50 deg with the estimate (385 px, used from frame 25), 2.72
+  // with the prior.
   CHECK(estimated.late_error_deg < 0.7 * prior.late_error_deg);
   CHECK(estimated.late_error_deg < 2.0);
 }
