@@ -1,6 +1,7 @@
 #include <facetrack/trackers/focal_estimator.h>
 
 #include <glog/logging.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
@@ -28,21 +29,40 @@ struct Trial {
   std::vector<Pose> poses;
 };
 
+// Per template point of `head`: its surface seen from the camera at more
+// than acos(min_cos) from its outward normal at `pose` (or facing away).
+std::vector<bool> Grazing(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                          const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
+                          double min_cos) {
+  const PoseCamera<double> view(pose.data(), camera);
+  const Eigen::Vector4d viewer = view.Viewer();
+  std::vector<bool> grazing(head.size(), false);
+  for (int i = 0; i < head.size(); ++i) {
+    const Eigen::Vector3i& t = triangles[head.points[i].triangle];
+    Eigen::Vector3d normal = (shape.col(t[1]) - shape.col(t[0])).cross(shape.col(t[2]) - shape.col(t[0]));
+    if (normal.z() < 0.0) normal = -normal;  // Outward: the side the frontal view sees.
+    const Eigen::Vector3d n = view.Rotate(normal).normalized();
+    const Eigen::Vector3d to_viewer =
+        (viewer.head<3>() - viewer.w() * view.Rotate(head.points[i].On(shape, triangles))).normalized();
+    grazing[i] = n.dot(to_viewer) < min_cos;
+  }
+  return grazing;
+}
+
 // The key frames fitted through `camera`, each from its tracked pose, to
-// the template cut through it, without the points in `hidden` (per key
-// frame; empty: none). A fit that fails counts as uncorrelated.
+// the template cut through it, without the points whose surface the key
+// frame shows at a grazing angle or hides (at its tracked pose: Grazing). A
+// fit that fails counts as uncorrelated.
 Trial Try(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& cut, const Eigen::Matrix3Xd& shape,
           const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, const TemplateTrackerOptions& fit,
-          const std::vector<std::vector<bool>>& hidden, std::vector<std::vector<bool>>* outliers = nullptr) {
+          double min_facing_cos) {
   const HeadTemplate head = cut(camera);
   const std::vector<Eigen::Vector3d> points = TemplatePoints(head, shape, triangles);
   Trial trial;
-  for (size_t i = 0; i < key_frames.size(); ++i) {
-    const FocalKeyFrame& k = key_frames[i];
+  for (const FocalKeyFrame& k : key_frames) {
     TemplateTrackState state = InitialTemplateState(head);
-    if (!hidden.empty() && static_cast<int>(hidden[i].size()) == head.size()) state.outliers = hidden[i];
+    state.outliers = Grazing(head, shape, triangles, k.pose, camera, min_facing_cos);
     const TemplateResult r = RefinePose(k.smooth, head, points, state, k.pose, camera, fit);
-    if (outliers) outliers->push_back(r.next.outliers);
     const bool usable = r.summary.usable && r.points_used > 0;
     trial.zssd.push_back(usable ? r.zssd : 2.0);
     trial.poses.push_back(usable ? r.pose : k.pose);
@@ -145,11 +165,11 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   TemplateTrackerOptions fit = templ;
   fit.depth_gain_stddev = 0.0;
   fit.solve.max_iterations = options.max_iterations;
-  // The points each key frame leaves out, the same for every focal length
-  // tried: eq. 33's outliers of a fit through the camera as it is (the
-  // parts the turn hides, mostly).
-  std::vector<std::vector<bool>> hidden;
-  Try(key_frames, cut, shape, triangles, camera, fit, {}, &hidden);
+  // The points a key frame shows at a grazing angle or hides are left out
+  // of its fits (as eq. 33's outliers are). Not eq. 33's own outliers of a
+  // fit through the camera as it is: those are the points a wrong focal
+  // length mismatches most, what the search measures (with them the set's
+  // 0.6-width estimates were up to 56 % long).
   fit.remove_outliers = true;
   const double aspect = camera.fy / camera.fx;
   std::map<double, Trial> trials;
@@ -157,20 +177,19 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
     Camera c = camera;
     c.fx = fx;
     c.fy = fx * aspect;
-    return trials.emplace(fx, Try(key_frames, cut, shape, triangles, c, fit, hidden)).first;
+    return trials.emplace(fx, Try(key_frames, cut, shape, triangles, c, fit, options.min_facing_cos)).first;
   };
   // Coarse over the range, then fine around the best.
   const double low = options.min_widths * width, high = options.max_widths * width;
   for (double fx = low; fx <= high * 1.0001; fx *= options.coarse_step) try_at(fx);
-  bool inside = false;
+  bool inside = false, inside_even = false, inside_odd = false;
   const double coarse = Minimum(trials, -1, &inside);
   for (double fx = coarse / options.coarse_step * options.fine_step; fx < coarse * options.coarse_step;
        fx *= options.fine_step) {
     if (fx > low && fx < high) try_at(fx);
   }
-  // The estimate, and the halves' for the trust.
   estimate.fx = Minimum(trials, -1, &inside);
-  bool inside_even = false, inside_odd = false;
+  // The halves' estimates, for the trust.
   estimate.halves_fx[0] = Minimum(trials, 0, &inside_even);
   estimate.halves_fx[1] = Minimum(trials, 1, &inside_odd);
   estimate.disagreement = std::abs(std::log(estimate.halves_fx[0] / estimate.halves_fx[1]));

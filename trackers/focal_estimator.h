@@ -44,6 +44,10 @@ struct FocalEstimatorOptions {
   // range, then fine_step apart within a coarse step of the best. > 1.
   double coarse_step = 1.25, fine_step = 1.05;
   int max_iterations = 30;  // Of each key frame's pose fit. >= 1.
+  // A template point is left out of a key frame's fits where its surface
+  // faces the camera at less than this cosine (0.3: 72.5 degrees from its
+  // normal; the parts the turn hides or shows at a grazing angle). 0..0.99.
+  double min_facing_cos = 0.3;
   bool Check(std::string* error) const;
 };
 
@@ -79,9 +83,9 @@ bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pos
                    const FocalEstimatorOptions& options);
 
 // The placement's template cut through `camera` on `shape` (the
-// Pipeline's), without the points the tracked expressions move: the search
-// must not see an expression's change, nor the expression the trackers fit
-// under the wrong camera, as perspective.
+// Pipeline's), without the points the ten units move, tracked or not: the
+// search must not see an expression's change, nor the expression the
+// trackers fit under the wrong camera, as perspective.
 using TemplateThrough = std::function<HeadTemplate(const Camera& camera)>;
 
 // The estimate over `key_frames`, for frames `width` wide: `shape` is the

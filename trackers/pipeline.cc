@@ -120,24 +120,28 @@ Pipeline::Pipeline(std::shared_ptr<const CandideModel> shared_model, const Pipel
   shape_params_ = Eigen::VectorXd::Zero(model.shape_units.size());
   animation_params_ = Eigen::VectorXd::Zero(model.animation_units.size());
   shape_ = model.vertices;
-  // The vertices the feature trackers' units move.
+  // The vertices the feature trackers' units move: those tracked, and all
+  // ten (what an expression moves, tracked or not, for the focal search).
+  std::vector<std::string> brows, mouth;
+  for (const char* side : {"l", "r"}) {
+    for (const char* part : {"i", "m", "o"}) brows.push_back(std::string("raise_") + side + "_" + part + "_eyebrow");
+  }
+  for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+    mouth.push_back(name);
+  }
   deformable_.assign(model.NumVertices(), false);
-  std::vector<std::string> units;
-  if (options.use_eyebrows) {
-    for (const char* side : {"l", "r"}) {
-      for (const char* part : {"i", "m", "o"}) units.push_back(std::string("raise_") + side + "_" + part + "_eyebrow");
+  expressive_.assign(model.NumVertices(), false);
+  auto mark = [&model](const std::vector<std::string>& units, std::vector<bool>* moved) {
+    for (const std::string& name : units) {
+      const int u = model.FindAnimationUnit(name);
+      if (u < 0) continue;
+      for (const auto& [vertex, delta] : model.animation_units[u].displacements) (*moved)[vertex] = true;
     }
-  }
-  if (options.use_mouth) {
-    for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
-      units.push_back(name);
-    }
-  }
-  for (const std::string& name : units) {
-    const int u = model.FindAnimationUnit(name);
-    if (u < 0) continue;
-    for (const auto& [vertex, delta] : model.animation_units[u].displacements) deformable_[vertex] = true;
-  }
+  };
+  if (options.use_eyebrows) mark(brows, &deformable_);
+  if (options.use_mouth) mark(mouth, &deformable_);
+  mark(brows, &expressive_);
+  mark(mouth, &expressive_);
 }
 
 bool Pipeline::Init(std::string* error) {
@@ -465,7 +469,7 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
       model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
   const auto cut = [&](const Camera& camera) {
     return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement_pose_, camera,
-                               options_.templ.grid, deformable_, 0.0);
+                               options_.templ.grid, expressive_, 0.0);
   };
   const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, cut, neutral, model_->triangles, camera_,
                                                      frame_size_.width, options_.templ, options_.focal);

@@ -313,6 +313,7 @@ class Pipeline {
   FaceInitializer initializer_;
   int mouth_shape_unit_ = -1;
   std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for expression_point_weight).
+  std::vector<bool> expressive_;  // Per vertex: moved by one of the ten units, tracked or not (the focal search).
 
   // Per-frame state.
   int frame_ = 0;

@@ -73,8 +73,7 @@ TEST_CASE("The focal estimate recovers a known focal length from rendered views 
     INFO(widths << " widths: " << e.Describe());
     REQUIRE(e.solved);
     CHECK(e.trusted);
-    // Measured: +4.7 %, 0.0 % and -6.5 % (the narrow lens shows the least
-    // perspective); the issue's goal is 10 %.
+    // Measured: -5.5 %, -3.5 % and -2.9 %; the issue's goal is 10 %.
     CHECK(std::abs(e.fx / truth.fx - 1.0) < 0.1);
     // One pose per key frame comes back, for the pipeline to go on from,
     // nearer the truth than the tracker's.
@@ -175,7 +174,7 @@ TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and
   CHECK(estimated.updated_at > 0);
   CHECK(std::abs(estimated.fx / truth.fx - 1.0) < 0.1);
   CHECK(prior.fx == 640.0);
-  // Measured: 0.50 deg with the estimate (385 px, used from frame 25), 2.72
+  // Measured: 0.85 deg with the estimate (416 px, used from frame 26), 2.72
   // with the prior.
   CHECK(estimated.late_error_deg < 0.7 * prior.late_error_deg);
   CHECK(estimated.late_error_deg < 2.0);
