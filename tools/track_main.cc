@@ -55,6 +55,9 @@ DEFINE_bool(contact_sheets, false, "Batch: write <name>.sheet.jpg per input.");
 DEFINE_string(overlay, "", "Optional overlay video (.avi: MJPG, .mp4: MPEG-4): wireframe, axes, lost frames marked.");
 DEFINE_string(contact_sheet, "",
               "Optional JPEG/PNG: 12 overlay frames spread over the input, in a 4 x 3 grid, for a quick look.");
+DEFINE_string(replacement_sheet, "",
+              "Optional JPEG/PNG (with --drift_check_every): the frames a drift check placed the model again in "
+              "(the first 6), each twice: the drifted mesh in red, the new one in green.");
 DEFINE_string(mouth_figure, "",
               "Optional PNG (with --mouth): the mouth units over time above a strip of 10 rectified mouths.");
 DEFINE_string(eyebrow_figure, "",
@@ -93,9 +96,11 @@ namespace {
 // pictures, the jobs or the progress line, nor glog's and gflags' own.
 std::string ResultSettings() {
   static const std::set<std::string> kNotResults = {
-      "video",        "images",   "input_dir",       "input_list", "out_dir",        "out_csv", "jobs",
-      "resume",       "shard",    "input_timeout_s", "overlays",   "contact_sheets", "overlay", "contact_sheet",
-      "mouth_figure", "eyebrow_figure", "progress", "decode_ahead", "timings", "camera"};
+      "video",        "images",         "input_dir", "input_list",    "out_dir",
+      "out_csv",      "jobs",           "resume",    "shard",         "input_timeout_s",
+      "overlays",     "contact_sheets", "overlay",   "contact_sheet", "replacement_sheet",
+      "mouth_figure", "eyebrow_figure", "progress",  "decode_ahead",  "timings",
+      "camera"};
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   std::vector<std::string> lines;
@@ -147,7 +152,7 @@ int main(int argc, char** argv) {
   facetrack::BatchOptions batch_options;
   if (batch) {
     if (!FLAGS_out_csv.empty() || !FLAGS_overlay.empty() || !FLAGS_contact_sheet.empty() ||
-        !FLAGS_mouth_figure.empty() || !FLAGS_eyebrow_figure.empty()) {
+        !FLAGS_replacement_sheet.empty() || !FLAGS_mouth_figure.empty() || !FLAGS_eyebrow_figure.empty()) {
       return Fail(kExitBadFlags,
                   "--out_dir names the outputs itself: leave out --out_csv, --overlay, --contact_sheet and the "
                   "figures (use --overlays, --contact_sheets)");
@@ -240,6 +245,7 @@ int main(int argc, char** argv) {
   request.start_csv = FLAGS_start_csv;
   request.overlay = FLAGS_overlay;
   request.contact_sheet = FLAGS_contact_sheet;
+  request.replacement_sheet = FLAGS_replacement_sheet;
   request.mouth_figure = FLAGS_mouth_figure;
   request.eyebrow_figure = FLAGS_eyebrow_figure;
   request.progress = FLAGS_progress;

@@ -503,6 +503,8 @@ void Pipeline::CheckDrift(FrameResult* result) {
   drift_strikes_ = result->drift > options_.max_drift_eye_distances ? drift_strikes_ + 1 : 0;
   if (drift_strikes_ >= options_.drift_checks) {
     // Placed again on this frame's points, from the tracked pose.
+    result->drifted_pose = pose_;
+    result->drifted_shape = shape_;
     if (const std::optional<FaceInitialization> found =
             initializer_.PlaceOnPoints(work_gray_, *model_, camera_, seen, last_face_, &pose_)) {
       result->replaced = AdoptPlacement(*found, result);
@@ -779,6 +781,7 @@ FrameResult Pipeline::Track(const cv::Mat& frame) {
   }
   // The frame's pixels for the caller; the frame is not held past the call.
   result.pose = scale_.ToFrame(result.pose);
+  result.drifted_pose = scale_.ToFrame(result.drifted_pose);
   input_ = cv::Mat();
   work_gray_ = cv::Mat();
   result.timings.total_ms = MsSince(t_start);

@@ -147,6 +147,8 @@ struct FrameResult {
   bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
   double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
   bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
+  Pose drifted_pose;            // With replaced: the tracked pose the check found off,
+  Eigen::Matrix3Xd drifted_shape;  // and the model's shape then (model units).
   // This frame's landmarks completed the identity's views (IdentityOptions),
   // and the identity fitted to them was adopted: the models made anew from
   // the placement's frame, the pose fitted again.

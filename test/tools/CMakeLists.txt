@@ -232,6 +232,18 @@ facetrack_cli_test(track_landmark_model_missing 1 "${missing_model_message}"
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/no_model.csv
                    --init=landmarks --landmark_model=/nonexistent/model.dat)
 set_tests_properties(cli:track_landmark_model_missing PROPERTIES FIXTURES_REQUIRED synth_video)
+# The re-placements' contact sheet: a threshold no mesh meets places the
+# model again after two checks; the default one leaves nothing to show.
+if(FACETRACK_WITH_DLIB)
+  facetrack_cli_test(track_replacement_sheet 0 "[1-9] re-placements in .*replacements.png"
+                     ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/replaced.csv
+                     --drift_check_every=1 --drift_threshold=0.0001 --replacement_sheet=${cli_out}/replacements.png)
+  set_tests_properties(cli:track_replacement_sheet PROPERTIES FIXTURES_REQUIRED synth_video)
+  facetrack_cli_test(track_replacement_sheet_none 0 "no drift check placed the model again: .*none.png not written"
+                     ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/not_replaced.csv
+                     --drift_check_every=1 --replacement_sheet=${cli_out}/none.png)
+  set_tests_properties(cli:track_replacement_sheet_none PROPERTIES FIXTURES_REQUIRED synth_video)
+endif()
 # Help and version: stdout, exit 0, the tool's own flags first; an unknown flag is a bad flag (2).
 facetrack_cli_test(track_help 0 "Tracks the head pose in a video.*Flags:.*  --video: "
                    ${track_tool} --help)

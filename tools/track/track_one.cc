@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <tuple>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,8 +48,10 @@ void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingR
                 cv::LINE_AA);
   }
   char text[128];
-  std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence,
-                r.status == FrameStatus::kPlaced ? "  (detected)" : "");
+  char event[64] = "";
+  if (r.status == FrameStatus::kPlaced) std::snprintf(event, sizeof(event), "  (detected)");
+  if (r.replaced) std::snprintf(event, sizeof(event), "  (placed again: drift %.2f)", r.drift);
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence, event);
   cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
               cv::LINE_AA);
   cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
@@ -243,6 +246,7 @@ class Pictures {
   Pictures(const TrackRequest& request, double fps, int planned)
       : overlay_path_(request.overlay),
         sheet_path_(request.contact_sheet),
+        replacement_path_(request.replacement_sheet),
         landmarks_(request.points == TrackRequest::Points::kLandmarks),
         fps_(fps),
         sheet_every_(std::max(1, planned / kSheetTiles)),
@@ -257,15 +261,15 @@ class Pictures {
     if (size_.empty()) size_ = frame.size();
     const bool sheet_frame = !sheet_path_.empty() && (row.frame - 1) % sheet_every_ == sheet_every_ / 2 &&
                              static_cast<int>(sheet_.size()) < kSheetTiles;
-    if (overlay_path_.empty() && !sheet_frame) return true;
+    const bool replaced = !replacement_path_.empty() && r.replaced;
+    replacements_ += replaced ? 1 : 0;
+    const bool replacement_frame = replaced && static_cast<int>(replacement_sheet_.size()) + 2 <= kSheetTiles;
+    if (overlay_path_.empty() && !sheet_frame && !replacement_frame) return true;
     cv::Mat canvas = ToBgr8(frame);
     if (canvas.size() != size_) return true;
+    if (replacement_frame) AddReplacement(canvas, pipeline, r);
     DrawOverlay(pipeline, r, row, landmarks_, &canvas);
-    if (sheet_frame) {
-      cv::Mat tile;
-      cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size_.height / size_.width)), 0, 0, cv::INTER_AREA);
-      sheet_.push_back(tile);
-    }
+    if (sheet_frame) sheet_.push_back(Tile(canvas));
     if (overlay_path_.empty()) return true;
     if (!overlay_.isOpened() && !OpenOverlay()) {
       *error = overlay_path_ + ": cannot open the overlay video for writing";
@@ -275,18 +279,66 @@ class Pictures {
     return true;
   }
 
-  // The overlay renamed into place and the contact sheet written.
-  bool Finish(std::string* error) {
+  // The overlay renamed into place and the contact sheets written (the
+  // re-placements' only where there was one: `note` says so otherwise).
+  bool Finish(std::string* note, std::string* error) {
     if (overlay_.isOpened()) {
       overlay_.release();
       if (!RenameIntoPlace(overlay_temp_, overlay_path_, error)) return false;
       overlay_temp_.clear();
     }
-    return sheet_.empty() || WriteContactSheet(sheet_, sheet_path_, error);
+    if (!replacement_path_.empty()) {
+      *note = replacements_ == 0
+                  ? "no drift check placed the model again: " + replacement_path_ + " not written"
+                  : std::to_string(replacements_) + " re-placements" +
+                        (replacements_ > kSheetTiles / 2 ? ", the first 6" : "") + " in " + replacement_path_;
+    }
+    return (sheet_.empty() || WriteContactSheet(sheet_, sheet_path_, error)) &&
+           (replacement_sheet_.empty() || WriteContactSheet(replacement_sheet_, replacement_path_, error));
   }
 
  private:
   static constexpr int kSheetTiles = 12;
+
+  cv::Mat Tile(const cv::Mat& canvas) const {
+    cv::Mat tile;
+    cv::resize(canvas, tile, cv::Size(320, std::max(1, 320 * size_.height / size_.width)), 0, 0, cv::INTER_AREA);
+    return tile;
+  }
+
+  // A re-placement seen close, two tiles: the drifted mesh (red) and the
+  // new one (green), each on the frame, over the region of both grown by
+  // half, at 320 x 240, labelled.
+  void AddReplacement(const cv::Mat& frame, const Pipeline& pipeline, const FrameResult& r) {
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const Pose& pose : {r.pose, r.drifted_pose}) {
+      const PoseCamera<double> view(pose.data(), pipeline.camera());
+      for (int i = 0; i < r.drifted_shape.cols(); ++i) {
+        const Eigen::Vector2d p = view.Project(r.drifted_shape.col(i));
+        x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+      }
+    }
+    const double half_h = std::max({(y1 - y0) * 0.75, (x1 - x0) * 0.75 * 0.75, 16.0});
+    const cv::Point2d centre((x0 + x1) / 2, (y0 + y1) / 2);
+    const cv::Rect wanted(cv::Point(static_cast<int>(centre.x - half_h / 0.75), static_cast<int>(centre.y - half_h)),
+                          cv::Point(static_cast<int>(centre.x + half_h / 0.75), static_cast<int>(centre.y + half_h)));
+    const cv::Rect region = wanted & cv::Rect(0, 0, frame.cols, frame.rows);
+    char drifted[96], placed[96];
+    std::snprintf(drifted, sizeof(drifted), "frame %d: drift %.2f", r.frame, r.drift);
+    std::snprintf(placed, sizeof(placed), "placed again");
+    for (const auto& [shape, pose, colour, text] :
+         {std::make_tuple(&r.drifted_shape, r.drifted_pose, cv::Scalar(40, 40, 230), drifted),
+          std::make_tuple(&pipeline.shape(), r.pose, cv::Scalar(60, 230, 60), placed)}) {
+      cv::Mat canvas = frame.clone();
+      DrawWireframe(*shape, pipeline.model().triangles, pose, pipeline.camera(), colour, true, &canvas);
+      cv::Mat tile(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+      if (region.area() > 0) cv::resize(canvas(region), tile, tile.size(), 0, 0, cv::INTER_AREA);
+      cv::putText(tile, text, cv::Point(8, 230), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(tile, text, cv::Point(8, 230), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+                  cv::LINE_AA);
+      replacement_sheet_.push_back(tile);
+    }
+  }
 
   bool OpenOverlay() {
     const bool avi = std::filesystem::path(overlay_path_).extension() == ".avi";
@@ -294,14 +346,15 @@ class Pictures {
     return overlay_.open(overlay_temp_, fourcc, fps_, size_);
   }
 
-  std::string overlay_path_, sheet_path_;
+  std::string overlay_path_, sheet_path_, replacement_path_;
   bool landmarks_;
   double fps_;
   int sheet_every_;
   std::string overlay_temp_;
   cv::Size size_;
   cv::VideoWriter overlay_;
-  std::vector<cv::Mat> sheet_;
+  std::vector<cv::Mat> sheet_, replacement_sheet_;
+  int replacements_ = 0;
 };
 
 // The input's end: the CSV closed, and the report's verdict on what was
@@ -403,10 +456,12 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     if (!pictures.Add(frame, *pipeline, r, row, &error)) return Failed(report, kInputBad, error);
     progress.Update(report.frames, planned, report.tracked);
   }
-  if (!pictures.Finish(&error) || !mouth_figure.Write(source.name(), &error) ||
+  std::string note;
+  if (!pictures.Finish(&note, &error) || !mouth_figure.Write(source.name(), &error) ||
       !eyebrow_figure.Write(source.name(), &error)) {
     return Failed(report, kInputBad, error);
   }
+  if (!note.empty()) std::fprintf(stderr, "%s: %s\n", source.name().c_str(), note.c_str());
   report.median_ms = ComputeStats(track_ms).median;
   return Conclude(*pipeline, request, source, read_error, &csv, report);
 }

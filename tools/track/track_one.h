@@ -21,6 +21,9 @@ struct TrackRequest {
   std::string out_csv;        // Required.
   std::string overlay;        // Optional .avi (MJPG) or .mp4 (MPEG-4).
   std::string contact_sheet;  // Optional JPEG/PNG of 12 overlay frames.
+  // Optional JPEG/PNG: the frames a drift check placed the model again in
+  // (the first 6), each twice: the drifted mesh in red, the new one in green.
+  std::string replacement_sheet;
   std::string mouth_figure;   // Optional PNG: the mouth units over time above 10 rectified mouths (needs the mouth).
   std::string eyebrow_figure;  // Optional PNG: the eyebrow units over time above 10 rectified pairs of brows.
   int max_frames = 0;         // 0: all.
