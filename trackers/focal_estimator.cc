@@ -1,7 +1,6 @@
 #include <facetrack/trackers/focal_estimator.h>
 
 #include <glog/logging.h>
-#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
@@ -29,26 +28,6 @@ struct Trial {
   std::vector<Pose> poses;
 };
 
-// Per template point of `head`: its surface seen from the camera at more
-// than acos(min_cos) from its outward normal at `pose` (or facing away).
-std::vector<bool> Grazing(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
-                          const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
-                          double min_cos) {
-  const PoseCamera<double> view(pose.data(), camera);
-  const Eigen::Vector4d viewer = view.Viewer();
-  std::vector<bool> grazing(head.size(), false);
-  for (int i = 0; i < head.size(); ++i) {
-    const Eigen::Vector3i& t = triangles[head.points[i].triangle];
-    Eigen::Vector3d normal = (shape.col(t[1]) - shape.col(t[0])).cross(shape.col(t[2]) - shape.col(t[0]));
-    if (normal.z() < 0.0) normal = -normal;  // Outward: the side the frontal view sees.
-    const Eigen::Vector3d n = view.Rotate(normal).normalized();
-    const Eigen::Vector3d to_viewer =
-        (viewer.head<3>() - viewer.w() * view.Rotate(head.points[i].On(shape, triangles))).normalized();
-    grazing[i] = n.dot(to_viewer) < min_cos;
-  }
-  return grazing;
-}
-
 // The key frames fitted through `camera`, each from its tracked pose, to
 // the template cut through it, without the points whose surface the key
 // frame shows at a grazing angle or hides (at its tracked pose: Grazing). A
@@ -61,7 +40,7 @@ Trial Try(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& c
   Trial trial;
   for (const FocalKeyFrame& k : key_frames) {
     TemplateTrackState state = InitialTemplateState(head);
-    state.outliers = Grazing(head, shape, triangles, k.pose, camera, min_facing_cos);
+    state.outliers = GrazingPoints(head, shape, triangles, k.pose, camera, min_facing_cos);
     const TemplateResult r = RefinePose(k.smooth, head, points, state, k.pose, camera, fit);
     const bool usable = r.summary.usable && r.points_used > 0;
     trial.zssd.push_back(usable ? r.zssd : 2.0);

@@ -1,5 +1,7 @@
 #include <facetrack/trackers/head_template.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 
@@ -86,6 +88,24 @@ std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen
     values.push_back(SampleBilinear(image, uv.x(), uv.y()));
   }
   return values;
+}
+
+std::vector<bool> GrazingPoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                                const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
+                                double min_cos) {
+  const PoseCamera<double> view(pose.data(), camera);
+  const Eigen::Vector4d viewer = view.Viewer();
+  std::vector<bool> grazing(head.size(), false);
+  for (int i = 0; i < head.size(); ++i) {
+    const Eigen::Vector3i& t = triangles[head.points[i].triangle];
+    Eigen::Vector3d normal = (shape.col(t[1]) - shape.col(t[0])).cross(shape.col(t[2]) - shape.col(t[0]));
+    if (normal.z() < 0.0) normal = -normal;  // Outward: the side the frontal view sees.
+    const Eigen::Vector3d n = view.Rotate(normal).normalized();
+    const Eigen::Vector3d to_viewer =
+        (viewer.head<3>() - viewer.w() * view.Rotate(head.points[i].On(shape, triangles))).normalized();
+    grazing[i] = n.dot(to_viewer) < min_cos;
+  }
+  return grazing;
 }
 
 }  // namespace facetrack

@@ -49,6 +49,14 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
                                             const std::vector<Eigen::Vector3i>& triangles);
 
+// Per template point: its surface faces the camera at less than min_cos
+// (the cosine of the angle between its outward normal, the side the
+// frontal view sees, and the ray to the camera) at `pose` on `shape`: a
+// part the turn shows edge-on, or hides.
+std::vector<bool> GrazingPoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                                const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
+                                double min_cos);
+
 // The image intensities at the template's points under a pose and camera.
 std::vector<double> SampleAtPoints(const cv::Mat& image, const std::vector<Eigen::Vector3d>& points, const Pose& pose,
                                    const Camera& camera);

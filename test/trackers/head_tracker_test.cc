@@ -360,6 +360,32 @@ TEST_CASE("eq. 23 marks the distances far from the median as outliers", "[tracke
   CHECK(std::count(out.begin(), out.end(), true) == 2);
 }
 
+TEST_CASE("A turned head shows the template's points on its far side edge-on", "[trackers][template]") {
+  const FrontalTemplate t;
+  auto grazing_sides = [&](double yaw_deg, int* near_side, int* far_side) {
+    const Pose turned(0.0, yaw_deg * facetrack::kRadiansPerDegree, 0.0, 130.0, 320.0, 240.0);
+    const std::vector<bool> g = facetrack::GrazingPoints(t.head, t.shape, Candide().triangles, turned, kWeak, 0.3);
+    *near_side = *far_side = 0;
+    for (int i = 0; i < t.head.size(); ++i) {
+      if (!g[i]) continue;
+      // Counted by the face's side (model x) against the turn's sign.
+      const double x = t.head.points[i].On(t.shape, Candide().triangles).x();
+      ++(x * yaw_deg > 0.0 ? *near_side : *far_side);
+    }
+  };
+  int near_side = 0, far_side = 0;
+  grazing_sides(0.0, &near_side, &far_side);
+  INFO("frontal: " << near_side + far_side << " of " << t.head.size());
+  CHECK(near_side + far_side < t.head.size() / 20);
+  for (double yaw : {-50.0, 50.0}) {
+    grazing_sides(yaw, &near_side, &far_side);
+    INFO("yaw " << yaw << ": " << near_side << " and " << far_side << " of " << t.head.size());
+    // Many points, nearly all on one side: the side the turn takes away.
+    CHECK(near_side + far_side > t.head.size() / 10);
+    CHECK(std::min(near_side, far_side) * 10 < std::max(near_side, far_side));
+  }
+}
+
 TEST_CASE("The template stage recovers a perturbed pose on a rendered frame", "[trackers][template]") {
   const Pose truth(3 * kDeg, -5 * kDeg, 2 * kDeg, 131.0, 323.0, 238.0);
   const Pose start(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);  // Where the template was taken.
