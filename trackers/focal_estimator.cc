@@ -30,8 +30,8 @@ struct Trial {
 
 // The key frames fitted through `camera`, each from its tracked pose, to
 // the template cut through it, without the points whose surface the key
-// frame shows at a grazing angle or hides (at its tracked pose: Grazing). A
-// fit that fails counts as uncorrelated.
+// frame shows at a grazing angle or hides (GrazingPoints at its tracked
+// pose). A fit that fails counts as uncorrelated.
 Trial Try(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& cut, const Eigen::Matrix3Xd& shape,
           const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, const TemplateTrackerOptions& fit,
           double min_facing_cos) {
@@ -138,9 +138,9 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   estimate.spread_deg = RotationSpreadDeg(key_frames);
   if (estimate.key_frames < options.min_key_frames || estimate.spread_deg < options.min_spread_deg) return estimate;
 
-  // Each fit is the template tracker's, converged further, with the model's
-  // depth as it is (a fitted depth gain would take up the perspective the
-  // search measures) and every point counted.
+  // Each fit is the template tracker's, with more iterations and the
+  // model's depth as it is (a fitted depth gain would take up the
+  // perspective the search measures).
   TemplateTrackerOptions fit = templ;
   fit.depth_gain_stddev = 0.0;
   fit.solve.max_iterations = options.max_iterations;
@@ -172,8 +172,8 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   estimate.halves_fx[0] = Minimum(trials, 0, &inside_even);
   estimate.halves_fx[1] = Minimum(trials, 1, &inside_odd);
   estimate.disagreement = std::abs(std::log(estimate.halves_fx[0] / estimate.halves_fx[1]));
-  estimate.evaluations = static_cast<int>(trials.size()) + 1;
   const Trial at = try_at(estimate.fx)->second;
+  estimate.evaluations = static_cast<int>(trials.size());
   estimate.poses = at.poses;
   for (double z : at.zssd) estimate.zssd += z / at.zssd.size();
   estimate.solved = true;
