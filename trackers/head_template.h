@@ -52,7 +52,8 @@ std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eige
 // Per template point: its surface faces the camera at less than min_cos
 // (the cosine of the angle between its outward normal, the side the
 // frontal view sees, and the ray to the camera) at `pose` on `shape`: a
-// part the turn shows edge-on, or hides.
+// part the turn shows edge-on, or hides. FrontFacingTriangles' test, with a
+// margin and the ray to each point rather than to its triangle's centre.
 std::vector<bool> GrazingPoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
                                 const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                                 double min_cos);

@@ -79,11 +79,16 @@ std::vector<bool> DistanceOutliers(const std::vector<double>& distances, const s
   return outliers;
 }
 
+namespace {
+
+// Pyramidal Lucas-Kanade of the `active` points from the previous pyramid
+// to this one (frame pixels; each pyramid of a region with its origin at
+// previous_origin, origin): per point, where it went and whether it was
+// found. The window, levels and criteria of `options`.
 void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                  const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
                  const OpticalFlowOptions& options, const cv::Point& previous_origin, const cv::Point& origin,
-                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok,
-                 const std::vector<Eigen::Vector2d>* guesses) {
+                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok) {
   const size_t n = points.size();
   tracked->assign(n, Eigen::Vector2d::Zero());
   tracked_ok->assign(n, false);
@@ -93,9 +98,8 @@ void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector
     if (!active[i]) continue;
     from.emplace_back(static_cast<float>(points[i].x() - previous_origin.x),
                       static_cast<float>(points[i].y() - previous_origin.y));
-    // The search starts where the point was (or at its guess), in the other pyramid's pixels.
-    const Eigen::Vector2d& start = guesses != nullptr ? (*guesses)[i] : points[i];
-    to.emplace_back(static_cast<float>(start.x() - origin.x), static_cast<float>(start.y() - origin.y));
+    // The search starts where the point was, in the other pyramid's pixels.
+    to.emplace_back(static_cast<float>(points[i].x() - origin.x), static_cast<float>(points[i].y() - origin.y));
     index.push_back(static_cast<int>(i));
   }
   if (from.empty()) return;
@@ -111,6 +115,8 @@ void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector
     (*tracked_ok)[index[k]] = true;
   }
 }
+
+}  // namespace
 
 OpticalFlowResult TrackOpticalFlow(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
                                    const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,

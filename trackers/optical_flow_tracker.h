@@ -50,17 +50,6 @@ struct OpticalFlowResult {
   double fit_ms = 0.0;                 // Problem building and solve.
 };
 
-// Pyramidal Lucas-Kanade of the `active` points from the previous pyramid
-// to this one (frame pixels; each pyramid of a region with its origin at
-// previous_origin, origin): per point, where it went and whether it was
-// found. The window, levels and criteria of `options`. guesses: where each
-// search starts (frame pixels; nullptr: where the point was).
-void TrackPoints(const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid,
-                 const std::vector<Eigen::Vector2d>& points, const std::vector<bool>& active,
-                 const OpticalFlowOptions& options, const cv::Point& previous_origin, const cv::Point& origin,
-                 std::vector<Eigen::Vector2d>* tracked, std::vector<bool>* tracked_ok,
-                 const std::vector<Eigen::Vector2d>* guesses = nullptr);
-
 // Tracks the points (one per model vertex; `active` says which are tracked)
 // from the previous to the current frame with pyramidal Lucas-Kanade, and
 // fits the pose to them from `start` (eq. 20, 21), leaving out the previous

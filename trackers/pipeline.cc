@@ -367,10 +367,13 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   return tracking_;
 }
 
+Eigen::Matrix3Xd Pipeline::NeutralShape() const {
+  return model_->Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size()));
+}
+
 void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
   placement_pose_ = pose;
-  const Eigen::Matrix3Xd neutral =
-      model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
+  const Eigen::Matrix3Xd neutral = NeutralShape();
   template_ = ExtractHeadTemplate(smooth, neutral, model_->triangles, pose, camera_, options_.templ.grid, deformable_,
                                   options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
@@ -452,11 +455,9 @@ void Pipeline::AdoptIdentity(FrameResult* result) {
   for (const LandmarkView& view : identity_views_) eye_distance += LandmarkEyeDistance(view.landmarks);
   eye_distance /= identity_views_.size();
   if (fit.rms_px > options_.identity.max_landmark_rms * std::max(eye_distance, 1.0)) return;
-  // The placement made again with the identity: the pose the fit gives its
-  // frame, eq. 18's lip line located again at that pose, the models cut
-  // from that frame. The expression tracked since stays.
-  // This frame's pose for the new model: the tracked one refined by the new
-  // template, or the fit's where that refinement is not acceptable.
+  // The placement made again with the identity, at the pose the fit gives
+  // its frame; this frame at the fit's pose where the new template does not
+  // refine it. The expression tracked since stays.
   shape_params_ = fit.shape;
   PlaceAgain(fit.poses.front(), fit.poses.back(), result);
   result->identity_adopted = true;
@@ -465,8 +466,7 @@ void Pipeline::AdoptIdentity(FrameResult* result) {
 void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
   focal_key_frames_.push_back({pose_, smooth_.clone()});
-  const Eigen::Matrix3Xd neutral =
-      model_->Deform(shape_params_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->animation_units.size())));
+  const Eigen::Matrix3Xd neutral = NeutralShape();
   const auto cut = [&](const Camera& camera) {
     return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement_pose_, camera,
                                options_.templ.grid, expressive_, 0.0);
@@ -519,8 +519,7 @@ void Pipeline::CheckDrift(FrameResult* result) {
 cv::Mat Pipeline::NeutralMouthImage() const {
   if (!mouth_.valid || !tracking_ || smooth_.empty()) return cv::Mat();
   cv::Mat rectified, mask;
-  mouth_.region.Render(smooth_, model_->Deform(shape_params_, Eigen::VectorXd::Zero(animation_params_.size())),
-                       model_->triangles, pose_, camera_, &rectified, &mask);
+  mouth_.region.Render(smooth_, NeutralShape(), model_->triangles, pose_, camera_, &rectified, &mask);
   return rectified;
 }
 

@@ -272,6 +272,7 @@ class Pipeline {
   // The model, its templates and the flow's points made anew at a placement.
   // found in working pixels; gray_ is made to hold what the models read.
   bool AdoptPlacement(const FaceInitialization& found, FrameResult* result);
+  Eigen::Matrix3Xd NeutralShape() const;  // shape_params_ without an expression.
   // The models (template, mouth, eyebrows) made from `smooth` at `pose` with shape_params_.
   void MakeModels(const cv::Mat& smooth, const Pose& pose);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).

@@ -28,6 +28,12 @@ using Clock = std::chrono::steady_clock;
 // 8000x6000 frames (144 MB each) stay affordable.
 constexpr int kDecodeAheadFrames = 2;
 
+// White text outlined in black, legible on any frame.
+void DrawLabel(const std::string& text, const cv::Point& at, cv::Mat* image) {
+  cv::putText(*image, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(*image, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
 // The wireframe and axes (and the x_i, y_i points of --landmarks), or a red
 // frame and LOST; the frame number and confidence below. No timings: the
 // overlay of a run is reproducible.
@@ -52,10 +58,7 @@ void DrawOverlay(const Pipeline& pipeline, const FrameResult& r, const TrackingR
   if (r.status == FrameStatus::kPlaced) std::snprintf(event, sizeof(event), "  (detected)");
   if (r.replaced) std::snprintf(event, sizeof(event), "  (placed again: drift %.2f)", r.drift);
   std::snprintf(text, sizeof(text), "frame %d  conf %.2f%s", r.frame, r.confidence, event);
-  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3,
-              cv::LINE_AA);
-  cv::putText(*canvas, text, cv::Point(10, canvas->rows - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
-              1, cv::LINE_AA);
+  DrawLabel(text, cv::Point(10, canvas->rows - 12), canvas);
 }
 
 // Writes an image through a temporary file and a rename; false with a
@@ -310,11 +313,16 @@ class Pictures {
   // new one (green), each on the frame, over the region of both grown by
   // half, at 320 x 240, labelled.
   void AddReplacement(const cv::Mat& frame, const Pipeline& pipeline, const FrameResult& r) {
+    char drifted[96];
+    std::snprintf(drifted, sizeof(drifted), "frame %d: drift %.2f", r.frame, r.drift);
+    const std::tuple<const Eigen::Matrix3Xd*, Pose, cv::Scalar, std::string> meshes[] = {
+        {&r.drifted_shape, r.drifted_pose, cv::Scalar(40, 40, 230), drifted},
+        {&pipeline.shape(), r.pose, cv::Scalar(60, 230, 60), "placed again"}};
     double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-    for (const Pose& pose : {r.pose, r.drifted_pose}) {
+    for (const auto& [shape, pose, colour, text] : meshes) {
       const PoseCamera<double> view(pose.data(), pipeline.camera());
-      for (int i = 0; i < r.drifted_shape.cols(); ++i) {
-        const Eigen::Vector2d p = view.Project(r.drifted_shape.col(i));
+      for (int i = 0; i < shape->cols(); ++i) {
+        const Eigen::Vector2d p = view.Project(shape->col(i));
         x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
       }
     }
@@ -323,19 +331,12 @@ class Pictures {
     const cv::Rect wanted(cv::Point(static_cast<int>(centre.x - half_h / 0.75), static_cast<int>(centre.y - half_h)),
                           cv::Point(static_cast<int>(centre.x + half_h / 0.75), static_cast<int>(centre.y + half_h)));
     const cv::Rect region = wanted & cv::Rect(0, 0, frame.cols, frame.rows);
-    char drifted[96], placed[96];
-    std::snprintf(drifted, sizeof(drifted), "frame %d: drift %.2f", r.frame, r.drift);
-    std::snprintf(placed, sizeof(placed), "placed again");
-    for (const auto& [shape, pose, colour, text] :
-         {std::make_tuple(&r.drifted_shape, r.drifted_pose, cv::Scalar(40, 40, 230), drifted),
-          std::make_tuple(&pipeline.shape(), r.pose, cv::Scalar(60, 230, 60), placed)}) {
+    for (const auto& [shape, pose, colour, text] : meshes) {
       cv::Mat canvas = frame.clone();
       DrawWireframe(*shape, pipeline.model().triangles, pose, pipeline.camera(), colour, true, &canvas);
       cv::Mat tile(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
       if (region.area() > 0) cv::resize(canvas(region), tile, tile.size(), 0, 0, cv::INTER_AREA);
-      cv::putText(tile, text, cv::Point(8, 230), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-      cv::putText(tile, text, cv::Point(8, 230), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
-                  cv::LINE_AA);
+      DrawLabel(text, cv::Point(8, 230), &tile);
       replacement_sheet_.push_back(tile);
     }
   }
