@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/LU>
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
@@ -67,6 +68,7 @@ bool MouthTrackerOptions::Check(std::string* error) const {
       .AtLeast("hold_ratio", hold_ratio, 0.0)
       .AtLeast("hold_floor", hold_floor, 0.0)
       .InRange("hold_history", hold_history, 1, 100000)
+      .InRange("shutter", shutter, 0.0, 1.0)
       .That(corner_template_px / 2.0 <= margin && corner_template_px / 2.0 <= height_px / 2.0 - harris_window_px,
             "corner_template_px " + std::to_string(corner_template_px) + " does not fit the corners of a " +
                 std::to_string(width_px) + " x " + std::to_string(height_px) +
@@ -156,6 +158,7 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
                                  centre + Eigen::Vector2d(half_w, half_h), options.width_px, options.height_px);
   cv::Mat rectified, mask;
   mouth.region.Render(image, shape, model.triangles, pose, camera, &rectified, &mask);  // Algorithm 1, step 1.
+  mouth.initial = rectified;
 
   // Step 2: the parts' locations, projected from the model; the corners refined with Harris.
   // The lip templates lie on either side of the line where the lips meet
@@ -232,7 +235,7 @@ void SearchRange(int part, const MouthTrackerOptions& options, int* sx, int* sy)
 // The search area A of eq. 42: every window the part's template can take,
 // clipped to the rectified image.
 cv::Rect SearchArea(const MouthModel& mouth, int part, const MouthTrackerOptions& options) {
-  const cv::Mat& templ = mouth.templates[part];
+  const cv::Mat& templ = mouth.templates[part];  // Only its size: a blurred copy has the same.
   int sx, sy;
   SearchRange(part, options, &sx, &sy);
   const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
@@ -243,11 +246,11 @@ cv::Rect SearchArea(const MouthModel& mouth, int part, const MouthTrackerOptions
 
 // Step 4b for one part: the similarity map of eq. 42, 43 over its search
 // range in `rectified`, its minimum refined to a sub-pixel by a parabola
-// along each searched axis. Returns do - o in rectified pixels; *similarity
-// is eq. 42 at the best match.
-Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& rectified,
+// along each searched axis. `templ` is the part's template as this frame
+// matches it. Returns do - o in rectified pixels; *similarity is eq. 42 at
+// the best match.
+Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& templ, const cv::Mat& rectified,
                           const MouthTrackerOptions& options, double* similarity) {
-  const cv::Mat& templ = mouth.templates[part];
   int sx, sy;
   SearchRange(part, options, &sx, &sy);
   const int x0 = cvRound(mouth.origins[part].x() - templ.cols / 2.0);
@@ -286,7 +289,77 @@ Eigen::Vector2d MatchPart(const MouthModel& mouth, int part, const cv::Mat& rect
   return Eigen::Vector2d(bi - sx + fx, bj - sy + fy);
 }
 
+// The offsets and weights of a line's box filter: points spaced at most a
+// pixel apart along the line, each split bilinearly over its four pixels.
+std::vector<std::pair<cv::Point, float>> LineTaps(const Eigen::Vector2d& line) {
+  const int points = static_cast<int>(std::ceil(line.norm())) + 1;
+  std::vector<std::pair<cv::Point, float>> taps;
+  const auto add = [&](int dx, int dy, double w) {
+    if (w <= 0.0) return;
+    for (auto& [at, weight] : taps) {
+      if (at == cv::Point(dx, dy)) {
+        weight += static_cast<float>(w);
+        return;
+      }
+    }
+    taps.push_back({cv::Point(dx, dy), static_cast<float>(w)});
+  };
+  for (int k = 0; k < points; ++k) {
+    const Eigen::Vector2d p = line * (static_cast<double>(k) / (points - 1) - 0.5);
+    const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
+    const double fx = p.x() - x, fy = p.y() - y, w = 1.0 / points;
+    add(x, y, w * (1 - fx) * (1 - fy));
+    add(x + 1, y, w * fx * (1 - fy));
+    add(x, y + 1, w * (1 - fx) * fy);
+    add(x + 1, y + 1, w * fx * fy);
+  }
+  return taps;
+}
+
+// The templates as this frame matches them: cut from the initial rectified
+// image blurred by the frame's blur.
+void BlurredTemplates(const MouthModel& mouth, const Eigen::Vector2d& blur, cv::Mat templates[MouthModel::kNumParts]) {
+  const cv::Mat blurred = BlurAlong(mouth.initial, blur);
+  for (int part = 0; part < MouthModel::kNumParts; ++part) {
+    const cv::Mat& t = mouth.templates[part];
+    const Eigen::Vector2d& o = mouth.origins[part];
+    templates[part] = blurred(cv::Rect(cvRound(o.x() - t.cols / 2.0), cvRound(o.y() - t.rows / 2.0), t.cols, t.rows));
+  }
+}
+
 }  // namespace
+
+Eigen::Vector2d MouthBlur(const MouthModel& mouth, const Eigen::Matrix3Xd& shape, const Pose& from, const Pose& to,
+                          const Camera& camera, const MouthTrackerOptions& options) {
+  // The image's motion at the mouth's centre, between the corners.
+  const Eigen::Vector3d centre = 0.5 * (shape.col(31) + shape.col(64));
+  const PoseCamera<double> before(from.data(), camera), now(to.data(), camera);
+  const Eigen::Vector2d at = now.Project(centre);
+  const Eigen::Vector2d moved = at - before.Project(centre);
+  // Image pixels per rectified pixel there (rows run down, model y up).
+  const Eigen::Vector2d r = mouth.region.step();
+  Eigen::Matrix2d image_per_cell;
+  image_per_cell.col(0) = now.Project(Eigen::Vector3d(centre + Eigen::Vector3d(r.x(), 0, 0))) - at;
+  image_per_cell.col(1) = now.Project(Eigen::Vector3d(centre - Eigen::Vector3d(0, r.y(), 0))) - at;
+  if (!(std::abs(image_per_cell.determinant()) > 1e-9)) return Eigen::Vector2d::Zero();
+  return options.shutter * image_per_cell.inverse() * moved;
+}
+
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  if (!(line.norm() >= 0.5)) return image;
+  const std::vector<std::pair<cv::Point, float>> taps = LineTaps(line);
+  int pad = 0;
+  for (const auto& tap : taps) pad = std::max({pad, std::abs(tap.first.x), std::abs(tap.first.y)});
+  cv::Mat padded;
+  cv::copyMakeBorder(image, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+  cv::Mat out = cv::Mat::zeros(image.size(), CV_32FC1);
+  for (const auto& [at, weight] : taps) {
+    const cv::Mat shifted = padded(cv::Rect(pad + at.x, pad + at.y, image.cols, image.rows));
+    cv::scaleAdd(shifted, weight, out, out);
+  }
+  return out;
+}
 
 void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options) {
   for (int part = 0; part < MouthModel::kNumParts; ++part) {
@@ -301,8 +374,8 @@ void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], cons
 }
 
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
-                       const cv::Mat& image, const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
-                       Eigen::VectorXd* animation, MouthMatchHistory* history) {
+                       const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
+                       const MouthTrackerOptions& options, Eigen::VectorXd* animation, MouthMatchHistory* history) {
   CHECK(mouth.valid);
   MouthResult result;
   Eigen::VectorXd& alpha = *animation;
@@ -313,15 +386,32 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // matching reads: only they are rendered.
   std::vector<cv::Rect> windows;
   for (int part = 0; part < MouthModel::kNumParts; ++part) windows.push_back(SearchArea(mouth, part, options));
+  // Not in the thesis: the same blur on both sides of the match, the
+  // frame's on the templates and the initial frame's on the frame (a box
+  // filter along a line commutes with another). The frame is rendered
+  // that much beyond the search areas for its blur.
+  const cv::Mat* templates = mouth.templates;
+  cv::Mat blurred_templates[MouthModel::kNumParts];
+  if (blur.norm() >= 0.5 || mouth.initial_blur.norm() >= 0.5) {
+    BlurredTemplates(mouth, blur, blurred_templates);
+    templates = blurred_templates;
+  }
+  const int reach = static_cast<int>(std::ceil(0.5 * mouth.initial_blur.lpNorm<Eigen::Infinity>())) + 1;
+  std::vector<cv::Rect> rendered;
+  for (const cv::Rect& w : windows) rendered.push_back(w + cv::Point(-reach, -reach) + cv::Size(2 * reach, 2 * reach));
+  const auto render = [&](const Eigen::VectorXd& units, const std::vector<cv::Rect>& cells, cv::Mat* rectified) {
+    cv::Mat mask;
+    mouth.region.Render(image, model.Deform(identity, units), model.triangles, pose, camera, rectified, &mask, cells);
+    *rectified = BlurAlong(*rectified, mouth.initial_blur);
+  };
   // eq. 44's model units per rectified pixel (rows run down, model y up).
   const Eigen::Vector2d r = mouth.region.step();
   const auto model_dy = [&](const Eigen::Vector2d& d) { return -d.y() * r.y(); };
   for (int round = 0; round < options.iterations; ++round) {
-    cv::Mat mask;
-    mouth.region.Render(image, model.Deform(identity, alpha), model.triangles, pose, camera, &result.rectified, &mask,
-                        windows);                               // Step 4a.
+    render(alpha, rendered, &result.rectified);                 // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {  // Step 4b.
-      result.displacement[part] = MatchPart(mouth, part, result.rectified, options, &result.similarity[part]);
+      result.displacement[part] =
+          MatchPart(mouth, part, templates[part], result.rectified, options, &result.similarity[part]);
     }
     // Step 4c: beyond the yaw threshold the hidden corner copies the visible
     // one (ry > 0 turns the nose to the image right: the subject's right
@@ -359,9 +449,8 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   if (options.recheck_closed && (alpha[mouth.au_upper] != 0.0 || alpha[mouth.au_jaw] != 0.0)) {
     Eigen::VectorXd closed = alpha;
     closed[mouth.au_upper] = closed[mouth.au_jaw] = 0.0;
-    cv::Mat rectified, mask;
-    mouth.region.Render(image, model.Deform(identity, closed), model.triangles, pose, camera, &rectified, &mask,
-                        {windows[MouthModel::kUpperLip], windows[MouthModel::kLowerLip]});  // The lips' areas only.
+    cv::Mat rectified;
+    render(closed, {rendered[MouthModel::kUpperLip], rendered[MouthModel::kLowerLip]}, &rectified);  // The lips only.
     const struct {
       int part, unit;
       double rate, lo, hi;
@@ -370,7 +459,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
                 {MouthModel::kLowerLip, mouth.au_jaw, mouth.rate_jaw, options.jaw_drop_min, options.jaw_drop_max}};
     for (const auto& lip : lips) {
       double similarity;
-      const Eigen::Vector2d d = MatchPart(mouth, lip.part, rectified, options, &similarity);
+      const Eigen::Vector2d d = MatchPart(mouth, lip.part, templates[lip.part], rectified, options, &similarity);
       if (similarity < result.similarity[lip.part]) {
         alpha[lip.unit] = ClampUnit(model_dy(d) / lip.rate, lip.lo, lip.hi);
         result.similarity[lip.part] = similarity;

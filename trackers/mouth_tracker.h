@@ -42,6 +42,12 @@ struct MouthTrackerOptions {
   double hold_ratio = 6.0;
   double hold_floor = 0.3;
   int hold_history = 50;
+  // The exposure, as a share of the frame interval (not in the thesis). A
+  // moving head smears the frame along the mouth's motion, over this share
+  // of the way it moves from one frame to the next; the templates, cut in
+  // the first frame, carry that frame's smear. Each is blurred by the
+  // other's before they are matched (TrackMouth). 0: no compensation. 0..1.
+  double shutter = 0.5;
   // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
   double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
   double jaw_drop_min = -0.2, jaw_drop_max = 1.2;
@@ -56,13 +62,18 @@ struct MouthTrackerOptions {
 struct MouthModel {
   enum Part { kUpperLip = 0, kLowerLip = 1, kLeftCorner = 2, kRightCorner = 3, kNumParts = 4 };
   RectifiedRegion region;
-  cv::Mat templates[kNumParts];        // CV_32FC1 patches of the initial rectified image.
+  cv::Mat initial;                     // The rectified image at initialisation (CV_32FC1), the templates' source.
+  cv::Mat templates[kNumParts];        // CV_32FC1 patches of `initial`.
   Eigen::Vector2d origins[kNumParts];  // o: the parts' centres in the rectified image, pixels.
   // The four units and how fast each moves its part (model units per unit):
   // upper lip raiser (vertex 87, y), jaw drop (vertex 40, y), lip stretcher
   // (corners 31 and 64, x) and lip corner depressor (corners, y). eq. 44's s_i.
   int au_upper = -1, au_jaw = -1, au_stretch = -1, au_depress = -1;
   double rate_upper = 0, rate_jaw = 0, rate_stretch_left = 0, rate_stretch_right = 0, rate_depress = 0;
+  // The blur of the frame of initialisation (MouthBlur), rectified pixels:
+  // known once the next frame's pose is, which gives the motion.
+  Eigen::Vector2d initial_blur = Eigen::Vector2d::Zero();
+  bool initial_blur_known = false;
   bool valid = false;
 };
 
@@ -97,17 +108,33 @@ class MouthMatchHistory {
   std::vector<double> sorted_;  // Reused for the medians.
 };
 
+// The mouth's motion blur in a frame (not in the thesis): the line, in
+// rectified pixels, that the mouth's centre sweeps while the shutter is
+// open, from its motion between the poses of the frame before (`from`) and
+// of this one (`to`), times options.shutter. `shape` is the deformed model.
+Eigen::Vector2d MouthBlur(const MouthModel& mouth, const Eigen::Matrix3Xd& shape, const Pose& from, const Pose& to,
+                          const Camera& camera, const MouthTrackerOptions& options);
+
+// `image` (CV_32FC1) averaged along `line` (pixels) centred on each pixel,
+// the border replicated: the motion blur of that sweep. A line shorter
+// than half a pixel leaves the image as it is.
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line);
+
 // Algorithm 1, step 4, for one frame: the rectified image with the current
 // animation (eq. 41), a similarity map per part (eq. 42, 43), the best
 // matches, the y-rotation rule, and the units updated by eq. 44 and clamped.
 // `animation` (alpha of eq. 5) is read and updated; `identity` is sigma.
+// `blur` is the frame's (MouthBlur): where it or the initial frame's is
+// half a pixel or more, the templates take the frame's blur and the frame
+// the templates', so that both carry the same.
 // With a `history`, a part whose final match it takes for hidden leaves its
 // units as they were before the frame (the corners: the stretcher and the
 // depressor, when a corner in view is hidden), and the frame's matches are
 // added to it.
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
-                       const cv::Mat& image, const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
-                       Eigen::VectorXd* animation, MouthMatchHistory* history = nullptr);
+                       const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
+                       const MouthTrackerOptions& options, Eigen::VectorXd* animation,
+                       MouthMatchHistory* history = nullptr);
 
 // eq. 42, 43: the ZSSD-N of a template against the window of `image` whose
 // top-left corner is (x, y), normalised over the whole search area `area`.

@@ -534,10 +534,18 @@ cv::Mat Pipeline::EyebrowImage() const {
   return both;
 }
 
-void Pipeline::TrackFeatures(const cv::Mat& smooth, FrameResult* result) {
+void Pipeline::TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result) {
   auto t0 = Clock::now();
   if (mouth_.valid) {
-    TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, options_.mouth, &animation_params_,
+    // The frame's motion blur at the mouth, from its motion since the last
+    // frame; the first frame after the placement gives the placement
+    // frame's too.
+    const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, options_.mouth);
+    if (!mouth_.initial_blur_known) {
+      mouth_.initial_blur = blur;
+      mouth_.initial_blur_known = true;
+    }
+    TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, options_.mouth, &animation_params_,
                &mouth_history_);
   }
   result->timings.mouth_ms = MsSince(t0);
@@ -746,7 +754,7 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   }
   Report(refined, gain, result);
   // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
-  if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, result);
+  if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, previous, result);
   // 5. A view of the face for its identity, and with the last, the identity.
   if (identity_open_ && refined.acceptable) TakeIdentityView(result);
   // 6. The landmarks' drift check.

@@ -296,7 +296,7 @@ class Pipeline {
   // has turned far enough, estimates again and, when trusted, uses it (the
   // models made again through the new camera) and estimates no more.
   void UpdateFocalEstimate(FrameResult* result);
-  void TrackFeatures(const cv::Mat& smooth, FrameResult* result);
+  void TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result);
   FlowGain FlowBrightnessGain();
   // The size of the region the Lucas-Kanade pyramids cover for a face box:
   // `current` while it is large enough and not much larger.

@@ -63,7 +63,7 @@ TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][m
     const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", truth}})));
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 8; ++f) {
-      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options,
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, Eigen::Vector2d::Zero(), options,
                             &alpha);
     }
     CHECK(alpha[mouth.au_jaw] == Approx(truth).margin(0.03));
@@ -111,7 +111,7 @@ TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth
   const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 8; ++f) {
-    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options, &alpha);
+    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, Eigen::Vector2d::Zero(), options, &alpha);
   }
   for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
     INFO(Candide().animation_units[unit].column_name);
@@ -468,4 +468,98 @@ TEST_CASE("MouthSimilarityMap equals MouthSimilarity at every corner", "[tracker
   cv::minMaxLoc(map, nullptr, nullptr, &at, nullptr);
   CHECK(at == cv::Point(40 - corners.x, 20 - corners.y));
   CHECK(map.at<double>(at) < 1e-4);
+}
+
+TEST_CASE("A line's blur spreads a point evenly along the line and keeps its mass", "[trackers][mouth]") {
+  cv::Mat point = cv::Mat::zeros(21, 21, CV_32FC1);
+  point.at<float>(10, 10) = 1.0f;
+  // Along x by 6 px: 7 samples a pixel apart, centred, on row 10 only.
+  const cv::Mat along_x = facetrack::BlurAlong(point, Eigen::Vector2d(6.0, 0.0));
+  CHECK(cv::sum(along_x)[0] == Approx(1.0).epsilon(1e-5));
+  for (int c = 7; c <= 13; ++c) CHECK(along_x.at<float>(10, c) == Approx(1.0 / 7.0).epsilon(1e-4));
+  CHECK(cv::sum(along_x.row(10))[0] == Approx(1.0).epsilon(1e-5));
+  // A diagonal one keeps its centre and spreads along the line: its 7
+  // points over L = 4 sqrt 2 have the second moment L^2 (n + 1) / (12 (n - 1))
+  // = 3.56 along it; their bilinear split adds a little in both directions.
+  const cv::Mat diagonal = facetrack::BlurAlong(point, Eigen::Vector2d(4.0, 4.0));
+  double mass = 0, mx = 0, my = 0, along = 0, across = 0;
+  for (int r = 0; r < 21; ++r) {
+    for (int c = 0; c < 21; ++c) {
+      const double w = diagonal.at<float>(r, c), u = (c - 10 + r - 10) / std::sqrt(2.0),
+                   v = (c - 10 - (r - 10)) / std::sqrt(2.0);
+      mass += w;
+      mx += w * (c - 10);
+      my += w * (r - 10);
+      along += w * u * u;
+      across += w * v * v;
+    }
+  }
+  CHECK(mass == Approx(1.0).epsilon(1e-5));
+  CHECK(std::abs(mx) < 1e-5);
+  CHECK(std::abs(my) < 1e-5);
+  CHECK(along == Approx(32.0 * 8.0 / 72.0).margin(0.2));
+  CHECK(across < 0.2);
+  // Under half a pixel: the image as it is.
+  CHECK(cv::norm(facetrack::BlurAlong(point, Eigen::Vector2d(0.3, 0.2)), point, cv::NORM_INF) == 0.0);
+}
+
+TEST_CASE("The mouth's blur is the shutter's share of its motion, in rectified pixels", "[trackers][mouth]") {
+  facetrack::MouthTrackerOptions options;
+  options.shutter = 0.5;
+  const facetrack::MouthModel mouth =
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak, options);
+  REQUIRE(mouth.valid);
+  // Weak perspective at 130 px a model unit: a rectified pixel is step * 130
+  // image pixels. 10 px down in the image is 5 px of exposure, down the rows.
+  const Pose down(0.0, 0.0, 0.0, 130.0, 320.0, 250.0);
+  const Eigen::Vector2d blur = facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, options);
+  CHECK(std::abs(blur.x()) < 1e-6);
+  CHECK(blur.y() == Approx(5.0 / (mouth.region.step().y() * 130.0)).epsilon(1e-3));
+  // 8 px to the image left: along the rows' other axis, negative.
+  const Pose left(0.0, 0.0, 0.0, 130.0, 312.0, 240.0);
+  const Eigen::Vector2d sideways = facetrack::MouthBlur(mouth, Identity(), kFrontal, left, kWeak, options);
+  CHECK(sideways.x() == Approx(-4.0 / (mouth.region.step().x() * 130.0)).epsilon(1e-3));
+  CHECK(std::abs(sideways.y()) < 1e-6);
+  options.shutter = 0.0;
+  CHECK(facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, options).norm() == 0.0);
+}
+
+TEST_CASE("A still mouth cut from a frame blurred by the head's motion stays still once sharp", "[trackers][mouth]") {
+  // The first frame taken while the head moves down 20 px a frame, the
+  // shutter open 0.6 of it: 13 views 1 px apart over 12 px, averaged (a
+  // continuous exposure at this resolution). Then the head stops, and the
+  // frame is sharp; the mouth never moves.
+  cv::Mat sum = cv::Mat::zeros(480, 640, CV_32FC3);
+  for (int k = -6; k <= 6; ++k) {
+    cv::Mat view;
+    RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0 + k)).convertTo(view, CV_32FC3);
+    sum += view / 13.0;
+  }
+  cv::Mat blurred;
+  sum.convertTo(blurred, CV_8UC3);
+  const facetrack::MouthTrackerOptions options;
+  facetrack::MouthModel mouth =
+      facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(blurred), kFrontal, kWeak, options);
+  REQUIRE(mouth.valid);
+  const cv::Mat sharp = SmoothFloat(RenderAt(kFrontal));
+  const auto worst_unit = [&](const Eigen::Vector2d& initial_blur) {
+    mouth.initial_blur = initial_blur;
+    Eigen::VectorXd alpha = Animation({});
+    for (int f = 0; f < 5; ++f) {
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, sharp, kFrontal, kWeak,
+                            Eigen::Vector2d::Zero(), options, &alpha);
+    }
+    double worst = 0.0;
+    for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
+      worst = std::max(worst, std::abs(alpha[unit]));
+      UNSCOPED_INFO(Candide().animation_units[unit].column_name << " " << alpha[unit]);
+    }
+    return worst;
+  };
+  // The initial frame's blur as the pipeline measures it: 12 image px along the rows.
+  const Eigen::Vector2d measured(0.0, 12.0 / (mouth.region.step().y() * 130.0));
+  const double compensated = worst_unit(measured), ignored = worst_unit(Eigen::Vector2d::Zero());
+  INFO("worst unit: " << compensated << " compensated, " << ignored << " not");
+  CHECK(compensated < 0.03);
+  CHECK(ignored > 2.0 * compensated);
 }

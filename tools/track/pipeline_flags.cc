@@ -119,6 +119,9 @@ DEFINE_double(eyebrow_neutral_recheck, 0.5,
               "An eyebrow unit near its bound has the brow fitted again from neutral; a part whose error there is "
               "under this share of its error takes that fit (0..1; 0: never).");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
+DEFINE_double(mouth_shutter, 0.5,
+              "The exposure as a share of the frame interval: the mouth's templates and the frame are each "
+              "blurred by the other's motion blur before they are matched. 0: no compensation. 0..1 (--mouth).");
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
@@ -300,6 +303,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
+  options->mouth.shutter = FLAGS_mouth_shutter;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
   return options->Check(error);
