@@ -319,12 +319,14 @@ std::vector<std::pair<cv::Point, float>> LineTaps(const Eigen::Vector2d& line) {
 // The templates as this frame matches them: cut from the initial rectified
 // image blurred by the frame's blur.
 void BlurredTemplates(const MouthModel& mouth, const Eigen::Vector2d& blur, cv::Mat templates[MouthModel::kNumParts]) {
-  const cv::Mat blurred = BlurAlong(mouth.initial, blur);
+  std::vector<cv::Rect> cut;
   for (int part = 0; part < MouthModel::kNumParts; ++part) {
     const cv::Mat& t = mouth.templates[part];
     const Eigen::Vector2d& o = mouth.origins[part];
-    templates[part] = blurred(cv::Rect(cvRound(o.x() - t.cols / 2.0), cvRound(o.y() - t.rows / 2.0), t.cols, t.rows));
+    cut.emplace_back(cvRound(o.x() - t.cols / 2.0), cvRound(o.y() - t.rows / 2.0), t.cols, t.rows);
   }
+  const cv::Mat blurred = BlurAlong(mouth.initial, blur, cut);
+  for (int part = 0; part < MouthModel::kNumParts; ++part) templates[part] = blurred(cut[part]);
 }
 
 }  // namespace
@@ -345,7 +347,7 @@ Eigen::Vector2d MouthBlur(const MouthModel& mouth, const Eigen::Matrix3Xd& shape
   return options.shutter * image_per_cell.inverse() * moved;
 }
 
-cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line) {
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows) {
   CHECK_EQ(image.type(), CV_32FC1);
   if (!(line.norm() >= 0.5)) return image;
   const std::vector<std::pair<cv::Point, float>> taps = LineTaps(line);
@@ -353,10 +355,19 @@ cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line) {
   for (const auto& tap : taps) pad = std::max({pad, std::abs(tap.first.x), std::abs(tap.first.y)});
   cv::Mat padded;
   cv::copyMakeBorder(image, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-  cv::Mat out = cv::Mat::zeros(image.size(), CV_32FC1);
-  for (const auto& [at, weight] : taps) {
-    const cv::Mat shifted = padded(cv::Rect(pad + at.x, pad + at.y, image.cols, image.rows));
-    cv::scaleAdd(shifted, weight, out, out);
+  const cv::Rect whole(0, 0, image.cols, image.rows);
+  cv::Mat out = windows.empty() ? cv::Mat::zeros(image.size(), CV_32FC1) : image.clone();
+  for (const cv::Rect& w : windows.empty() ? std::vector<cv::Rect>{whole} : windows) {
+    const cv::Rect r = w & whole;
+    if (r.empty()) continue;
+    out(r).setTo(0.0f);
+    for (const auto& [at, weight] : taps) {
+      for (int y = r.y; y < r.y + r.height; ++y) {
+        const float* from = padded.ptr<float>(y + pad + at.y) + pad + at.x;
+        float* to = out.ptr<float>(y);
+        for (int x = r.x; x < r.x + r.width; ++x) to[x] += weight * from[x];
+      }
+    }
   }
   return out;
 }
@@ -399,16 +410,23 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   const int reach = static_cast<int>(std::ceil(0.5 * mouth.initial_blur.lpNorm<Eigen::Infinity>())) + 1;
   std::vector<cv::Rect> rendered;
   for (const cv::Rect& w : windows) rendered.push_back(w + cv::Point(-reach, -reach) + cv::Size(2 * reach, 2 * reach));
-  const auto render = [&](const Eigen::VectorXd& units, const std::vector<cv::Rect>& cells, cv::Mat* rectified) {
+  // The rectified image with `units`, of the parts' search areas only.
+  const auto render = [&](const Eigen::VectorXd& units, std::initializer_list<int> parts, cv::Mat* rectified) {
+    std::vector<cv::Rect> cells, areas;
+    for (int part : parts) {
+      cells.push_back(rendered[part]);
+      areas.push_back(windows[part]);
+    }
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, units), model.triangles, pose, camera, rectified, &mask, cells);
-    *rectified = BlurAlong(*rectified, mouth.initial_blur);
+    *rectified = BlurAlong(*rectified, mouth.initial_blur, areas);
   };
   // eq. 44's model units per rectified pixel (rows run down, model y up).
   const Eigen::Vector2d r = mouth.region.step();
   const auto model_dy = [&](const Eigen::Vector2d& d) { return -d.y() * r.y(); };
   for (int round = 0; round < options.iterations; ++round) {
-    render(alpha, rendered, &result.rectified);                 // Step 4a.
+    render(alpha, {MouthModel::kUpperLip, MouthModel::kLowerLip, MouthModel::kLeftCorner, MouthModel::kRightCorner},
+           &result.rectified);                 // Step 4a.
     for (int part = 0; part < MouthModel::kNumParts; ++part) {  // Step 4b.
       result.displacement[part] =
           MatchPart(mouth, part, templates[part], result.rectified, options, &result.similarity[part]);
@@ -450,7 +468,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
     Eigen::VectorXd closed = alpha;
     closed[mouth.au_upper] = closed[mouth.au_jaw] = 0.0;
     cv::Mat rectified;
-    render(closed, {rendered[MouthModel::kUpperLip], rendered[MouthModel::kLowerLip]}, &rectified);  // The lips only.
+    render(closed, {MouthModel::kUpperLip, MouthModel::kLowerLip}, &rectified);  // The lips only.
     const struct {
       int part, unit;
       double rate, lo, hi;

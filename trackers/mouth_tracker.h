@@ -117,8 +117,10 @@ Eigen::Vector2d MouthBlur(const MouthModel& mouth, const Eigen::Matrix3Xd& shape
 
 // `image` (CV_32FC1) averaged along `line` (pixels) centred on each pixel,
 // the border replicated: the motion blur of that sweep. A line shorter
-// than half a pixel leaves the image as it is.
-cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line);
+// than half a pixel leaves the image as it is. Non-empty `windows` limit
+// the pixels blurred to those inside one of them; the others keep the
+// image's values.
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows = {});
 
 // Algorithm 1, step 4, for one frame: the rectified image with the current
 // animation (eq. 41), a similarity map per part (eq. 42, 43), the best
