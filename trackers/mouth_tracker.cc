@@ -407,9 +407,12 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
     BlurredTemplates(mouth, blur, blurred_templates);
     templates = blurred_templates;
   }
-  const int reach = static_cast<int>(std::ceil(0.5 * mouth.initial_blur.lpNorm<Eigen::Infinity>())) + 1;
+  const int reach_x = static_cast<int>(std::ceil(0.5 * std::abs(mouth.initial_blur.x()))) + 1;
+  const int reach_y = static_cast<int>(std::ceil(0.5 * std::abs(mouth.initial_blur.y()))) + 1;
   std::vector<cv::Rect> rendered;
-  for (const cv::Rect& w : windows) rendered.push_back(w + cv::Point(-reach, -reach) + cv::Size(2 * reach, 2 * reach));
+  for (const cv::Rect& w : windows) {
+    rendered.push_back(w + cv::Point(-reach_x, -reach_y) + cv::Size(2 * reach_x, 2 * reach_y));
+  }
   // The rectified image with `units`, of the parts' search areas only.
   const auto render = [&](const Eigen::VectorXd& units, std::initializer_list<int> parts, cv::Mat* rectified) {
     std::vector<cv::Rect> cells, areas;
@@ -424,6 +427,22 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // eq. 44's model units per rectified pixel (rows run down, model y up).
   const Eigen::Vector2d r = mouth.region.step();
   const auto model_dy = [&](const Eigen::Vector2d& d) { return -d.y() * r.y(); };
+  // Step 4c: beyond the yaw threshold the hidden corner copies the visible
+  // one (ry > 0 turns the nose to the image right: the subject's right
+  // corner, image left, stays in view).
+  const bool left_seen = pose.ry() <= options.max_yaw_rad, right_seen = pose.ry() >= -options.max_yaw_rad;
+  const auto follow_yaw = [&](Eigen::Vector2d* d) {
+    if (!left_seen) d[MouthModel::kLeftCorner] = d[MouthModel::kRightCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
+    if (!right_seen) d[MouthModel::kRightCorner] = d[MouthModel::kLeftCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
+  };
+  // eq. 44 for the corners: the stretcher's and the depressor's steps for
+  // the corners' displacements d.
+  const auto corner_steps = [&](const Eigen::Vector2d* d, double* stretch, double* depress) {
+    *stretch = 0.5 * (d[MouthModel::kLeftCorner].x() * r.x() / mouth.rate_stretch_left +
+                      d[MouthModel::kRightCorner].x() * r.x() / mouth.rate_stretch_right);
+    *depress =
+        0.5 * (model_dy(d[MouthModel::kLeftCorner]) + model_dy(d[MouthModel::kRightCorner])) / mouth.rate_depress;
+  };
   for (int round = 0; round < options.iterations; ++round) {
     render(alpha, {MouthModel::kUpperLip, MouthModel::kLowerLip, MouthModel::kLeftCorner, MouthModel::kRightCorner},
            &result.rectified);                 // Step 4a.
@@ -431,16 +450,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
       result.displacement[part] =
           MatchPart(mouth, part, templates[part], result.rectified, options, &result.similarity[part]);
     }
-    // Step 4c: beyond the yaw threshold the hidden corner copies the visible
-    // one (ry > 0 turns the nose to the image right: the subject's right
-    // corner, image left, stays in view).
-    if (pose.ry() > options.max_yaw_rad) {
-      result.displacement[MouthModel::kLeftCorner] =
-          result.displacement[MouthModel::kRightCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
-    } else if (pose.ry() < -options.max_yaw_rad) {
-      result.displacement[MouthModel::kRightCorner] =
-          result.displacement[MouthModel::kLeftCorner].cwiseProduct(Eigen::Vector2d(-1.0, 1.0));
-    }
+    follow_yaw(result.displacement);  // Step 4c.
     // Step 4d, eq. 44: alpha_i += (do_j - o_j) r s_i, with r the model units
     // per rectified pixel and s_i = 1 / rate.
     const Eigen::Vector2d* d = result.displacement;
@@ -448,12 +458,10 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
                                       options.upper_lip_raiser_min, options.upper_lip_raiser_max);
     alpha[mouth.au_jaw] = ClampUnit(alpha[mouth.au_jaw] + model_dy(d[MouthModel::kLowerLip]) / mouth.rate_jaw,
                                     options.jaw_drop_min, options.jaw_drop_max);
-    const double stretch = 0.5 * (d[MouthModel::kLeftCorner].x() * r.x() / mouth.rate_stretch_left +
-                                  d[MouthModel::kRightCorner].x() * r.x() / mouth.rate_stretch_right);
+    double stretch, depress;
+    corner_steps(d, &stretch, &depress);
     alpha[mouth.au_stretch] =
         ClampUnit(alpha[mouth.au_stretch] + stretch, options.lip_stretcher_min, options.lip_stretcher_max);
-    const double depress =
-        0.5 * (model_dy(d[MouthModel::kLeftCorner]) + model_dy(d[MouthModel::kRightCorner])) / mouth.rate_depress;
     alpha[mouth.au_depress] = ClampUnit(alpha[mouth.au_depress] + depress, options.lip_corner_depressor_min,
                                         options.lip_corner_depressor_max);
   }
@@ -485,6 +493,37 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
       }
     }
   }
+  // Not in the thesis, as for the lips: corners estimated far from where
+  // they are can lose them for good (the rectified corner then shows
+  // cheek, and the search moves on from there). Both are searched again
+  // with the stretcher and the depressor at 0, and take that estimate
+  // where the corners in view match better there.
+  if (options.recheck_neutral_corners && (alpha[mouth.au_stretch] != 0.0 || alpha[mouth.au_depress] != 0.0)) {
+    Eigen::VectorXd neutral = alpha;
+    neutral[mouth.au_stretch] = neutral[mouth.au_depress] = 0.0;
+    cv::Mat rectified;
+    render(neutral, {MouthModel::kLeftCorner, MouthModel::kRightCorner}, &rectified);  // The corners only.
+    Eigen::Vector2d d[MouthModel::kNumParts];
+    double similarity[MouthModel::kNumParts] = {0, 0, 0, 0};
+    for (int part : {MouthModel::kLeftCorner, MouthModel::kRightCorner}) {
+      d[part] = MatchPart(mouth, part, templates[part], rectified, options, &similarity[part]);
+    }
+    follow_yaw(d);
+    const auto in_view = [&](const double* s) {
+      return (left_seen ? s[MouthModel::kLeftCorner] : 0.0) + (right_seen ? s[MouthModel::kRightCorner] : 0.0);
+    };
+    if (in_view(similarity) < in_view(result.similarity)) {
+      double stretch, depress;
+      corner_steps(d, &stretch, &depress);
+      alpha[mouth.au_stretch] = ClampUnit(stretch, options.lip_stretcher_min, options.lip_stretcher_max);
+      alpha[mouth.au_depress] =
+          ClampUnit(depress, options.lip_corner_depressor_min, options.lip_corner_depressor_max);
+      for (int part : {MouthModel::kLeftCorner, MouthModel::kRightCorner}) {
+        result.similarity[part] = similarity[part];
+        result.displacement[part] = d[part];
+      }
+    }
+  }
   // Not in the thesis: a part that still matches far worse than it has been
   // matching is taken for hidden (an occluder), and its units keep their
   // values from before this frame (MouthMatchHistory). Judged after the
@@ -492,10 +531,13 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // found by the second round.
   if (history) {
     const auto hidden = [&](int part) { return result.similarity[part] > history->HoldAbove(part); };
-    const bool left_seen = pose.ry() <= options.max_yaw_rad, right_seen = pose.ry() >= -options.max_yaw_rad;
     if (hidden(MouthModel::kUpperLip)) alpha[mouth.au_upper] = before_upper;
     if (hidden(MouthModel::kLowerLip)) alpha[mouth.au_jaw] = before_jaw;
-    if ((left_seen && hidden(MouthModel::kLeftCorner)) || (right_seen && hidden(MouthModel::kRightCorner))) {
+    // Both lips hidden: the mouth's view is not to be read, and the corners
+    // hold too.
+    const bool lips_hidden = hidden(MouthModel::kUpperLip) && hidden(MouthModel::kLowerLip);
+    if (lips_hidden || (left_seen && hidden(MouthModel::kLeftCorner)) ||
+        (right_seen && hidden(MouthModel::kRightCorner))) {
       alpha[mouth.au_stretch] = before_stretch;
       alpha[mouth.au_depress] = before_depress;
     }

@@ -34,6 +34,9 @@ struct MouthTrackerOptions {
   // better match of each (TrackMouth): a lip estimated too far open can
   // otherwise not come back.
   bool recheck_closed = true;
+  // The same for the corners: searched again with the stretcher and the
+  // depressor at 0, and the better match kept (TrackMouth).
+  bool recheck_neutral_corners = true;
   // A part whose best match (ZSSD-N, eq. 42) is worse than hold_ratio times
   // its median over the last hold_history frames, and than hold_floor, is
   // not seen (an occluder) and does not move its units (MouthMatchHistory;

@@ -36,16 +36,25 @@ void RectifiedRegion::Render(const cv::Mat& image, const Eigen::Matrix3Xd& shape
   mask->setTo(0);
   const PoseCamera<double> view(pose.data(), camera);
   const std::vector<bool> front = FrontFacingTriangles(shape, triangles, view.rotation, view.Viewer());
-  for (const SurfaceGrid::Cell& cell : grid_.cells) {
-    if (!windows.empty() && std::none_of(windows.begin(), windows.end(), [&](const cv::Rect& w) {
-          return w.contains(cv::Point(cell.col, cell.row));
-        })) {
-      continue;
-    }
+  const auto render = [&](const SurfaceGrid::Cell& cell) {
     const Eigen::Vector2d uv = view.Project(cell.point.On(shape, triangles));
     rectified->at<float>(cell.row, cell.col) = static_cast<float>(SampleBilinear(image, uv.x(), uv.y()));  // eq. 41
     const bool seen = front[cell.point.triangle] && InsideImage(uv.x(), uv.y(), image.cols, image.rows);
     mask->at<uint8_t>(cell.row, cell.col) = seen ? 255 : 0;
+  };
+  if (windows.empty()) {
+    for (const SurfaceGrid::Cell& cell : grid_.cells) render(cell);
+    return;
+  }
+  // The windows' cells only, each once, found through the grid's index.
+  cv::Mat wanted = cv::Mat::zeros(grid_.rows, grid_.cols, CV_8UC1);
+  for (const cv::Rect& w : windows) wanted(w & cv::Rect(0, 0, grid_.cols, grid_.rows)).setTo(1);
+  for (int row = 0; row < grid_.rows; ++row) {
+    const uint8_t* want = wanted.ptr<uint8_t>(row);
+    const int* index = grid_.index.data() + static_cast<size_t>(row) * grid_.cols;
+    for (int col = 0; col < grid_.cols; ++col) {
+      if (want[col] && index[col] >= 0) render(grid_.cells[index[col]]);
+    }
   }
 }
 

@@ -563,3 +563,77 @@ TEST_CASE("A still mouth cut from a frame blurred by the head's motion stays sti
   CHECK(compensated < 0.03);
   CHECK(ignored > 2.0 * compensated);
 }
+
+TEST_CASE("Mouth corners estimated far out come back through the search from neutral corners", "[trackers][mouth]") {
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const auto after = [&](bool recheck, double stretch_start, double depress_start) {
+    facetrack::MouthTrackerOptions options;
+    options.recheck_neutral_corners = recheck;
+    const facetrack::MouthModel mouth =
+        facetrack::MakeMouthModel(Candide(), Identity(), neutral, kFrontal, kWeak, options);
+    REQUIRE(mouth.valid);
+    Eigen::VectorXd alpha = Animation({{"lip_stretcher", stretch_start}, {"lip_corner_depressor", depress_start}});
+    for (int f = 0; f < 3; ++f) {
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, neutral, kFrontal, kWeak,
+                            Eigen::Vector2d::Zero(), options, &alpha);
+    }
+    return std::max(std::abs(alpha[mouth.au_stretch]), std::abs(alpha[mouth.au_depress]));
+  };
+  // The still mouth, its corners' units thrown to opposite bounds: the
+  // corners rendered there lie past their searches, and from there the
+  // rounds alone do not come back (they stay at 1 and 0.79).
+  for (const auto& [stretch, depress] : {std::pair{1.0, -1.0}, std::pair{-1.0, 1.0}}) {
+    const double with = after(true, stretch, depress), without = after(false, stretch, depress);
+    INFO("stretcher " << stretch << ", depressor " << depress << ": worst " << with << " with the recheck, " << without
+                      << " without");
+    CHECK(with < 0.03);
+    CHECK(without > 0.2);
+  }
+}
+
+TEST_CASE("With both lips hidden the mouth's corners hold their units too", "[trackers][mouth]") {
+  const facetrack::MouthTrackerOptions options;
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const facetrack::MouthModel mouth =
+      facetrack::MakeMouthModel(Candide(), Identity(), neutral, kFrontal, kWeak, options);
+  REQUIRE(mouth.valid);
+  // The background's texture over the lips, between the corners' inner
+  // thirds: the corners stay in view.
+  const facetrack::PoseCamera<double> view(kFrontal.data(), kWeak);
+  const Eigen::Vector2d left = view.Project(Eigen::Vector3d(Identity().col(31))),
+                        right = view.Project(Eigen::Vector3d(Identity().col(64))),
+                        upper = view.Project(Eigen::Vector3d(Identity().col(87))),
+                        lower = view.Project(Eigen::Vector3d(Identity().col(40)));
+  const double x0 = std::min(left.x(), right.x()), x1 = std::max(left.x(), right.x());
+  const cv::Rect lips(cvRound(x0 + (x1 - x0) / 3), cvRound(upper.y() - 12), cvRound((x1 - x0) / 3),
+                      cvRound(lower.y() - upper.y() + 24));
+  cv::Mat covered = RenderAt(kFrontal);
+  cv::Mat texture;
+  facetrack::test::Face().background(cv::Rect(40, 300, lips.width, lips.height)).convertTo(texture, CV_8UC3);
+  texture.copyTo(covered(lips));
+  const cv::Mat hidden = SmoothFloat(covered);
+  // Twenty frames of the still mouth for the history, then the covered
+  // frame with the corners' units off by 0.2: they would come back from
+  // there; with the lips hidden they keep it.
+  const auto corners_after = [&](bool lips_covered) {
+    facetrack::MouthMatchHistory history;
+    Eigen::VectorXd alpha = Animation({});
+    for (int f = 0; f < 20; ++f) {
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, neutral, kFrontal, kWeak,
+                            Eigen::Vector2d::Zero(), options, &alpha, &history);
+    }
+    alpha[mouth.au_stretch] = 0.2;
+    alpha[mouth.au_depress] = 0.2;
+    const facetrack::MouthResult result =
+        facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, lips_covered ? hidden : neutral,
+                              kFrontal, kWeak, Eigen::Vector2d::Zero(), options, &alpha, &history);
+    INFO("lips' matches " << result.similarity[0] << ", " << result.similarity[1] << "; hidden above "
+                          << history.HoldAbove(0) << ", " << history.HoldAbove(1));
+    return Eigen::Vector2d(alpha[mouth.au_stretch], alpha[mouth.au_depress]);
+  };
+  const Eigen::Vector2d seen = corners_after(false), covered_lips = corners_after(true);
+  INFO("corners' units: " << seen.transpose() << " with the lips in view, " << covered_lips.transpose() << " hidden");
+  CHECK(seen.cwiseAbs().maxCoeff() < 0.05);
+  CHECK(covered_lips.x() == Approx(0.2).margin(1e-9));
+  CHECK(covered_lips.y() == Approx(0.2).margin(1e-9));
+}

@@ -122,6 +122,9 @@ DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and eac
 DEFINE_double(mouth_shutter, 0.5,
               "The exposure as a share of the frame interval: the mouth's templates and the frame are each "
               "blurred by the other's motion blur before they are matched. 0: no compensation. 0..1 (--mouth).");
+DEFINE_bool(mouth_recheck_corners, true,
+            "Search the mouth's corners again each frame with the stretcher and the depressor at 0, and keep the "
+            "better match (--mouth).");
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
@@ -304,6 +307,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->mouth.shutter = FLAGS_mouth_shutter;
+  options->mouth.recheck_neutral_corners = FLAGS_mouth_recheck_corners;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
   return options->Check(error);
