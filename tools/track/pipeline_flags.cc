@@ -125,6 +125,9 @@ DEFINE_double(mouth_shutter, 0.5,
 DEFINE_bool(mouth_recheck_corners, true,
             "Search the mouth's corners again each frame with the stretcher and the depressor at 0, and keep the "
             "better match (--mouth).");
+DEFINE_int32(mouth_harris_px, 4,
+             "The mouth corners' templates centred on the strongest Harris corner within this many rectified "
+             "pixels of the model's corners (algorithm 1, step 2; 0: on the model's corners) (--mouth).");
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
@@ -307,6 +310,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->mouth.shutter = FLAGS_mouth_shutter;
+  options->mouth.harris_window_px = FLAGS_mouth_harris_px;
   options->mouth.recheck_neutral_corners = FLAGS_mouth_recheck_corners;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
