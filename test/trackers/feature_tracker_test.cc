@@ -637,3 +637,47 @@ TEST_CASE("With both lips hidden the mouth's corners hold their units too", "[tr
   CHECK(covered_lips.x() == Approx(0.2).margin(1e-9));
   CHECK(covered_lips.y() == Approx(0.2).margin(1e-9));
 }
+
+TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and blurs", "[trackers][mouth][pipeline]") {
+  // The head moves up and down by 40 px over 16 frames, 15.7 px a frame at
+  // its fastest, in the first frame; the shutter is open 0.6 of each frame
+  // (13 views averaged). The mouth never moves.
+  constexpr double kShutter = 0.6;
+  const auto frame_at = [&](int t) {
+    cv::Mat sum = cv::Mat::zeros(480, 640, CV_32FC3);
+    for (int k = 0; k <= 12; ++k) {
+      const double time = t + kShutter * (k / 12.0 - 0.5);
+      cv::Mat view;
+      RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0 + 40.0 * std::sin(2.0 * M_PI * time / 16.0)))
+          .convertTo(view, CV_32FC3);
+      sum += view / 13.0;
+    }
+    cv::Mat frame;
+    sum.convertTo(frame, CV_8UC3);
+    return frame;
+  };
+  std::vector<cv::Mat> frames;
+  for (int t = 0; t < 24; ++t) frames.push_back(frame_at(t));
+  const auto worst_unit = [&](double shutter) {
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+    options.use_mouth = true;
+    options.init.use_landmarks = false;  // The same placement with and without dlib.
+    options.mouth.shutter = shutter;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    double worst = 0.0;
+    for (const cv::Mat& frame : frames) {
+      REQUIRE(pipeline.Track(frame).has_pose());
+      for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+        worst = std::max(worst, std::abs(pipeline.animation()[Candide().FindAnimationUnit(name)]));
+      }
+    }
+    return worst;
+  };
+  const double compensated = worst_unit(kShutter), ignored = worst_unit(0.0);
+  // Measured: 0.05 compensated, 0.50 not.
+  INFO("worst mouth unit over 24 frames: " << compensated << " compensated, " << ignored << " not");
+  CHECK(compensated < 0.08);
+  CHECK(ignored > 4.0 * compensated);
+}
