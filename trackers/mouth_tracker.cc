@@ -319,11 +319,10 @@ std::vector<std::pair<cv::Point, float>> LineTaps(const Eigen::Vector2d& line) {
 // The templates as this frame matches them: cut from the initial rectified
 // image blurred by the frame's blur.
 void BlurredTemplates(const MouthModel& mouth, const Eigen::Vector2d& blur, cv::Mat templates[MouthModel::kNumParts]) {
-  std::vector<cv::Rect> cut;
+  std::vector<cv::Rect> cut;  // Where each template was cut (MakeMouthModel).
   for (int part = 0; part < MouthModel::kNumParts; ++part) {
     const cv::Mat& t = mouth.templates[part];
-    const Eigen::Vector2d& o = mouth.origins[part];
-    cut.emplace_back(cvRound(o.x() - t.cols / 2.0), cvRound(o.y() - t.rows / 2.0), t.cols, t.rows);
+    cut.push_back(PatchAt(mouth.origins[part], t.cols, t.rows, mouth.initial));
   }
   const cv::Mat blurred = BlurAlong(mouth.initial, blur, cut);
   for (int part = 0; part < MouthModel::kNumParts; ++part) templates[part] = blurred(cut[part]);
@@ -401,14 +400,15 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   // frame's on the templates and the initial frame's on the frame (a box
   // filter along a line commutes with another). The frame is rendered
   // that much beyond the search areas for its blur.
+  const Eigen::Vector2d initial_blur = mouth.initial_blur.value_or(Eigen::Vector2d::Zero());
   const cv::Mat* templates = mouth.templates;
   cv::Mat blurred_templates[MouthModel::kNumParts];
-  if (blur.norm() >= 0.5 || mouth.initial_blur.norm() >= 0.5) {
+  if (blur.norm() >= 0.5 || initial_blur.norm() >= 0.5) {
     BlurredTemplates(mouth, blur, blurred_templates);
     templates = blurred_templates;
   }
-  const int reach_x = static_cast<int>(std::ceil(0.5 * std::abs(mouth.initial_blur.x()))) + 1;
-  const int reach_y = static_cast<int>(std::ceil(0.5 * std::abs(mouth.initial_blur.y()))) + 1;
+  const int reach_x = static_cast<int>(std::ceil(0.5 * std::abs(initial_blur.x()))) + 1;
+  const int reach_y = static_cast<int>(std::ceil(0.5 * std::abs(initial_blur.y()))) + 1;
   std::vector<cv::Rect> rendered;
   for (const cv::Rect& w : windows) {
     rendered.push_back(w + cv::Point(-reach_x, -reach_y) + cv::Size(2 * reach_x, 2 * reach_y));
@@ -422,7 +422,7 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
     }
     cv::Mat mask;
     mouth.region.Render(image, model.Deform(identity, units), model.triangles, pose, camera, rectified, &mask, cells);
-    *rectified = BlurAlong(*rectified, mouth.initial_blur, areas);
+    *rectified = BlurAlong(*rectified, initial_blur, areas);
   };
   // eq. 44's model units per rectified pixel (rows run down, model y up).
   const Eigen::Vector2d r = mouth.region.step();

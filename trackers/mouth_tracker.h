@@ -2,6 +2,7 @@
 
 #include <deque>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,9 +75,9 @@ struct MouthModel {
   int au_upper = -1, au_jaw = -1, au_stretch = -1, au_depress = -1;
   double rate_upper = 0, rate_jaw = 0, rate_stretch_left = 0, rate_stretch_right = 0, rate_depress = 0;
   // The blur of the frame of initialisation (MouthBlur), rectified pixels:
-  // known once the next frame's pose is, which gives the motion.
-  Eigen::Vector2d initial_blur = Eigen::Vector2d::Zero();
-  bool initial_blur_known = false;
+  // known once the next frame's pose is, which gives the motion; none
+  // before (TrackMouth then takes none).
+  std::optional<Eigen::Vector2d> initial_blur;
   bool valid = false;
 };
 

@@ -541,10 +541,7 @@ void Pipeline::TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameR
     // frame; the first frame after the placement gives the placement
     // frame's too.
     const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, options_.mouth);
-    if (!mouth_.initial_blur_known) {
-      mouth_.initial_blur = blur;
-      mouth_.initial_blur_known = true;
-    }
+    if (!mouth_.initial_blur) mouth_.initial_blur = blur;
     TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, options_.mouth, &animation_params_,
                &mouth_history_);
   }
