@@ -40,6 +40,48 @@ double Parabola(double left, double centre, double right) {
   return std::clamp(0.5 * (left - right) / denom, -0.5, 0.5);
 }
 
+// The point (x, y) of the model's frontal view, at depth z, that `pose`
+// projects onto `image_point`: Newton's steps from `start`, with
+// finite-difference derivatives. `start` where they fail.
+Eigen::Vector2d FrontalPointAt(const Eigen::Vector2d& image_point, double z, const Eigen::Vector2d& start,
+                               const Pose& pose, const Camera& camera) {
+  const PoseCamera<double> view(pose.data(), camera);
+  const auto project = [&](const Eigen::Vector2d& xy) { return view.Project(Eigen::Vector3d(xy.x(), xy.y(), z)); };
+  constexpr double kStep = 1e-4;  // Model units.
+  Eigen::Vector2d xy = start;
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector2d at = project(xy);
+    Eigen::Matrix2d jacobian;
+    jacobian.col(0) = (project(xy + Eigen::Vector2d(kStep, 0.0)) - at) / kStep;
+    jacobian.col(1) = (project(xy + Eigen::Vector2d(0.0, kStep)) - at) / kStep;
+    if (!(std::abs(jacobian.determinant()) > 1e-12)) return start;
+    xy += jacobian.inverse() * (image_point - at);
+  }
+  return xy.allFinite() ? xy : start;
+}
+
+// The corners' origins moved onto the landmarks' mouth corners (iBUG 54 is
+// the subject's left, vertex 31; 48 the right, vertex 64), each where it
+// lies within corner_search_px of the model's corner and its template fits
+// in the rectified image. True for each moved.
+void CornersOnLandmarks(const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector2d>& landmarks, const Pose& pose,
+                        const Camera& camera, const MouthTrackerOptions& options, const cv::Mat& rectified,
+                        MouthModel* mouth, bool moved[MouthModel::kNumParts]) {
+  const struct {
+    int part, vertex, landmark;
+  } corners[] = {{MouthModel::kLeftCorner, 31, 54}, {MouthModel::kRightCorner, 64, 48}};
+  for (const auto& c : corners) {
+    const Eigen::Vector2d model_xy = shape.col(c.vertex).head<2>();
+    const Eigen::Vector2d seen =
+        mouth->region.ToPixel(FrontalPointAt(landmarks[c.landmark], shape(2, c.vertex), model_xy, pose, camera));
+    const Eigen::Vector2d off = seen - mouth->origins[c.part];
+    const int size = options.corner_template_px;
+    if (off.cwiseAbs().maxCoeff() > options.corner_search_px || PatchAt(seen, size, size, rectified).empty()) continue;
+    mouth->origins[c.part] = seen;
+    moved[c.part] = true;
+  }
+}
+
 }  // namespace
 
 bool MouthTrackerOptions::Check(std::string* error) const {
@@ -147,7 +189,8 @@ cv::Mat MouthSimilarityMap(const cv::Mat& templ, const cv::Mat& image, const cv:
 }
 
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
-                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options) {
+                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
+                          const std::vector<Eigen::Vector2d>& landmarks) {
   MouthModel mouth;
   // The region: the mouth corners' span widened 1.45 times, centred on the lip line.
   const Eigen::Vector2d left = shape.col(31).head<2>(), right = shape.col(64).head<2>();
@@ -160,7 +203,9 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   mouth.region.Render(image, shape, model.triangles, pose, camera, &rectified, &mask);  // Algorithm 1, step 1.
   mouth.initial = rectified;
 
-  // Step 2: the parts' locations, projected from the model; the corners refined with Harris.
+  // Step 2: the parts' locations, projected from the model; the corners
+  // moved onto the landmarks' where the placement has them, else refined
+  // with Harris.
   // The lip templates lie on either side of the line where the lips meet
   // (vertices 87 above, 40 below), lip_template_gap_px away from it: the
   // upper one above, the lower one below. The gap keeps the mouth's dark
@@ -171,10 +216,15 @@ MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& sha
   mouth.origins[MouthModel::kLowerLip] = mouth.region.ToPixel(shape.col(40).head<2>()) + Eigen::Vector2d(0, half_lip);
   mouth.origins[MouthModel::kLeftCorner] = mouth.region.ToPixel(left);
   mouth.origins[MouthModel::kRightCorner] = mouth.region.ToPixel(right);
+  bool on_landmarks[MouthModel::kNumParts] = {false, false, false, false};
+  if (options.landmark_corners && landmarks.size() == 68) {
+    CornersOnLandmarks(shape, landmarks, pose, camera, options, rectified, &mouth, on_landmarks);
+  }
   if (options.harris_window_px > 0) {
     cv::Mat harris;
     cv::cornerHarris(rectified, harris, 3, 3, 0.04);
     for (int part : {MouthModel::kLeftCorner, MouthModel::kRightCorner}) {
+      if (on_landmarks[part]) continue;
       const Eigen::Vector2d o = mouth.origins[part];
       double best = -1e300;
       Eigen::Vector2d best_at = o;

@@ -29,6 +29,14 @@ struct MouthTrackerOptions {
   int upper_lip_search_px = 6;  // Vertical search of the upper lip, which moves less, +- rectified pixels. >= 1.
   int corner_search_px = 8;     // Search of the corners, +- rectified pixels on both axes. >= 1.
   int harris_window_px = 4;     // Harris refinement of the corners at initialisation, +- rectified pixels. >= 0.
+  // Not in the thesis: where the placement's landmark detector found the
+  // mouth's corners (iBUG points 48 and 54), the corner templates are
+  // centred there instead of on the Harris corner near the model's: the
+  // model's corner lies off the lip corner by the placement's error, and
+  // the strongest Harris response near it need not be the lip corner
+  // (docs/decisions.md). A landmark further than corner_search_px from the
+  // model's corner on either axis is not taken.
+  bool landmark_corners = true;
   double max_yaw_rad = 0.349;   // 4.3.2: beyond +-20 deg the hidden corner copies the visible one. > 0.
   int iterations = 2;           // Match-and-update rounds per frame (the thesis: 1). >= 1.
   // Each frame, search both lips again from the closed mouth and keep the
@@ -82,9 +90,11 @@ struct MouthModel {
 };
 
 // Algorithm 1, steps 1 to 3, on the frame of initialisation (CV_32FC1) with
-// the model at its identity shape (no animation).
+// the model at its identity shape (no animation). `landmarks`: the 68 iBUG
+// points the placement found in that frame (its pixels), or none.
 MouthModel MakeMouthModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, const cv::Mat& image,
-                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options);
+                          const Pose& pose, const Camera& camera, const MouthTrackerOptions& options,
+                          const std::vector<Eigen::Vector2d>& landmarks = {});
 
 struct MouthResult {
   Eigen::Vector2d displacement[MouthModel::kNumParts];      // do - o of the last round, rectified pixels.

@@ -338,6 +338,7 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   animation_params_.setZero();
   shape_ = model_->Deform(shape_params_, animation_params_);
   pose_ = found.pose;
+  placement_landmarks_ = found.landmarks;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(SmoothRegion(last_face_));  // What the new models sample.
   MakeModels(smooth_, pose_);
@@ -377,7 +378,9 @@ void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
   template_ = ExtractHeadTemplate(smooth, neutral, model_->triangles, pose, camera_, options_.templ.grid, deformable_,
                                   options_.expression_point_weight);
   template_state_ = InitialTemplateState(template_);
-  mouth_ = options_.use_mouth ? MakeMouthModel(*model_, neutral, smooth, pose, camera_, options_.mouth) : MouthModel();
+  mouth_ = options_.use_mouth
+               ? MakeMouthModel(*model_, neutral, smooth, pose, camera_, options_.mouth, placement_landmarks_)
+               : MouthModel();
   for (int side = 0; side < 2; ++side) {
     eyebrows_[side] = options_.use_eyebrows
                           ? MakeEyebrowModel(*model_, neutral, side == 0, smooth, pose, camera_, options_.eyebrows)

@@ -370,6 +370,9 @@ class Pipeline {
   int frames_to_identity_view_ = 0;
   cv::Mat placement_gray_, placement_smooth_;
   Pose placement_pose_;  // Where the models were last cut at, in that frame.
+  // The placement's 68 landmarks in that frame (working pixels; none from
+  // the eyes or a given start): the mouth's corners are cut there.
+  std::vector<Eigen::Vector2d> placement_landmarks_;
   // A face the last (every-size) try found, its eyes not yet searched for
   // (the detector's pixels).
   cv::Rect seen_face_;

@@ -681,3 +681,44 @@ TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and 
   CHECK(compensated < 0.08);
   CHECK(ignored > 4.0 * compensated);
 }
+
+TEST_CASE("The mouth's corner templates are cut on the landmarks' corners", "[trackers][mouth]") {
+  // A stretched, open mouth tracked with the model placed as the landmark placement put takeo_mouth_still's
+  // first frame: 1.75 degrees of roll, 1.7 and 1.8 px off (the pose is
+  // held there, as the template tracker keeps it).
+  const Pose placed(0.0, 0.0, -1.75 * kDeg, 129.7, 318.3, 238.2);
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  // The true corners, where a landmark detector finds them (iBUG 48, 54).
+  const facetrack::PoseCamera<double> truth_view(kFrontal.data(), kWeak);
+  std::vector<Eigen::Vector2d> landmarks(68, Eigen::Vector2d::Zero());
+  landmarks[54] = truth_view.Project(Eigen::Vector3d(Identity().col(31)));
+  landmarks[48] = truth_view.Project(Eigen::Vector3d(Identity().col(64)));
+  const facetrack::MouthTrackerOptions options;
+  const auto worst = [&](const std::vector<Eigen::Vector2d>& seen) {
+    const facetrack::MouthModel mouth =
+        facetrack::MakeMouthModel(Candide(), Identity(), neutral, placed, kWeak, options, seen);
+    REQUIRE(mouth.valid);
+    double worst_error = 0.0;
+    for (double s : {0.3, -0.3, 0.0}) {
+      const Eigen::VectorXd truth = Animation({{"lip_stretcher", s}, {"jaw_drop", 0.3}});
+      const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
+      Eigen::VectorXd alpha = Animation({});
+      for (int f = 0; f < 8; ++f) {
+        facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, placed, kWeak,
+                              Eigen::Vector2d::Zero(), options, &alpha);
+      }
+      worst_error = std::max(worst_error, std::abs(alpha[mouth.au_stretch] - s));
+    }
+    return worst_error;
+  };
+  // Landmarks further than the corners' search from the model's corners
+  // (here 20 px below the truth) are not taken: Harris's corners then.
+  std::vector<Eigen::Vector2d> far = landmarks;
+  for (int i : {48, 54}) far[i] += Eigen::Vector2d(0.0, 20.0);
+  const double on_landmarks = worst(landmarks), on_harris = worst({}), far_off = worst(far);
+  INFO("worst stretcher error: " << on_landmarks << " on the landmarks, " << on_harris << " on Harris's corners, "
+                                 << far_off << " with the landmarks far off");
+  CHECK(on_landmarks < 0.06);
+  CHECK(on_harris > 2.0 * on_landmarks);
+  CHECK(far_off == Approx(on_harris));
+}

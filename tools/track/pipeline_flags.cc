@@ -128,6 +128,9 @@ DEFINE_bool(mouth_recheck_corners, true,
 DEFINE_int32(mouth_harris_px, 4,
              "The mouth corners' templates centred on the strongest Harris corner within this many rectified "
              "pixels of the model's corners (algorithm 1, step 2; 0: on the model's corners) (--mouth).");
+DEFINE_bool(mouth_landmark_corners, true,
+            "Centre the mouth corners' templates on the placement's landmarks (dlib's mouth corners) instead of "
+            "on --mouth_harris_px's Harris corners, where the placement has them (--mouth).");
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
@@ -311,6 +314,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->mouth.shutter = FLAGS_mouth_shutter;
   options->mouth.harris_window_px = FLAGS_mouth_harris_px;
+  options->mouth.landmark_corners = FLAGS_mouth_landmark_corners;
   options->mouth.recheck_neutral_corners = FLAGS_mouth_recheck_corners;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
