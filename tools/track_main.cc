@@ -81,6 +81,10 @@ DEFINE_bool(landmarks, false,
 DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
+DEFINE_bool(retrack_after_focal, true,
+            "With --estimate_focal: once an estimate is trusted, track the video (or the folder of images) again "
+            "from its first frame through it, so that no row keeps the prior's pose; false: the rows before it "
+            "keep them. A camera is never tracked again.");
 DEFINE_bool(decode_ahead, true,
             "Decode the next frames on a second thread while tracking, so decoding runs on another core. A batch "
             "does it only with --jobs >= 2: --jobs=1 keeps to one core.");
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
   request.max_frames = FLAGS_max_frames;
   request.fps = FLAGS_fps;
   request.restart_every = FLAGS_restart_every;
+  request.retrack_after_focal = FLAGS_retrack_after_focal;
   if (FLAGS_vertices && FLAGS_landmarks) {
     return Fail(kExitBadFlags, "--vertices and --landmarks both write x_i, y_i columns: give one of them");
   }

@@ -611,6 +611,19 @@ void Pipeline::StartOver(const cv::Size& size) {
   focal_estimate_ = FocalEstimate();
 }
 
+void Pipeline::Rewind() {
+  frame_ = 0;
+  if (input_size_.area() == 0) return;  // No frame yet: nothing to forget.
+  const bool learnt = !estimating_focal_ && focal_estimate_.trusted;
+  const Camera camera = input_camera_;
+  const FocalEstimate estimate = focal_estimate_;
+  StartOver(input_size_);
+  if (!learnt) return;
+  input_camera_ = camera_ = camera;  // StartOver left the scale at 1.
+  estimating_focal_ = false;
+  focal_estimate_ = estimate;  // What the run reports.
+}
+
 bool Pipeline::CanTrack() const { return tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty()); }
 
 void Pipeline::PrepareFrame(FlowGain* gain) {

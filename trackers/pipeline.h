@@ -207,6 +207,13 @@ class Pipeline {
   // where the face was last seen.
   void Restart() { tracking_ = false; }
 
+  // Starts the same input again from its first frame, as a new pipeline
+  // would, but keeping what the frames told of the camera: a trusted focal
+  // estimate's focal length stays, and is not estimated again (an
+  // untrusted one is searched for anew). For an offline run that tracks
+  // the frames before the estimate again through it (docs/camera.md).
+  void Rewind();
+
   // Places the model at `pose` in the next frame instead of detecting the
   // face: 4.2.1's roll, scale and position given, eq. 18's mouth shape unit
   // still located in that frame. For a caller with a face detector of its

@@ -179,3 +179,54 @@ TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and
   CHECK(estimated.late_error_deg < 0.7 * prior.late_error_deg);
   CHECK(estimated.late_error_deg < 2.0);
 }
+
+TEST_CASE("Rewound after a trusted estimate, the pipeline tracks the first frames again through it",
+          "[trackers][focal][pipeline]") {
+  // The lens and the turning head of the test above.
+  const Camera truth = Camera::Pinhole(384.0, 384.0, 319.5, 239.5);
+  auto pose_at = [](int f) {
+    return Pose(18 * kDeg * std::sin(2 * 3.14159265 * f / 70.0), 30 * kDeg * std::sin(2 * 3.14159265 * f / 50.0), 0.0,
+                130.0, 320.0, 240.0);
+  };
+  facetrack::PipelineOptions options;
+  options.estimate_focal = true;
+  facetrack::Pipeline pipeline(facetrack::test::Candide(), options);
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  // The worst angle error over frames 10-20 of a pass, its first frame's
+  // number and whether an estimate was used in it.
+  struct Pass {
+    double early_error_deg = 0.0;
+    int first_frame = 0;
+    int updated_at = -1;
+  };
+  auto pass = [&](int frames) {
+    pipeline.StartAt(pose_at(0));
+    Pass out;
+    for (int f = 0; f < frames; ++f) {
+      const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), truth));
+      REQUIRE(r.has_pose());
+      if (f == 0) out.first_frame = r.frame;
+      if (r.focal_updated && out.updated_at < 0) out.updated_at = f;
+      for (int k = 0; k < 3 && f >= 10 && f <= 20; ++k) {
+        out.early_error_deg = std::max(out.early_error_deg, std::abs(r.pose.params[k] - pose_at(f).params[k]) / kDeg);
+      }
+    }
+    return out;
+  };
+  const Pass first = pass(40);
+  REQUIRE(first.updated_at > 20);  // Frames 10-20 had the prior's 640 px.
+  const double estimate = pipeline.camera().fx;
+  pipeline.Rewind();
+  const Pass again = pass(21);
+  INFO(pipeline.focal_estimate().Describe() << "; worst angle error in frames 10-20: " << again.early_error_deg
+                                            << " deg tracked again, " << first.early_error_deg << " first");
+  CHECK(again.first_frame == 1);
+  CHECK(again.updated_at < 0);  // Not estimated again: the estimate's focal length from the first frame.
+  CHECK_FALSE(pipeline.estimates_focal());
+  CHECK(pipeline.camera().fx == estimate);
+  CHECK(pipeline.focal_estimate().trusted);
+  // Measured: 1.10 deg tracked again through the estimate (416 px), 2.93
+  // the first time, through the prior.
+  CHECK(again.early_error_deg < 0.7 * first.early_error_deg);
+}

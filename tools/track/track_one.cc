@@ -376,8 +376,8 @@ TrackReport Conclude(const Pipeline& pipeline, const TrackRequest& request, cons
                       " frames (truncated or corrupt); the CSV holds the frames read");
   }
   report.camera = pipeline.camera().Describe();
-  if (pipeline.camera().pinhole() && pipeline.estimates_focal()) {
-    report.camera += "; " + pipeline.focal_estimate().Describe();
+  if (pipeline.camera().pinhole() && (pipeline.estimates_focal() || pipeline.focal_estimate().solved)) {
+    report.camera += "; " + pipeline.focal_estimate().Describe();  // Searched for, used or not.
   }
   if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
   return report;
@@ -402,7 +402,11 @@ bool ReadStartPose(const std::string& path, Pose* pose, std::string* error) {
   return false;
 }
 
-TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
+namespace {
+
+// One pass over the input. With `rewind_at`, a frame whose focal estimate
+// is trusted ends the pass there (its outputs dropped, *rewind_at set).
+TrackReport TrackPass(Pipeline* pipeline, const TrackRequest& request, int* rewind_at) {
   TrackReport report;
   std::string error;
   if (!request.start_csv.empty()) {
@@ -448,8 +452,13 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
     const TrackingRow row = RowOf(*pipeline, r, report.frames, fps, au_index, request.points, frame.size());
     if (r.focal_updated) {
       progress.Interrupt();
-      std::fprintf(stderr, "%s: frame %d: %s\n", source.name().c_str(), r.frame,
-                   pipeline->focal_estimate().Describe().c_str());
+      std::fprintf(stderr, "%s: frame %d: %s%s\n", source.name().c_str(), r.frame,
+                   pipeline->focal_estimate().Describe().c_str(),
+                   rewind_at ? "; tracking again from the first frame through it" : "");
+      if (rewind_at) {
+        *rewind_at = r.frame;
+        return report;
+      }
     }
     csv.Write(row);
     mouth_figure.Add(*pipeline, r, row);
@@ -465,6 +474,26 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   if (!note.empty()) std::fprintf(stderr, "%s: %s\n", source.name().c_str(), note.c_str());
   report.median_ms = ComputeStats(track_ms).median;
   return Conclude(*pipeline, request, source, read_error, &csv, report);
+}
+
+}  // namespace
+
+TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
+  const bool may_rewind = request.retrack_after_focal && request.input.kind != InputSpec::Kind::kCamera;
+  int rewind_at = 0;
+  TrackReport first = TrackPass(pipeline, request, may_rewind ? &rewind_at : nullptr);
+  if (rewind_at == 0) return first;
+  pipeline->Rewind();
+  TrackReport report = TrackPass(pipeline, request, nullptr);
+  report.retracked_after = rewind_at;
+  report.first_pass_ms = first.tracking_ms;
+  if (report.status == kInputOk) {
+    char note[96];
+    std::snprintf(note, sizeof(note), "; tracked again from frame 1 after frame %d (a first pass of %.0f ms)",
+                  rewind_at, first.tracking_ms);
+    report.camera += note;
+  }
+  return report;
 }
 
 std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {

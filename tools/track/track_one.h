@@ -37,6 +37,11 @@ struct TrackRequest {
   // (core/landmarks.h, Ibug68SurfacePoints), projected.
   enum class Points { kNone, kVertices, kLandmarks };
   Points points = Points::kNone;
+  // Where the pipeline estimates the focal length and trusts an estimate,
+  // the input (a video or a folder of images) tracked again from its first
+  // frame through it, so that no row keeps the prior's pose
+  // (Pipeline::Rewind). A camera is never tracked again.
+  bool retrack_after_focal = true;
   bool progress = false;      // A progress line on stderr.
   bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
   std::vector<std::string> au_names;  // The au_* columns, without the prefix (tools/common/csv.h).
@@ -54,6 +59,10 @@ struct TrackReport {
   double median_ms = 0.0;                     // Tracking, per frame.
   StageTimings stages;
   std::string camera;  // The camera at the end (Camera::Describe) and what the focal estimate reached.
+  // retrack_after_focal: the frame whose focal estimate sent the input back
+  // to its first frame, and the first pass's tracking time (0: none).
+  int retracked_after = 0;
+  double first_pass_ms = 0.0;
 };
 
 // The pose of frame 1 in a CSV of the conventions (start_csv); false with a
@@ -62,7 +71,9 @@ bool ReadStartPose(const std::string& path, Pose* pose, std::string* error);
 
 // Tracks request.input with a freshly initialised pipeline and writes the
 // outputs, each to a temporary name renamed when complete: a failure leaves
-// none of the new outputs but the CSV of the frames read.
+// none of the new outputs but the CSV of the frames read. With
+// retrack_after_focal, a trusted focal estimate ends the first pass
+// (its outputs are dropped) and the input is tracked again through it.
 TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request);
 
 // The one-line summary printed at the end of a single-input run.
