@@ -485,8 +485,6 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
   if (rewind_at == 0) return first;
   pipeline->Rewind();
   TrackReport report = TrackPass(pipeline, request, nullptr);
-  report.retracked_after = rewind_at;
-  report.first_pass_ms = first.tracking_ms;
   if (report.status == kInputOk) {
     char note[96];
     std::snprintf(note, sizeof(note), "; tracked again from frame 1 after frame %d (a first pass of %.0f ms)",

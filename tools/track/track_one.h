@@ -58,11 +58,10 @@ struct TrackReport {
   double tracking_ms = 0.0, decode_ms = 0.0;  // Summed over the frames.
   double median_ms = 0.0;                     // Tracking, per frame.
   StageTimings stages;
-  std::string camera;  // The camera at the end (Camera::Describe) and what the focal estimate reached.
-  // retrack_after_focal: the frame whose focal estimate sent the input back
-  // to its first frame, and the first pass's tracking time (0: none).
-  int retracked_after = 0;
-  double first_pass_ms = 0.0;
+  // The camera at the end (Camera::Describe), what the focal estimate
+  // reached and, where it sent the input back to its first frame
+  // (retrack_after_focal), after which frame and at what cost.
+  std::string camera;
 };
 
 // The pose of frame 1 in a CSV of the conventions (start_csv); false with a
