@@ -54,12 +54,13 @@ facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 he
                    --restart_every=2)
 set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
 # A wide lens's focal length estimated from a turning head, and the video
-# tracked again from its first frame through it (--retrack_after_focal).
+# tracked again from its first frame through it (--retrack_after_focal);
+# the summary, long with the estimate, whole to its last path.
 facetrack_cli_test(synth_wide_lens 0 "wrote 1 sequences, 30 frames"
                    ${synth_tool} --only=lenna_mixed_f06 --frames=30 --out_dir=${cli_out}/synth_wide)
 set_tests_properties(cli:synth_wide_lens PROPERTIES FIXTURES_SETUP synth_wide)
 facetrack_cli_test(track_retrack_after_focal 0
-                   "30 frames, tracked 30 .*focal length [0-9]+ px \\(used.*tracked again from frame 1 after frame [0-9]+"
+                   "30 frames, tracked 30 .*focal length [0-9]+ px \\(used.*tracked again from frame 1 after frame [0-9]+.*; wrote .*wide.csv"
                    ${track_tool} --video=${cli_out}/synth_wide/lenna_mixed_f06.avi --out_csv=${cli_out}/wide.csv
                    --estimate_focal)
 set_tests_properties(cli:track_retrack_after_focal PROPERTIES FIXTURES_REQUIRED synth_wide)

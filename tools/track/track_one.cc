@@ -495,17 +495,19 @@ TrackReport TrackOne(Pipeline* pipeline, const TrackRequest& request) {
 }
 
 std::string SummaryLine(const TrackRequest& request, const TrackReport& report) {
-  char text[512];
-  std::snprintf(
-      text, sizeof(text),
-      "%s: %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d "
-      "identities fitted, %d drift checks, %d re-placements; tracking "
-      "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera %s; wrote %s%s%s",
-      request.input.Name().c_str(), report.frames, report.tracked, 100.0 * report.tracked / std::max(1, report.frames),
-      report.head_losses, report.detections, report.template_points, report.identities, report.drift_checks,
-      report.replacements, report.tracking_ms / std::max(1, report.frames), report.median_ms, report.decode_ms / std::max(1, report.frames),
-      report.camera.c_str(), request.out_csv.c_str(), request.overlay.empty() ? "" : ", ", request.overlay.c_str());
-  return text;
+  // The counts in a buffer of their own; the names, the camera and the paths
+  // appended, so that no length of theirs cuts the line short.
+  char counts[384];
+  std::snprintf(counts, sizeof(counts),
+                ": %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d "
+                "identities fitted, %d drift checks, %d re-placements; tracking "
+                "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera ",
+                report.frames, report.tracked, 100.0 * report.tracked / std::max(1, report.frames), report.head_losses,
+                report.detections, report.template_points, report.identities, report.drift_checks, report.replacements,
+                report.tracking_ms / std::max(1, report.frames), report.median_ms,
+                report.decode_ms / std::max(1, report.frames));
+  return request.input.Name() + counts + report.camera + "; wrote " + request.out_csv +
+         (request.overlay.empty() ? "" : ", " + request.overlay);
 }
 
 }  // namespace facetrack
