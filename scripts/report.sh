@@ -40,6 +40,19 @@ table() {
   text=$("$bin/facetrack-eval" --tracked="$runs/$run" --truth="$truth" "$@")
   awk '/^## Pose errors, MAE/{exit} NR>2' <<< "$text"
 }
+# tables LABEL TRUTH_FOLDER EVAL_FLAGS RUN...: the table of each run present, headed by LABEL, its name and flags.
+tables() {
+  local label=$1 truth=$2 eval_flags=$3
+  shift 3
+  for run in "$@"; do
+    [ -d "$runs/$run" ] || continue
+    echo "$label, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
+    echo
+    # shellcheck disable=SC2086  # none or one flag, split on purpose
+    table "$run" "$truth" $eval_flags
+    echo
+  done
+}
 # compare RUN OTHER TRUTH_FOLDER [eval flags]: table 9's difference of two runs.
 compare() {
   local run=$1 other=$2 truth=$3
@@ -54,6 +67,7 @@ normal=$(subset normal '*_normal.csv')
 fast=$(subset fast '*_fast.csv')
 mixed=$(subset mixed '*mixed*.csv')
 offaxis=$(subset offaxis '*offaxis*.csv')
+turned=$(subset turned '*turned_start*.csv')
 occlusion=$(subset occlusion '*occlusion*.csv')
 other=$(subset other '*mouth*' '*eyebrows*' '*light*')
 
@@ -126,21 +140,19 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
       echo "## Off the optical axis: the head 12 cm to either side while it turns"
     fi
     echo
-    for run in truth_k truth truth_est truth_weak; do
-      [ -d "$runs/$run" ] || continue
-      echo "From the truth, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
-      echo
-      table "$run" "$folder"
-      echo
-    done
-    for run in full_k full full_vj full_est full_weak; do
-      [ -d "$runs/$run" ] || continue
-      echo "Detector start, aligned, \`$run\` (\`$(cat "$runs/$run/flags")\`):"
-      echo
-      table "$run" "$folder" --first_frame
-      echo
-    done
+    tables "From the truth" "$folder" "" truth_k truth truth_est truth_weak
+    tables "Detector start, aligned" "$folder" --first_frame full_k full full_vj full_est full_weak
   done
+  echo "## Turned at the start: the first frame 20 degrees to the side, 10 down and 8 rolled"
+  echo
+  echo "The landmark placement sees the turn in the first frame (docs/placement.md, \"A turned face\"). Absolute"
+  echo "errors: aligned at the first frame, the placement's own error would drop out."
+  echo
+  echo "From the truth, each sequence's camera given:"
+  echo
+  table truth_k "$turned"
+  echo
+  tables "Detector start, absolute" "$turned" "" full full_vj
   echo "## Occlusion, with and without outlier removal (table 9)"
   echo
   echo "From the truth, with outlier removal in both stages:"

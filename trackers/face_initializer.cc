@@ -197,6 +197,10 @@ bool FaceInitializerOptions::Check(std::string* error) const {
              .AtLeast("redetect_full_eyes_every", redetect_full_eyes_every, 1)
              .Above("mouth_shape_factor", mouth_shape_factor, 0.0)
              .Above("max_landmark_rms", max_landmark_rms, 0.0)
+             .AtLeast("turned_gain_from", turned_gain_from, 0.0)
+             .That(turned_gain_full == 0.0 || turned_gain_full > turned_gain_from,
+                   "turned_gain_full must be 0 (the tilt held) or above turned_gain_from (" +
+                       std::to_string(turned_gain_from) + "), got " + std::to_string(turned_gain_full))
              .ok() &&
          landmark_fit.Check(error);
 }
@@ -343,6 +347,39 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Ma
   return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face);
 }
 
+void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
+                              LandmarkFitOptions options, LandmarkFit* fit) const {
+  // The evidence: how much closer the points come with the yaw free. A
+  // face's left and right mirror each other, so its own proportions hide
+  // a turn least there; the pitch trades with the heights of its features.
+  const Pose frontal = fit->pose;
+  options.hold_tilt = false;
+  options.hold_rx = true;
+  LandmarkFit yawed;
+  std::string error;
+  if (!FitModelToLandmarks(model, points, options, &yawed, &error, &frontal)) return;
+  const double gain = (fit->rms_px - yawed.rms_px) / std::max(LandmarkEyeDistance(points), 1.0);
+  const double share = std::clamp(
+      (gain - options_.turned_gain_from) / (options_.turned_gain_full - options_.turned_gain_from), 0.0, 1.0);
+  VLOG(1) << "placement: the yaw fitted at " << yawed.pose.ry() * 180.0 / M_PI << " deg brings the points " << gain
+          << " eye distances closer; the turn taken at " << share;
+  if (share == 0.0) return;
+  // The turn: rx and ry fitted together, then held at their share.
+  options.hold_rx = false;
+  LandmarkFit turned;
+  if (!FitModelToLandmarks(model, points, options, &turned, &error, &frontal)) return;
+  if (share == 1.0) {
+    *fit = turned;
+    return;
+  }
+  Pose partly = turned.pose;
+  partly.params[Pose::kRx] *= share;
+  partly.params[Pose::kRy] *= share;
+  options.hold_tilt = true;
+  LandmarkFit between;
+  if (FitModelToLandmarks(model, points, options, &between, &error, &partly)) *fit = between;
+}
+
 std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& gray, const CandideModel& model,
                                                                  const Camera& camera,
                                                                  const std::vector<Eigen::Vector2d>& points,
@@ -352,6 +389,7 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
   LandmarkFit fit;
   std::string error;
   if (!FitModelToLandmarks(model, points, options, &fit, &error, start)) return std::nullopt;
+  if (start == nullptr && options_.turned_gain_full > 0.0) FitTurn(model, points, options, &fit);
   FaceInitialization init;
   init.right_eye = cv::Point2d(0.5 * (points[36] + points[39]).x(), 0.5 * (points[36] + points[39]).y());
   init.left_eye = cv::Point2d(0.5 * (points[42] + points[45]).x(), 0.5 * (points[42] + points[45]).y());

@@ -84,6 +84,17 @@ struct FaceInitializerOptions {
   // their eye distance (RMS) is refused: the predictor lost in a wrong box,
   // or a face the model with its tilt held cannot follow. > 0.
   double max_landmark_rms = 0.25;
+  // A turned face: a placement without a start (the first, or after a
+  // loss) also fits the yaw. The gain, how much closer that brings the
+  // points (RMS, a share of their eye distance), decides how much of the
+  // turn (rx and ry, fitted together) is kept: none up to turned_gain_from
+  // (the face is taken for frontal, as eq. 14-17 do), all from
+  // turned_gain_full, a share in between. One frame's points tell a turn
+  // from the face's own proportions only to within about 10 degrees of yaw
+  // and worse in pitch (docs/placement.md, "A turned face").
+  // turned_gain_full 0: the tilt always held.
+  double turned_gain_from = 0.03;  // >= 0.
+  double turned_gain_full = 0.05;  // 0 or > turned_gain_from.
   bool Check(std::string* error) const;
   // The placement's fit: robust, and fewer iterations than a photo's.
   static LandmarkFitOptions DefaultPlacementFit();
@@ -179,6 +190,10 @@ class FaceInitializer {
   // eq. 18: init->mouth_shape (and mouth_model_y) from the lip line found in
   // gray through init->pose (options: locate_mouth).
   void LocateMouth(const cv::Mat& gray, const Camera& camera, FaceInitialization* init) const;
+  // *fit (its tilt held) replaced by the fit with its tilt free, or a share
+  // of that tilt, by the yaw's gain (options_.turned_gain_from, _full).
+  void FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points, LandmarkFitOptions options,
+               LandmarkFit* fit) const;
   // One search: a region; the face's expected width there (0: every size)
   // and the width it is reduced to for the face cascade; a re-detection (its
   // face cascade, and its eye search bounded in time) or a first detection;

@@ -168,6 +168,8 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
   if (options.hold_tilt)
     problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
+  else if (options.hold_rx)
+    problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx}));
 
   fit->summary = Solve(options.solve, &problem);
   if (!fit->summary.usable) {

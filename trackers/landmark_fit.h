@@ -38,6 +38,9 @@ struct LandmarkFitOptions {
   // rx and ry held at the start's (0 without one): the placement's choice,
   // as eq. 14-17 assume a frontal face (docs/placement.md).
   bool hold_tilt = false;
+  // rx alone held at the start's: a turn fitted in yaw only, as one frame's
+  // points tell the pitch from the face's own proportions worst.
+  bool hold_rx = false;
   SolveOptions solve{50};               // The fit runs once per photo: more iterations than tracking.
   // The camera the landmarks were seen through: a photo's is unknown, and
   // weak perspective fits it; a video frame's is the pipeline's.

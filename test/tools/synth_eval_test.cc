@@ -150,15 +150,27 @@ TEST_CASE("A rendered sequence is deterministic and its ground truth round-trips
   CHECK(written[1].pose.ry() == Approx(30 * kDeg * std::sin(2 * facetrack::kPi / 100.0)).margin(1e-9));
 }
 
-TEST_CASE("Every sequence of the standard set starts frontal and neutral", "[tools][synth]") {
-  // The initialisation places a frontal model (4.2.1) and cuts the mouth and
-  // eyebrow templates from a neutral face (4.3): frame 1 must be both.
+TEST_CASE("Every sequence of the standard set starts neutral, and frontal but the turned starts",
+          "[tools][synth]") {
+  // The initialisation cuts the mouth and eyebrow templates from a neutral
+  // face (4.3): frame 1 must be one. It places a frontal model (4.2.1)
+  // unless the face is clearly turned: the *_turned_start sequences begin
+  // at ry 20, rx -10, rz 8 degrees to measure that; all others frontal.
+  int turned = 0;
   for (const facetrack::SequenceSpec& spec : facetrack::StandardSet()) {
     INFO(spec.name);
     const facetrack::Pose pose = facetrack::PoseAt(spec, 0.0);
-    for (int k = 0; k < 3; ++k) CHECK(std::abs(pose.params[k]) < 1e-9);
+    if (spec.name.find("_turned_start") != std::string::npos) {
+      ++turned;
+      CHECK(pose.ry() == Approx(20 * facetrack::kRadiansPerDegree));
+      CHECK(pose.rx() == Approx(-10 * facetrack::kRadiansPerDegree));
+      CHECK(pose.rz() == Approx(8 * facetrack::kRadiansPerDegree));
+    } else {
+      for (int k = 0; k < 3; ++k) CHECK(std::abs(pose.params[k]) < 1e-9);
+    }
     for (const double alpha : facetrack::AnimationAt(spec, 0.0)) CHECK(std::abs(alpha) < 1e-9);
   }
+  CHECK(turned == 2);
 }
 
 TEST_CASE("An occluder's covered share of the face is measured", "[tools][synth]") {

@@ -111,6 +111,50 @@ TEST_CASE("The landmark placement puts the model on a rendered face through a pi
   CHECK_FALSE(init.Place(facetrack::test::Gray(empty), Candide(), kPinhole).has_value());
 }
 
+TEST_CASE("A face turned in the first frame is placed turned, a frontal one frontal", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // The eyes' placement assumes a frontal face.
+  facetrack::FaceInitializerOptions options;
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(options, &error));
+  // 22 degrees to the side and 10 down: with the tilt held at 0 (eq.
+  // 14-17's frontal face) the placement is that far off.
+  const Pose truth(-10 * kDegree, 22 * kDegree, 6 * kDegree, 130.0, 320.0, 240.0);
+  const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth, kPinhole));
+  const auto turned = init.Place(gray, Candide(), kPinhole);
+  REQUIRE(turned.has_value());
+  INFO("placed at " << Describe(turned->pose));
+  CHECK(std::abs(turned->pose.ry() - truth.ry()) < 3.0 * kDegree);
+  CHECK(std::abs(turned->pose.rx() - truth.rx()) < 4.0 * kDegree);
+  CHECK(std::abs(turned->pose.rz() - truth.rz()) < 2.0 * kDegree);
+  // The same frame with the tilt always held: the turn is missed.
+  options.turned_gain_full = 0.0;
+  facetrack::FaceInitializer held;
+  REQUIRE(held.Load(options, &error));
+  const auto frontal_guess = held.Place(gray, Candide(), kPinhole);
+  REQUIRE(frontal_guess.has_value());
+  CHECK(frontal_guess->pose.ry() == 0.0);
+  // A frontal face: the yaw's small gain is not trusted, the tilt stays 0.
+  const cv::Mat front = facetrack::test::Gray(facetrack::test::RenderAt(Pose(0, 0, 0, 130.0, 320.0, 240.0), kPinhole));
+  const auto frontal = init.Place(front, Candide(), kPinhole);
+  REQUIRE(frontal.has_value());
+  CHECK(frontal->pose.rx() == 0.0);
+  CHECK(frontal->pose.ry() == 0.0);
+}
+
+TEST_CASE("The turn's thresholds are checked", "[trackers][placement]") {
+  facetrack::FaceInitializerOptions options;
+  options.turned_gain_full = options.turned_gain_from;
+  std::string error;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("turned_gain_full") != std::string::npos);
+  options.turned_gain_full = 0.0;
+  CHECK(options.Check(&error));
+  options.turned_gain_from = -0.1;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("turned_gain_from") != std::string::npos);
+}
+
 TEST_CASE("A drift check places a drifted model again within its checks", "[trackers][placement]") {
   if (!facetrack::LandmarkDetector::Available()) return;  // No drift checks without the predictor.
   facetrack::PipelineOptions options;

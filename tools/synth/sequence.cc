@@ -414,6 +414,21 @@ std::vector<SequenceSpec> StandardSet() {
     g.seed = 1000 + set.size();
     set.push_back(g);
   }
+  // Turned at the start (after the rest, so that their seeds stay): the
+  // first frame, where the tracker places the model, shows the head 20
+  // degrees to the side, 10 down and 8 rolled, as a user's video may
+  // begin; then it turns through frontal to 40 degrees.
+  for (const SequenceSpec& s : without) {
+    if (s.name.find("_yrot_normal") == std::string::npos) continue;
+    SequenceSpec t = s;
+    t.name = s.name.substr(0, s.name.find('_')) + "_turned_start";
+    t.frames = 160;
+    t.pose[Pose::kRy] = ParameterTrack{20 * kDeg, {{-20 * kDeg, 160.0, 0.0}}};
+    t.pose[Pose::kRx] = ParameterTrack{-10 * kDeg, {{10 * kDeg, 120.0, 0.0}}};
+    t.pose[Pose::kRz] = ParameterTrack{8 * kDeg, {}};
+    t.seed = 1000 + set.size();
+    set.push_back(t);
+  }
   return set;
 }
 

@@ -88,6 +88,10 @@ DEFINE_string(init, "default",
               "build has dlib.");
 DEFINE_string(landmark_model, facetrack::kDefaultLandmarkModel,
               "dlib's 68-point shape predictor (Debian package libdlib-data), for --init=landmarks.");
+DEFINE_bool(placement_turn, true,
+            "With --init=landmarks: where the first frame's points (or those after a loss) show the head clearly "
+            "turned, place the model turned (docs/placement.md, \"A turned face\"); false: always frontal, as "
+            "eq. 14-17.");
 DEFINE_int32(drift_check_every, 0,
              "With --init=landmarks: check the tracked mesh against the landmarks every this many frames, and place "
              "it again when it has drifted (0: never; experimental, docs/placement.md).");
@@ -299,6 +303,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
     return false;
   }
   options->init.landmark_model = FLAGS_landmark_model;
+  if (!FLAGS_placement_turn) options->init.turned_gain_full = 0.0;
   options->drift_check_every = FLAGS_drift_check_every;
   options->max_drift_eye_distances = FLAGS_drift_threshold;
   options->identity.views = FLAGS_identity_views;
