@@ -342,7 +342,7 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Ma
   // The cascade's box confirmed by the detector the predictor was trained
   // with, in whose box it then runs: the cascades' false faces (in noise,
   // in the background) are refused here (docs/placement.md).
-  const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face);
+  const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face, options_.confirm_score);
   if (!box) return std::nullopt;
   return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face);
 }
@@ -389,13 +389,16 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
   LandmarkFit fit;
   std::string error;
   if (!FitModelToLandmarks(model, points, options, &fit, &error, start)) return std::nullopt;
+  // Refused on the fit with its tilt held, before a turn may follow the
+  // points better: a predictor lost in a wrong box is followed by a turned
+  // model as well (docs/placement.md, "A turned face").
+  const double eye_distance = std::max(LandmarkEyeDistance(points), 1.0);
+  if (fit.rms_px / eye_distance > options_.max_landmark_rms) return std::nullopt;
   if (start == nullptr && options_.turned_gain_full > 0.0) FitTurn(model, points, options, &fit);
   FaceInitialization init;
   init.right_eye = cv::Point2d(0.5 * (points[36] + points[39]).x(), 0.5 * (points[36] + points[39]).y());
   init.left_eye = cv::Point2d(0.5 * (points[42] + points[45]).x(), 0.5 * (points[42] + points[45]).y());
-  const double eye_distance = std::hypot(init.left_eye.x - init.right_eye.x, init.left_eye.y - init.right_eye.y);
-  init.landmark_rms = fit.rms_px / std::max(eye_distance, 1.0);
-  if (init.landmark_rms > options_.max_landmark_rms) return std::nullopt;
+  init.landmark_rms = fit.rms_px / eye_distance;
   init.pose = fit.pose;
   init.shape = fit.shape;
   // The mouth unit from eq. 18's lip line at the fitted pose, not the fit's:

@@ -79,6 +79,12 @@ struct FaceInitializerOptions {
   // where the build has dlib.
   bool use_landmarks = LandmarkDetector::Available();
   std::string landmark_model = kDefaultLandmarkModel;
+  // The lowest score of dlib's face detector that confirms a cascade's face
+  // box (LandmarkDetector::Confirm; dlib's own threshold is 0). A grey,
+  // soft photograph's face scored -0.03 to -0.75 where the set's faces
+  // score above 0.4 and the cascade's boxes in noise below -0.9
+  // (docs/placement.md, "A face the detector barely confirms").
+  double confirm_score = -0.8;
   LandmarkFitOptions landmark_fit = DefaultPlacementFit();
   // A placement whose fit leaves the landmarks further than this share of
   // their eye distance (RMS) is refused: the predictor lost in a wrong box,

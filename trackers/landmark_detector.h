@@ -31,8 +31,9 @@ class LandmarkDetector {
   // A Viola-Jones face box confirmed by dlib's own face detector (HOG and
   // a linear classifier, on the box's region reduced to about 100 px a
   // face): the predictor's box for that face, or nothing when the detector
-  // finds no face there (not a face, or turned too far). Needs loaded().
-  std::optional<cv::Rect2d> Confirm(const cv::Mat& gray, const cv::Rect& face) const;
+  // finds no face there scoring at least min_score (not a face, or turned
+  // too far; dlib's own threshold is 0). Needs loaded().
+  std::optional<cv::Rect2d> Confirm(const cv::Mat& gray, const cv::Rect& face, double min_score) const;
 
   // The 68 iBUG points (0-based, image pixels) of the face in `box`, given
   // in the predictor's own convention (Confirm, LandmarkBoxFromPoints).

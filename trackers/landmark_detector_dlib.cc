@@ -52,7 +52,7 @@ bool LandmarkDetector::Load(const std::string& path, std::string* error) {
   return true;
 }
 
-std::optional<cv::Rect2d> LandmarkDetector::Confirm(const cv::Mat& gray, const cv::Rect& face) const {
+std::optional<cv::Rect2d> LandmarkDetector::Confirm(const cv::Mat& gray, const cv::Rect& face, double min_score) const {
   CHECK(model_ != nullptr) << "LandmarkDetector::Confirm before Load";
   CHECK_EQ(gray.type(), CV_8UC1);
   const int margin = static_cast<int>(kConfirmMargin * face.width);
@@ -64,15 +64,19 @@ std::optional<cv::Rect2d> LandmarkDetector::Confirm(const cv::Mat& gray, const c
   cv::Mat small;
   cv::resize(gray(region), small, cv::Size(), scale, scale, cv::INTER_AREA);
   dlib::frontal_face_detector detector = model_->detector;
-  const std::vector<dlib::rectangle> found = detector(dlib::cv_image<unsigned char>(small));
-  // The detection nearest the box's centre.
+  std::vector<dlib::rect_detection> found;
+  detector(dlib::cv_image<unsigned char>(small), found, min_score);
+  // The best-scoring detection centred within half the box's width of its
+  // centre (further is another face).
   const cv::Point2d centre((face.x + 0.5 * face.width - region.x) * scale, (face.y + 0.5 * face.height - region.y) * scale);
+  const double reach = 0.5 * face.width * scale;
   std::optional<cv::Rect2d> best;
-  double best_distance = 0.5 * face.width * scale;  // Further is another face.
-  for (const dlib::rectangle& r : found) {
+  double best_score = 0.0;
+  for (const dlib::rect_detection& detection : found) {
+    const dlib::rectangle& r = detection.rect;
     const double d = std::hypot(0.5 * (r.left() + r.right()) - centre.x, 0.5 * (r.top() + r.bottom()) - centre.y);
-    if (d >= best_distance) continue;
-    best_distance = d;
+    if (d >= reach || (best && detection.detection_confidence <= best_score)) continue;
+    best_score = detection.detection_confidence;
     best = cv::Rect2d(region.x + r.left() / scale, region.y + r.top() / scale, (r.width()) / scale, r.height() / scale);
   }
   return best;

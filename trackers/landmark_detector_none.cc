@@ -15,7 +15,7 @@ bool LandmarkDetector::Load(const std::string& path, std::string* error) {
   return false;
 }
 
-std::optional<cv::Rect2d> LandmarkDetector::Confirm(const cv::Mat& gray, const cv::Rect& face) const {
+std::optional<cv::Rect2d> LandmarkDetector::Confirm(const cv::Mat& gray, const cv::Rect& face, double min_score) const {
   LOG(FATAL) << "LandmarkDetector::Confirm without a model";
   return std::nullopt;
 }
