@@ -197,6 +197,7 @@ bool FaceInitializerOptions::Check(std::string* error) const {
              .AtLeast("redetect_full_eyes_every", redetect_full_eyes_every, 1)
              .Above("mouth_shape_factor", mouth_shape_factor, 0.0)
              .Above("max_landmark_rms", max_landmark_rms, 0.0)
+             .InRange("confirm_score", confirm_score, -3.0, 3.0)
              .AtLeast("turned_gain_from", turned_gain_from, 0.0)
              .That(turned_gain_full == 0.0 || turned_gain_full > turned_gain_from,
                    "turned_gain_full must be 0 (the tilt held) or above turned_gain_from (" +

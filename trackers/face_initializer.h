@@ -84,7 +84,7 @@ struct FaceInitializerOptions {
   // soft photograph's face scored -0.03 to -0.75 where the set's faces
   // score above 0.4 and the cascade's boxes in noise below -0.9
   // (docs/placement.md, "A face the detector barely confirms").
-  double confirm_score = -0.8;
+  double confirm_score = -0.8;  // -3..3.
   LandmarkFitOptions landmark_fit = DefaultPlacementFit();
   // A placement whose fit leaves the landmarks further than this share of
   // their eye distance (RMS) is refused: the predictor lost in a wrong box,

@@ -106,6 +106,8 @@ facetrack_cli_test(track_long_shutter 2 "mouth shutter must be in 0..1, got 2"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_shutter=2)
 facetrack_cli_test(track_negative_harris 2 "mouth harris_window_px must be >= 0, got -1"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_harris_px=-1)
+facetrack_cli_test(track_absurd_confirm_score 2 "confirm_score must be in -3..3, got 9"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --confirm_score=9)
 facetrack_cli_test(track_zero_grid_step 2 "grid_step_px must be in 1..200, got 0"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --grid_step_px=0)
 facetrack_cli_test(track_bad_tolerance 2 "solver function_tolerance must be < 1, got 5"

@@ -88,6 +88,10 @@ DEFINE_string(init, "default",
               "build has dlib.");
 DEFINE_string(landmark_model, facetrack::kDefaultLandmarkModel,
               "dlib's 68-point shape predictor (Debian package libdlib-data), for --init=landmarks.");
+DEFINE_double(confirm_score, -0.8,
+              "With --init=landmarks: the lowest score of dlib's face detector that confirms a cascade's face (dlib's "
+              "own threshold is 0; lower finds faces that look less like its training faces, and more false ones; "
+              "docs/placement.md).");
 DEFINE_bool(placement_turn, true,
             "With --init=landmarks: where the first frame's points (or those after a loss) show the head clearly "
             "turned, place the model turned (docs/placement.md, \"A turned face\"); false: always frontal, as "
@@ -304,6 +308,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   }
   options->init.landmark_model = FLAGS_landmark_model;
   if (!FLAGS_placement_turn) options->init.turned_gain_full = 0.0;
+  options->init.confirm_score = FLAGS_confirm_score;
   options->drift_check_every = FLAGS_drift_check_every;
   options->max_drift_eye_distances = FLAGS_drift_threshold;
   options->identity.views = FLAGS_identity_views;
