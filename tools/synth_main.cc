@@ -119,7 +119,8 @@ int main(int argc, char** argv) {
     if (!FLAGS_face.empty()) {
       if (s.face != set.front().face) continue;
       s.name = std::filesystem::path(FLAGS_face).stem().string() + s.name.substr(s.name.find('_'));
-      s.face = FLAGS_face;
+      // A path that exists from here, else a name in <data_dir>/faces.
+      s.face = std::filesystem::exists(FLAGS_face) ? std::filesystem::absolute(FLAGS_face).string() : FLAGS_face;
     }
     if (!FLAGS_only.empty() && s.name.find(FLAGS_only) == std::string::npos) continue;
     if (FLAGS_frames > 0) s.frames = FLAGS_frames;
