@@ -362,7 +362,7 @@ void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen
   const double gain = (fit->rms_px - yawed.rms_px) / std::max(LandmarkEyeDistance(points), 1.0);
   const double share = std::clamp(
       (gain - options_.turned_gain_from) / (options_.turned_gain_full - options_.turned_gain_from), 0.0, 1.0);
-  VLOG(1) << "placement: the yaw fitted at " << yawed.pose.ry() * 180.0 / M_PI << " deg brings the points " << gain
+  VLOG(1) << "placement: the yaw fitted at " << yawed.pose.ry() * kDegreesPerRadian << " deg brings the points " << gain
           << " eye distances closer; the turn taken at " << share;
   if (share == 0.0) return;
   // The turn: rx and ry fitted together, then held at their share.

@@ -115,6 +115,16 @@ void AddViewResiduals(const Eigen::Matrix3Xd& base, const std::vector<Eigen::Mat
   problem->SetParameterLowerBound(pose, Pose::kScale, 1e-6);
 }
 
+// The options' held angles of `pose` (hold_tilt: rx and ry; hold_rx: rx)
+// kept at their start.
+void HoldTilt(const LandmarkFitOptions& options, double* pose, ceres::Problem* problem) {
+  if (options.hold_tilt) {
+    problem->SetManifold(pose, new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
+  } else if (options.hold_rx) {
+    problem->SetManifold(pose, new ceres::SubsetManifold(Pose::kSize, {Pose::kRx}));
+  }
+}
+
 bool CheckViews(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
                 std::string* error) {
   if (views.empty()) {
@@ -166,10 +176,7 @@ bool FitModelToLandmarks(const CandideModel& model, const std::vector<Eigen::Vec
   ceres::Problem problem;
   AddViewResiduals(model.vertices, basis, landmarks, options, pose.data(), coefficients.data(), &problem);
   problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
-  if (options.hold_tilt)
-    problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
-  else if (options.hold_rx)
-    problem.SetManifold(pose.data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx}));
+  HoldTilt(options, pose.data(), &problem);
 
   fit->summary = Solve(options.solve, &problem);
   if (!fit->summary.usable) {
@@ -208,8 +215,7 @@ bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& vie
                      fit->poses[v].data(), coefficients.data(), &problem);
   }
   problem.AddResidualBlock(new CoefficientPriorCost(PriorStddev(free)), nullptr, coefficients.data());
-  if (options.hold_tilt)
-    problem.SetManifold(fit->poses[0].data(), new ceres::SubsetManifold(Pose::kSize, {Pose::kRx, Pose::kRy}));
+  HoldTilt(options, fit->poses[0].data(), &problem);
 
   fit->summary = Solve(options.solve, &problem);
   if (!fit->summary.usable) {

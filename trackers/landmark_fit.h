@@ -89,7 +89,7 @@ struct IdentityFit {
 // (robust_loss_px) and the Gaussian prior of shape_prior_stddev around
 // `base_shape` (sigma, one entry per model shape unit), which also gives
 // the units not fitted. The views' expressions are held (animation_units is
-// not read); hold_tilt holds the first view's rx and ry. Poses differing
+// not read); hold_tilt (hold_rx) holds the first view's rx and ry (rx). Poses differing
 // between the views tell the face's proportions from its turn, which one
 // view cannot (docs/placement.md). False with a message for bad options,
 // no view, a view without 68 landmarks or a wrong expression's size.
