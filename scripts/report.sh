@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Writes docs/head_tracking_results.md from the runs of scripts/evaluate.sh
 # (those present): from the truth with each sequence's camera (truth_k,
-# truth_k_no_flow, truth_k_no_outliers, truth_k_least_squares: --true_camera
+# truth_k_no_flow, truth_k_no_outliers, truth_k_least_squares, truth_k_thesis_zssd:
+# --true_camera
 # --start_csv=build/synth),
 # from the truth as a user would (truth: no intrinsics; truth_est:
 # --estimate_focal; truth_weak: --camera_model=weak), and from the
 # detector (full: the defaults, the landmark placement; full_vj:
 # --init=viola_jones, the thesis's eyes; full_k, full_est, no_flow,
-# no_outliers, least_squares, full_weak):
+# no_outliers, least_squares, thesis_zssd, full_weak):
 # the thesis's tables 4 to 9 on the standard synthetic set, the camera's
 # rows, and the real videos.
 set -euo pipefail
@@ -174,6 +175,16 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
     compare truth_k truth_k_least_squares "$occlusion"
     echo
   fi
+  if [ -d "$runs/truth_k_thesis_zssd" ]; then
+    echo "From the truth, with outlier removal but the template's light and contrast measured over every point"
+    echo "and every frame judged on eq. 26 alone, as the thesis (\`--template_normalization_mads=0"
+    echo "--occluded_agreement_px=0\`, docs/robust_fitting.md, \"Occluders on a low-contrast face\"):"
+    echo
+    table truth_k_thesis_zssd "$occlusion"
+    echo
+    compare truth_k truth_k_thesis_zssd "$occlusion"
+    echo
+  fi
   echo "Detector start, aligned, with outlier removal:"
   echo
   table full "$occlusion" --first_frame
@@ -222,8 +233,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth_k truth_k_no_flow truth_k_no_outliers truth_k_least_squares truth truth_est truth_weak full \
-    full_vj full_k full_est full_weak no_flow no_outliers least_squares mouth; do
+  for run in truth_k truth_k_no_flow truth_k_no_outliers truth_k_least_squares truth_k_thesis_zssd truth truth_est \
+    truth_weak full full_vj full_k full_est full_weak no_flow no_outliers least_squares thesis_zssd mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")
     align=--first_frame

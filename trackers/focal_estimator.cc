@@ -150,6 +150,12 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   // length mismatches most, what the search measures (with them the set's
   // 0.6-width estimates were up to 56 % long).
   fit.remove_outliers = true;
+  // For the same reason the start normalisation is over every point, not
+  // the face's points of TemplateTrackerOptions::normalization_mads: a
+  // wrong focal length's worst-matched points would fall out of it (the
+  // set's test clip at 0.6 widths then gave halves 399 and 369 px, not
+  // trusted, against 403 and 403).
+  fit.normalization_mads = 0.0;
   const double aspect = camera.fy / camera.fx;
   std::map<double, Trial> trials;
   auto try_at = [&](double fx) {

@@ -95,6 +95,7 @@ bool PipelineOptions::Check(std::string* error) const {
              .AtLeast("reproject_motion_px", reproject_motion_px, 0.0)
              .AtLeast("reproject_sigma_px2", reproject_sigma_px2, 0.0)
              .Above("max_template_error", max_template_error, 0.0)
+             .AtLeast("occluded_agreement_px", occluded_agreement_px, 0.0)
              .AtLeast("max_bad_frames", max_bad_frames, 0)
              .InRange("expression_point_weight", expression_point_weight, 0.0, 1.0)
              .InRange("smooth_region_margin", smooth_region_margin, 0.25, 10.0)
@@ -411,7 +412,7 @@ void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult*
   MakeModels(placement_smooth_, placed);
   shape_ = model_->Deform(shape_params_, animation_params_);
   FrameResult scratch;
-  const Refinement refined = Refine(pose_, &scratch);
+  const Refinement refined = Refine(pose_, false, &scratch);
   pose_ = refined.acceptable ? refined.pose : fallback;
   if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
   ResetFlowPoints(pose_);
@@ -641,7 +642,7 @@ void Pipeline::PrepareFrame(FlowGain* gain) {
   if (options_.use_optical_flow) BuildFlowPyramid(flow_region, *gain);
 }
 
-Pose Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
+std::optional<Pose> Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
   *flow = TrackOpticalFlow(previous_pyramid_, pyramid_, flow_points_, flow_active_, flow_outliers_, shape_, pose_,
                            camera_, options_.flow, previous_flow_region_.tl(), flow_region_.tl());
   result->timings.flow_lk_ms = flow->flow_ms;
@@ -656,7 +657,8 @@ Pose Pipeline::PreEstimate(OpticalFlowResult* flow, FrameResult* result) {
                     std::abs(p.ry() - pose_.ry()) < kMaxFlowTurnRad &&
                     std::abs(p.rz() - pose_.rz()) < kMaxFlowTurnRad && p.scale() > 0.7 * pose_.scale() &&
                     p.scale() < 1.4 * pose_.scale();
-  return flow->ok && sane ? p : pose_;
+  if (flow->ok && sane) return p;
+  return std::nullopt;
 }
 
 double Pipeline::MeanMotionPx(const Pose& to, const Pose& from) const {
@@ -666,19 +668,25 @@ double Pipeline::MeanMotionPx(const Pose& to, const Pose& from) const {
   return sum / model_->NumVertices();
 }
 
-Pipeline::Refinement Pipeline::Refine(const Pose& estimate, FrameResult* result) const {
+Pipeline::Refinement Pipeline::Refine(const Pose& estimate, bool from_flow, FrameResult* result) const {
   Refinement r;
   r.pose = estimate;
   if (options_.use_template) {
     const auto t0 = Clock::now();
-    r.templ = RefinePose(smooth_, template_, TemplatePoints(template_, shape_, model_->triangles), template_state_,
-                         estimate, camera_, options_.templ);
+    const std::vector<Eigen::Vector3d> points = TemplatePoints(template_, shape_, model_->triangles);
+    r.templ = RefinePose(smooth_, template_, points, template_state_, estimate, camera_, options_.templ);
     result->timings.template_ms = MsSince(t0);
     result->template_summary = r.templ.summary;
     result->template_error = r.templ.zssd;
     result->template_points = r.templ.points_used;
     result->template_outliers = template_.size() - r.templ.points_used;
-    r.acceptable = r.templ.summary.usable && r.templ.zssd <= options_.max_template_error;
+    // The thesis's test; above its threshold, the face's points where the flow agrees.
+    r.error = r.templ.zssd;
+    if (r.error > options_.max_template_error && from_flow &&
+        MeanMotionPx(r.templ.pose, estimate) <= options_.occluded_agreement_px) {
+      r.error = FaceZssd(smooth_, template_, points, template_state_, r.templ, camera_, options_.templ);
+    }
+    r.acceptable = r.templ.summary.usable && r.error <= options_.max_template_error;
     r.pose = r.templ.pose;
   }
   // A pose that leaves the picture or shrinks to nothing is lost whatever the error says.
@@ -730,7 +738,7 @@ void Pipeline::Report(const Refinement& refined, const FlowGain& gain, FrameResu
   result->status = refined.acceptable ? FrameStatus::kTracked : FrameStatus::kNoPose;
   result->pose = pose_;
   result->confidence = !refined.acceptable     ? 0.0
-                       : options_.use_template ? std::clamp(1.0 - refined.templ.zssd / 2.0, 0.0, 1.0)
+                       : options_.use_template ? std::clamp(1.0 - refined.error / 2.0, 0.0, 1.0)
                                                : 1.0;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   // The next pair's pyramids need a region of another size: this frame's
@@ -756,9 +764,10 @@ void Pipeline::Reacquire(FrameResult* result) {
 void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   const Pose previous = pose_;
   OpticalFlowResult flow;
-  const Pose estimate = options_.use_optical_flow ? PreEstimate(&flow, result) : pose_;  // 1. (4.2.2)
-  result->motion_px = MeanMotionPx(estimate, previous);  // eq. 36
-  const Refinement refined = Refine(estimate, result);   // 2. (4.2.3)
+  const std::optional<Pose> from_flow = options_.use_optical_flow ? PreEstimate(&flow, result) : std::nullopt;
+  const Pose estimate = from_flow.value_or(pose_);                             // 1. (4.2.2)
+  result->motion_px = MeanMotionPx(estimate, previous);                        // eq. 36
+  const Refinement refined = Refine(estimate, from_flow.has_value(), result);  // 2. (4.2.3)
   Switch(refined, flow, result);                         // 3. (4.2.4)
   result->motion_px *= scale_.factor;                    // Reported in the frame's pixels.
   if (!tracking_) {

@@ -64,6 +64,12 @@ struct PipelineOptions {
   double reproject_motion_px = 10.0;   // 4.2.4: d, re-project the flow points when d_optflow <= d (eq. 36).
   double reproject_sigma_px2 = 100.0;  // 4.2.4: c, ... or when sigma_optflow > c.
   double max_template_error = 0.6;     // The template's ZSSD-N (eq. 26) above which a frame is not acceptable. > 0.
+  // A frame above max_template_error is still acceptable when the error
+  // over the face's points (FaceZssd(): an occluder's left out) is not, and the template's pose lies within this many
+  // pixels of the optical flow's (eq. 36's mean vertex motion, at the working size): two estimates agree, and what the
+  // template cannot match is in front of the face. On a low-contrast face a hand that covers a fifth of it lifts eq. 26
+  // over 0.6 while the pose holds (docs/robust_fitting.md). 0: eq. 26 alone, the thesis. >= 0.
+  double occluded_agreement_px = 1.0;
   int max_bad_frames = 3;        // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
   double smooth_sigma_px = 1.0;  // Gaussian smoothing of the frame for the template, pixels. >= 0.
   // While tracking, the frame is smoothed only within the last face box
@@ -265,12 +271,16 @@ class Pipeline {
   struct Refinement {
     Pose pose;
     TemplateResult templ;
+    double error = 0.0;      // The error the frame is judged on: eq. 26, or FaceZssd() (occluded_agreement_px).
     bool acceptable = true;  // The template's error is low enough and the pose plausible.
     bool plausible = true;   // The pose is inside the picture and of a size a face can have.
   };
-  Pose PreEstimate(OpticalFlowResult* flow, FrameResult* result);      // 4.2.2: the flow's pose, or the last one.
+  // 4.2.2: the flow's pose; none where it failed or jumped.
+  std::optional<Pose> PreEstimate(OpticalFlowResult* flow, FrameResult* result);
   double MeanMotionPx(const Pose& to, const Pose& from) const;         // eq. 36.
-  Refinement Refine(const Pose& estimate, FrameResult* result) const;  // 4.2.3.
+  // 4.2.3 from `estimate`; `from_flow`: the flow's pre-estimate, which may
+  // vouch for a frame an occluder covers (occluded_agreement_px).
+  Refinement Refine(const Pose& estimate, bool from_flow, FrameResult* result) const;
   void Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result);  // 4.2.4.
   // The frame's pose, face box, next pyramid size, focal estimate.
   void Report(const Refinement& refined, const FlowGain& gain, FrameResult* result);

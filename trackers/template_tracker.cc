@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include <glog/logging.h>
 
@@ -43,6 +44,107 @@ RobustLoss TemplateLoss(const HeadTemplate& head, const ZssdNormalization& norm,
   return loss;
 }
 
+// A normal distribution's standard deviation per median absolute deviation.
+constexpr double kMadToSigma = 1.4826;
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+// Zero-mean sums of the template's and the image's intensities over the
+// points `which` (indices into both): eq. 26's and eq. 27's terms.
+struct ZeroMeanSums {
+  double template_mean = 0.0, image_mean = 0.0;
+  double ss_t = 0.0, ss_i = 0.0, ssd = 0.0;  // sum (t - mean)^2, sum (i - mean)^2, sum ((t - mean) - (i - mean))^2.
+};
+ZeroMeanSums SumsOver(const std::vector<double>& t, const std::vector<double>& image, const std::vector<int>& which) {
+  ZeroMeanSums z;
+  const double n = std::max<size_t>(1, which.size());
+  for (int i : which) {
+    z.template_mean += t[i];
+    z.image_mean += image[i];
+  }
+  z.template_mean /= n;
+  z.image_mean /= n;
+  for (int i : which) {
+    const double a = t[i] - z.template_mean, b = image[i] - z.image_mean;
+    z.ss_t += a * a;
+    z.ss_i += b * b;
+    z.ssd += (a - b) * (a - b);
+  }
+  return z;
+}
+
+// eq. 26 from the sums: 0 a perfect match, 2 uncorrelated.
+double Zssd(const ZeroMeanSums& z) { return z.ssd / std::sqrt(std::max(1e-12, z.ss_t * z.ss_i)); }
+
+// eq. 33-35 on each point's squared residual x: the points above
+// outlier_sigma times x's spread about its median, at most
+// max_outlier_share of them (the worst).
+std::vector<bool> OutlierTest(const std::vector<double>& x, const TemplateTrackerOptions& options) {
+  const double median = x.empty() ? 0.0 : Median(x);
+  double var = 0.0;
+  for (double v : x) var += (v - median) * (v - median);
+  const double sigma_x = std::sqrt(var / std::max<size_t>(1, x.size()));  // eq. 35
+  std::vector<int> candidates;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (x[i] > options.outlier_sigma * sigma_x) candidates.push_back(static_cast<int>(i));  // eq. 33
+  }
+  const size_t max_out = static_cast<size_t>(options.max_outlier_share * x.size());
+  if (candidates.size() > max_out) {
+    std::sort(candidates.begin(), candidates.end(), [&](int a, int b) { return x[a] > x[b]; });
+    candidates.resize(max_out);
+  }
+  std::vector<bool> out(x.size(), false);
+  for (int i : candidates) out[i] = true;
+  return out;
+}
+
+// eq. 34's x_i = e_norm^2 of eq. 30 for the points `which` of t and image,
+// about the sums' means, the image's contrast scaled by `gain`, over v.
+std::vector<double> SquaredResiduals(const std::vector<double>& t, const std::vector<double>& image,
+                                     const std::vector<int>& which, const ZeroMeanSums& z, double gain, double v) {
+  std::vector<double> x;
+  x.reserve(which.size());
+  for (int i : which) {
+    const double e = (t[i] - z.template_mean) - gain * (image[i] - z.image_mean);
+    x.push_back(e * e / v);
+  }
+  return x;
+}
+
+// The points of `which` that match like the face: their residual's size
+// |e| within `mads` scaled median absolute deviations of its median. The
+// residuals are taken about the means and contrast of the points kept the
+// pass before (at first all of them), in up to kFacePasses passes: a bright
+// occluder so lowers the contrast of the first pass that the face's points
+// match no better than its own. Not eq. 35's spread, which the occluder's
+// residuals inflate until most of them pass (docs/robust_fitting.md,
+// "Occluders on a low-contrast face").
+std::vector<int> FacePoints(const std::vector<double>& t, const std::vector<double>& image,
+                            const std::vector<int>& which, double mads) {
+  constexpr int kFacePasses = 3;
+  std::vector<int> kept = which;
+  for (int pass = 0; pass < kFacePasses && !kept.empty(); ++pass) {
+    const ZeroMeanSums z = SumsOver(t, image, kept);
+    const double gain = z.ss_i > 1e-9 ? std::sqrt(z.ss_t / z.ss_i) : 1.0;
+    std::vector<double> size = SquaredResiduals(t, image, which, z, gain, 1.0);
+    for (double& e : size) e = std::sqrt(e);
+    const double median = Median(size);
+    std::vector<double> deviation = size;
+    for (double& d : deviation) d = std::abs(d - median);
+    const double limit = median + mads * kMadToSigma * Median(deviation);
+    std::vector<int> next;
+    for (size_t k = 0; k < which.size(); ++k) {
+      if (size[k] <= limit) next.push_back(which[k]);
+    }
+    if (next == kept) break;  // The same points again: so would every further pass be.
+    kept = std::move(next);
+  }
+  return kept.empty() ? which : kept;
+}
+
 }  // namespace
 
 bool TemplateTrackerOptions::Check(std::string* error) const {
@@ -51,6 +153,8 @@ bool TemplateTrackerOptions::Check(std::string* error) const {
              .Above("outlier_sigma", outlier_sigma, 0.0)
              .AtLeast("depth_gain_stddev", depth_gain_stddev, 0.0)
              .InRange("max_outlier_share", max_outlier_share, 0.0, 0.9)
+             .AtLeast("face_mads", face_mads, 0.0)
+             .AtLeast("normalization_mads", normalization_mads, 0.0)
              .That(loss == RobustLoss::Kind::kNone || loss_contrast > 0.0,
                    "loss_contrast must be > 0, got " + OptionValue(loss_contrast))
              .ok() &&
@@ -89,26 +193,21 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   const double n_p = std::max(1, result.points_used);
   ZssdNormalization norm = state.normalization;
   if (options.normalization == TemplateTrackerOptions::Normalization::kStartPose) {
-    // eq. 27 over this frame at the starting pose and the points used.
+    // eq. 27 over this frame at the starting pose and the points used (the
+    // face's among them, with normalization_mads).
     const std::vector<double> at_start =
         SampleAtPoints(image, WithDepthGain(used_points, state.depth_gain), start, camera);
-    double mean = 0.0, t_mean = 0.0;
-    for (size_t i = 0; i < at_start.size(); ++i) {
-      mean += at_start[i];
-      t_mean += used_intensities[i];
+    std::vector<int> every_used(at_start.size());
+    std::iota(every_used.begin(), every_used.end(), 0);
+    if (options.normalization_mads > 0.0) {
+      every_used = FacePoints(used_intensities, at_start, every_used, options.normalization_mads);
     }
-    mean /= n_p;
-    t_mean /= n_p;
-    double ss_i = 0.0, ss_t = 0.0;
-    for (size_t i = 0; i < at_start.size(); ++i) {
-      ss_i += (at_start[i] - mean) * (at_start[i] - mean);
-      ss_t += (used_intensities[i] - t_mean) * (used_intensities[i] - t_mean);
-    }
-    norm.template_mean = t_mean;
-    norm.image_mean = mean;
+    const ZeroMeanSums z = SumsOver(used_intensities, at_start, every_used);
+    norm.template_mean = z.template_mean;
+    norm.image_mean = z.image_mean;
     // The image's contrast brought to the template's: sigma_T / sigma_I.
-    norm.image_gain = ss_i > 1e-9 ? std::sqrt(ss_t / ss_i) : 1.0;
-    norm.v = std::max(1e-9, std::sqrt(ss_t * ss_i) * norm.image_gain);
+    norm.image_gain = z.ss_i > 1e-9 ? std::sqrt(z.ss_t / z.ss_i) : 1.0;
+    norm.v = std::max(1e-9, std::sqrt(z.ss_t * z.ss_i) * norm.image_gain);
   } else {
     // eq. 31, 32: the previous frame's v corrected for the change in the number of points.
     const double c = static_cast<double>(state.points_used_before) * head.size() / (n_p * n_p);
@@ -141,60 +240,39 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
   // points used, the next frame's normalisation (eq. 27 at the result) and
   // outliers (eq. 33-35).
   const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(points, depth_gain), result.pose, camera);
-  double image_mean = 0.0;
-  for (double v : sampled) image_mean += v;
-  image_mean /= std::max<size_t>(1, sampled.size());
-  double used_t = 0.0, used_i = 0.0;
-  for (int i : used_index) {
-    used_t += head.intensities[i];
-    used_i += sampled[i];
-  }
-  used_t /= n_p;
-  used_i /= n_p;
-  double ssd = 0.0, st = 0.0, si = 0.0;
-  for (int i : used_index) {
-    const double t = head.intensities[i] - used_t, v = sampled[i] - used_i;
-    ssd += (t - v) * (t - v);
-    st += t * t;
-    si += v * v;
-  }
-  result.zssd = ssd / std::sqrt(std::max(1e-12, st * si));  // eq. 26
+  result.zssd = Zssd(SumsOver(head.intensities, sampled, used_index));  // eq. 26
 
-  double sum_sq_image = 0.0;
-  for (double v : sampled) sum_sq_image += (v - image_mean) * (v - image_mean);
+  std::vector<int> every(head.size());
+  std::iota(every.begin(), every.end(), 0);
+  const ZeroMeanSums over_all = SumsOver(head.intensities, sampled, every);
   result.next.normalization.template_mean = head.mean;
-  result.next.normalization.image_mean = image_mean;
-  result.next.normalization.v = std::max(1e-9, std::sqrt(head.sum_sq * sum_sq_image));  // eq. 27
+  result.next.normalization.image_mean = over_all.image_mean;
+  result.next.normalization.v = std::max(1e-9, std::sqrt(head.sum_sq * over_all.ss_i));  // eq. 27
   result.next.points_used_before = head.size();
   result.next.depth_gain = depth_gain;
 
   // eq. 34: x_i = e_norm^2 (eq. 30 at the result, with the new normalisation
   // and the contrast correction the solve used).
-  std::vector<double> x(head.size());
-  const double inv_sqrt_v = 1.0 / std::sqrt(result.next.normalization.v);
-  for (int i = 0; i < head.size(); ++i) {
-    const double e = ((head.intensities[i] - head.mean) - norm.image_gain * (sampled[i] - image_mean)) * inv_sqrt_v;
-    x[i] = e * e;
-  }
-  std::vector<double> sorted = x;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
-  double var = 0.0;
-  for (double v : x) var += (v - median) * (v - median);
-  const double sigma_x = std::sqrt(var / std::max<size_t>(1, x.size()));  // eq. 35
-  result.next.outliers.assign(head.size(), false);
-  std::vector<int> candidates;
-  for (int i = 0; i < head.size(); ++i) {
-    if (x[i] > options.outlier_sigma * sigma_x) candidates.push_back(i);  // eq. 33
-  }
-  // Never drop more than max_outlier_share: keep the best of the candidates.
-  const size_t max_out = static_cast<size_t>(options.max_outlier_share * head.size());
-  if (candidates.size() > max_out) {
-    std::sort(candidates.begin(), candidates.end(), [&](int a, int b) { return x[a] > x[b]; });
-    candidates.resize(max_out);
-  }
-  for (int i : candidates) result.next.outliers[i] = true;
+  ZeroMeanSums about;
+  about.template_mean = head.mean;
+  about.image_mean = over_all.image_mean;
+  const std::vector<double> x =
+      SquaredResiduals(head.intensities, sampled, every, about, norm.image_gain, result.next.normalization.v);
+  result.next.outliers = OutlierTest(x, options);
   return result;
+}
+
+double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                const TemplateTrackState& state, const TemplateResult& result, const Camera& camera,
+                const TemplateTrackerOptions& options) {
+  if (options.face_mads <= 0.0) return result.zssd;
+  std::vector<int> used;
+  for (int i = 0; i < head.size(); ++i) {
+    if (!(options.remove_outliers && state.outliers[i])) used.push_back(i);
+  }
+  const std::vector<double> sampled =
+      SampleAtPoints(image, WithDepthGain(points, result.next.depth_gain), result.pose, camera);
+  return Zssd(SumsOver(head.intensities, sampled, FacePoints(head.intensities, sampled, used, options.face_mads)));
 }
 
 }  // namespace facetrack

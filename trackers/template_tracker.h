@@ -33,6 +33,20 @@ struct TemplateTrackerOptions {
   // a sudden change). docs/decisions.md measures both.
   enum class Normalization { kPreviousFrame, kStartPose };
   Normalization normalization = Normalization::kStartPose;
+  // The face's points of a frame: those whose residual's size (eq. 30)
+  // lies within so many median absolute deviations (scaled to a standard
+  // deviation) of its median; an occluder's are left out
+  // (docs/robust_fitting.md, "Occluders on a low-contrast face"). 0: every
+  // point used, the thesis. >= 0.
+  // - face_mads: FaceZssd(), the error over the face's points, on which
+  //   the Pipeline accepts a frame where the optical flow agrees
+  //   (PipelineOptions::occluded_agreement_px).
+  // - normalization_mads: the start normalisation's means and contrast
+  //   (Normalization::kStartPose), which a bright occluder would shift for
+  //   every point. Looser: a turned head's far side matches the frontal
+  //   template worse, and leaving it out let the yaw run away.
+  double face_mads = 2.0;
+  double normalization_mads = 5.0;
   // The model's depth gain (TemplateCost) fitted beside the pose, held to its
   // previous value by a prior of this standard deviation per frame, so that
   // it settles over the frames in which the head turns (the spread is for a
@@ -70,6 +84,15 @@ struct TemplateResult {
 TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
                           const TemplateTrackState& state, const Pose& start, const Camera& camera,
                           const TemplateTrackerOptions& options);
+
+// eq. 26 at `result` (RefinePose's from `state`) over the face's points
+// among those it used (TemplateTrackerOptions::face_mads; 0: all of them,
+// result.zssd): the error of a frame an occluder covers part of, which the
+// Pipeline judges where the optical flow agrees (PipelineOptions::
+// occluded_agreement_px).
+double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                const TemplateTrackState& state, const TemplateResult& result, const Camera& camera,
+                const TemplateTrackerOptions& options);
 
 // The state at the frame the template was taken from.
 TemplateTrackState InitialTemplateState(const HeadTemplate& head);

@@ -59,12 +59,14 @@ facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 he
 set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
 # A wide lens's focal length estimated from a turning head, and the video
 # tracked again from its first frame through it (--retrack_after_focal);
-# the summary, long with the estimate, whole to its last path.
-facetrack_cli_test(synth_wide_lens 0 "wrote 1 sequences, 30 frames"
-                   ${synth_tool} --only=lenna_mixed_f06 --frames=30 --out_dir=${cli_out}/synth_wide)
+# the summary, long with the estimate, whole to its last path. 40 frames:
+# on the first 30 the two halves of the key frames have given 400 and 368
+# px, 8 % apart, which the estimator does not trust (5 %).
+facetrack_cli_test(synth_wide_lens 0 "wrote 1 sequences, 40 frames"
+                   ${synth_tool} --only=lenna_mixed_f06 --frames=40 --out_dir=${cli_out}/synth_wide)
 set_tests_properties(cli:synth_wide_lens PROPERTIES FIXTURES_SETUP synth_wide)
 facetrack_cli_test(track_retrack_after_focal 0
-                   "30 frames, tracked 30 .*focal length [0-9]+ px \\(used.*tracked again from frame 1 after frame [0-9]+.*; wrote .*wide.csv"
+                   "40 frames, tracked 40 .*focal length [0-9]+ px \\(used.*tracked again from frame 1 after frame [0-9]+.*; wrote .*wide.csv"
                    ${track_tool} --video=${cli_out}/synth_wide/lenna_mixed_f06.avi --out_csv=${cli_out}/wide.csv
                    --estimate_focal)
 set_tests_properties(cli:track_retrack_after_focal PROPERTIES FIXTURES_REQUIRED synth_wide)
@@ -240,6 +242,10 @@ facetrack_cli_test(track_flow_loss_unknown 2 "--flow_loss=huber: use cauchy, gem
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --flow_loss=huber)
 facetrack_cli_test(track_template_loss_scale 2 "template loss_contrast must be > 0, got -1"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --template_loss_contrast=-1)
+facetrack_cli_test(track_template_face_mads 2 "template face_mads must be >= 0, got -2"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --template_face_mads=-2)
+facetrack_cli_test(track_occluded_agreement 2 "occluded_agreement_px must be >= 0, got -1"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --occluded_agreement_px=-1)
 # The placement: a name that is none of the three; a landmark model that is
 # not there is an error before any frame (without dlib: a build without it).
 facetrack_cli_test(track_init_unknown 2 "--init=eyes: use landmarks, viola_jones or default"

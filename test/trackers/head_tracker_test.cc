@@ -465,6 +465,67 @@ TEST_CASE("Template outliers (eq. 33) gather on an occluded patch", "[trackers][
   CHECK(outside_outliers < 0.05 * (head.size() - in_patch));
 }
 
+TEST_CASE("On a low-contrast face an occluder lifts eq. 26's error but not the error over the face's points",
+          "[trackers][template]") {
+  // A grey, soft face (its intensities a quarter of the rendered spread
+  // about their mean, as an old photograph's) and a bright textured patch
+  // over its subject's right cheek and eye, about a fifth of the points.
+  const FrontalTemplate frontal;
+  cv::Mat faint;
+  frontal.frame.convertTo(faint, -1, 0.25, 0.75 * 128.0);
+  const facetrack::HeadTemplate head = facetrack::ExtractHeadTemplate(
+      facetrack::test::SmoothFloat(faint), frontal.shape, Candide().triangles, frontal.pose, kWeak, {});
+  const cv::Rect patch(245, 200, 70, 90);
+  const std::vector<Eigen::Vector3d> points = facetrack::TemplatePoints(head, frontal.shape, Candide().triangles);
+  const facetrack::PoseCamera<double> view(frontal.pose.data(), kWeak);
+  int in_patch = 0;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector2d uv = view.Project(p);
+    in_patch += patch.contains(cv::Point(cvRound(uv.x()), cvRound(uv.y())));
+  }
+  INFO(in_patch << " of " << head.size() << " points under the patch");
+  REQUIRE(in_patch > 0.1 * head.size());
+  REQUIRE(in_patch < 0.3 * head.size());
+  auto refine = [&](int level, double normalization_mads) {
+    cv::Mat occluded = faint.clone();
+    cv::randu(occluded(patch), cv::Scalar::all(level - 20), cv::Scalar::all(level + 20));
+    facetrack::TemplateTrackerOptions options;
+    options.normalization_mads = normalization_mads;
+    return facetrack::RefinePose(facetrack::test::SmoothFloat(occluded), head, points,
+                                 facetrack::InitialTemplateState(head), frontal.pose, kWeak, options);
+  };
+  auto error_deg = [&](const Pose& p) {
+    return std::max({std::abs(Deg(p.rx())), std::abs(Deg(p.ry())), std::abs(Deg(p.rz()))});
+  };
+  SECTION("the error over the face's points leaves the patch out") {
+    cv::Mat occluded = faint.clone();
+    cv::randu(occluded(patch), cv::Scalar::all(155), cv::Scalar::all(195));
+    const cv::Mat image = facetrack::test::SmoothFloat(occluded);
+    const facetrack::TemplateTrackState state = facetrack::InitialTemplateState(head);
+    const facetrack::TemplateTrackerOptions options;
+    const facetrack::TemplateResult r = facetrack::RefinePose(image, head, points, state, frontal.pose, kWeak, options);
+    const double face_zssd = facetrack::FaceZssd(image, head, points, state, r, kWeak, options);
+    INFO("eq. 26 " << r.zssd << ", over the face's points " << face_zssd);
+    REQUIRE(r.summary.usable);
+    CHECK(r.zssd > 0.6);  // PipelineOptions::max_template_error: lost by eq. 26.
+    CHECK(face_zssd < 0.2);
+    facetrack::TemplateTrackerOptions every_point = options;
+    every_point.face_mads = 0.0;
+    CHECK(facetrack::FaceZssd(image, head, points, state, r, kWeak, every_point) == r.zssd);
+  }
+  SECTION("the start normalisation over the face's points keeps the pose the patch's contrast pulls") {
+    // The patch 2.5 of the face's standard deviations brighter than it.
+    const facetrack::TemplateResult face = refine(150, 5.0);
+    const facetrack::TemplateResult every = refine(150, 0.0);
+    INFO("pose error over the face's points "
+         << error_deg(face.pose) << " deg, " << std::abs(face.pose.tx() - frontal.pose.tx()) << " px; over every point "
+         << error_deg(every.pose) << " deg, " << std::abs(every.pose.tx() - frontal.pose.tx()) << " px");
+    CHECK(error_deg(face.pose) < 0.5);
+    CHECK(std::abs(face.pose.tx() - frontal.pose.tx()) < 0.5);
+    CHECK(error_deg(every.pose) > 2.0 * error_deg(face.pose));
+  }
+}
+
 TEST_CASE("The template's robust loss keeps the pose under a textured occluder that least squares follows",
           "[trackers][template]") {
   // Not a structured binding: C++17 lambdas cannot capture one.
@@ -555,6 +616,49 @@ TEST_CASE("A pipeline started at a given pose tracks from it, without the detect
   const facetrack::FrameResult again = pipeline.Track(facetrack::test::RenderAt(Pose(0, 0, 0, 130.0, 320.0, 240.0)));
   REQUIRE(again.status == facetrack::FrameStatus::kPlaced);
   CHECK(std::abs(again.pose.tx() - 320.0) < 5.0);
+}
+
+TEST_CASE("A bright hand crossing a low-contrast face does not lose the head where the flow agrees",
+          "[trackers][pipeline]") {
+  // The face of the test above made faint (a quarter of its contrast), a
+  // bright textured patch sliding in from the image left until it covers
+  // the subject's right cheek and eye, while the head turns a little.
+  auto truth_at = [](int f) { return Pose(0.0, 0.2 * kDeg * f, 0.0, 130.0, 320.0, 240.0); };
+  auto frame_at = [&](int f) {
+    cv::Mat faint;
+    facetrack::test::RenderAt(truth_at(f)).convertTo(faint, -1, 0.25, 0.75 * 128.0);
+    const int right = std::min(315, 200 + 8 * f);
+    cv::Mat hand = faint(cv::Rect(180, 200, right - 180, 90));
+    cv::RNG rng(f);
+    rng.fill(hand, cv::RNG::UNIFORM, cv::Scalar::all(190), cv::Scalar::all(230));
+    return faint;
+  };
+  auto track = [&](double occluded_agreement_px, double* max_error_deg) {
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+    options.occluded_agreement_px = occluded_agreement_px;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    pipeline.StartAt(truth_at(0));
+    int losses = 0;
+    *max_error_deg = 0.0;
+    for (int f = 0; f < 30; ++f) {
+      const facetrack::FrameResult r = pipeline.Track(frame_at(f));
+      losses += r.head_lost;
+      if (!r.has_pose()) continue;
+      for (int k = 0; k < 3; ++k)
+        *max_error_deg = std::max(*max_error_deg, std::abs(Deg(r.pose.params[k] - truth_at(f).params[k])));
+    }
+    return losses;
+  };
+  double error_deg = 0.0, thesis_error_deg = 0.0;
+  const int losses = track(1.0, &error_deg);
+  const int thesis_losses = track(0.0, &thesis_error_deg);
+  INFO("head losses " << losses << " (eq. 26 alone: " << thesis_losses << "), max rotation error " << error_deg
+                      << " deg (" << thesis_error_deg << ")");
+  CHECK(losses == 0);
+  CHECK(error_deg < 1.0);
+  CHECK(thesis_losses > 0);
 }
 
 TEST_CASE("The pipeline follows a face that crosses the frame and grows", "[trackers][pipeline]") {

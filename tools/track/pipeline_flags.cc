@@ -29,6 +29,18 @@ DEFINE_bool(flow_outliers, true,
 DEFINE_bool(template_outliers, true,
             "Leave out of the template fit the points that matched far worse than the rest in the frame before "
             "(occluded; eq. 33-35).");
+DEFINE_double(template_face_mads, 2.0,
+              "The template's error over the face's points: those that match within this many robust standard "
+              "deviations of the typical point, an occluder's left out; a frame is judged on it where the first "
+              "error is too high and the optical flow agrees (--occluded_agreement_px; 0: every point).");
+DEFINE_double(template_normalization_mads, 5.0,
+              "The light and contrast the template fit starts from, measured over the points that match within this "
+              "many robust standard deviations of the typical point (0: over every point, the thesis).");
+DEFINE_double(occluded_agreement_px, 1.0,
+              "A frame whose template error is too high (--max_template_error) is still tracked when the error over "
+              "the face's points (--template_face_mads) is not and the template's pose lies within this many "
+              "pixels of the optical flow's (mean vertex motion): an occluder, not a lost head (0: never; the "
+              "thesis; docs/robust_fitting.md).");
 DEFINE_string(template_normalization, "start",
               "How the template fit takes the light of the frame: start (measured in this frame where the fit "
               "starts, a change of contrast included) or previous (taken from the frame before, the thesis's eq. "
@@ -264,6 +276,8 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->expression_point_weight = FLAGS_expression_point_weight;
   options->flow.remove_outliers = FLAGS_flow_outliers;
   options->templ.remove_outliers = FLAGS_template_outliers;
+  options->templ.face_mads = FLAGS_template_face_mads;
+  options->templ.normalization_mads = FLAGS_template_normalization_mads;
   if (FLAGS_flow_residual == "summed") {
     options->flow.residual = RegistrationResidual::kSummedDistance;
   } else if (FLAGS_flow_residual == "per_point") {
@@ -294,6 +308,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->templ.solve.max_iterations = FLAGS_template_iterations;
   options->templ.solve.function_tolerance = FLAGS_template_tolerance;
   options->max_template_error = FLAGS_max_template_error;
+  options->occluded_agreement_px = FLAGS_occluded_agreement_px;
   options->reproject_motion_px = FLAGS_reproject_motion_px;
   options->reproject_sigma_px2 = FLAGS_reproject_sigma_px2;
   options->templ.outlier_sigma = FLAGS_outlier_sigma;
