@@ -85,6 +85,7 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
       .InRange("min_key_frames", min_key_frames, 4, max_key_frames)
       .Above("min_spread_deg", min_spread_deg, 0.0)
       .Above("max_disagreement", max_disagreement, 0.0)
+      .Above("max_template_error", max_template_error, 0.0)
       .That(min_widths > 0.0 && min_widths < max_widths, "range must have 0 < min_widths < max_widths, got " +
                                                              OptionValue(min_widths) + ".." + OptionValue(max_widths))
       .Above("coarse_step", coarse_step, 1.0)
@@ -183,7 +184,8 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   estimate.poses = at.poses;
   for (double z : at.zssd) estimate.zssd += z / at.zssd.size();
   estimate.solved = true;
-  estimate.trusted = inside && inside_even && inside_odd && estimate.disagreement <= options.max_disagreement;
+  estimate.trusted = inside && inside_even && inside_odd && estimate.disagreement <= options.max_disagreement &&
+                     estimate.zssd <= options.max_template_error;
   estimate.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return estimate;
 }

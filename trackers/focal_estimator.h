@@ -37,6 +37,13 @@ struct FocalEstimatorOptions {
   // the odd key frames alone differ by at most this share, and neither is
   // at the searched range's end. > 0.
   double max_disagreement = 0.05;
+  // ... and when the key frames match the template at that focal length
+  // with a mean ZSSD-N (eq. 26) of at most this (0.04: a correlation of
+  // about 0.98). Worse, the model does not explain the views (a face the
+  // placement fitted poorly, an expression, glasses), and a perspective
+  // read through it was 16 to 60 % off on the faces the set does not have
+  // (docs/camera.md, "The focal length from the video"). > 0.
+  double max_template_error = 0.04;
   // The focal lengths searched, in frame widths: 0.3 is a 118 degree lens,
   // 4 a 14 degree one. 0 < min < max.
   double min_widths = 0.3, max_widths = 4.0;
@@ -61,7 +68,7 @@ struct FocalKeyFrame {
 // What an estimate gave.
 struct FocalEstimate {
   bool solved = false;          // Searched (enough key frames and spread).
-  bool trusted = false;         // solved, the halves agree and nothing is at the range's end.
+  bool trusted = false;         // solved, the halves agree, the template matches, nothing at the range's end.
   double fx = 0.0;              // The focal length, pixels (fy at the camera's aspect).
   double halves_fx[2] = {0.0, 0.0};  // The even and the odd key frames' estimates.
   double disagreement = 0.0;         // |ln(halves_fx[0] / halves_fx[1])|.

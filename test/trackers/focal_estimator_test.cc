@@ -99,6 +99,32 @@ TEST_CASE("The focal estimate says when the head has not turned enough, or the v
   CHECK(mixed.solved);
   CHECK_FALSE(mixed.trusted);
   CHECK(mixed.disagreement > options.max_disagreement);
+  // Enough turn through one lens, but a face the template does not show:
+  // the mouth open and the brows raised in every view.
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size());
+  alpha[facetrack::test::Candide().FindAnimationUnit("jaw_drop")] = 0.8;
+  alpha[facetrack::test::Candide().FindAnimationUnit("lip_stretcher")] = 0.6;
+  for (const char* brow : {"raise_l_i_eyebrow", "raise_l_m_eyebrow", "raise_r_i_eyebrow", "raise_r_m_eyebrow"}) {
+    alpha[facetrack::test::Candide().FindAnimationUnit(brow)] = 0.1;
+  }
+  std::vector<FocalKeyFrame> expressive = RenderedKeyFrames(truth, 20.0, 6);
+  for (FocalKeyFrame& frame : expressive) {
+    frame.smooth = facetrack::test::SmoothFloat(facetrack::test::RenderAt(frame.pose, truth, alpha));
+  }
+  const facetrack::FocalEstimate unlike = Estimate(expressive, truth, options);
+  INFO(unlike.Describe());
+  CHECK(unlike.solved);
+  CHECK_FALSE(unlike.trusted);
+  CHECK(unlike.zssd > options.max_template_error);
+  // The template's bound alone: views it trusts, refused once their error
+  // is above it.
+  const facetrack::FocalEstimate clean = Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, options);
+  INFO(clean.Describe());
+  REQUIRE(clean.trusted);
+  CHECK(clean.zssd < 0.1 * unlike.zssd);
+  facetrack::FocalEstimatorOptions strict = options;
+  strict.max_template_error = 0.5 * clean.zssd;
+  CHECK_FALSE(Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, strict).trusted);
 }
 
 TEST_CASE("A frame is a key frame only when it has turned away from every key frame", "[trackers][focal]") {
@@ -129,6 +155,10 @@ TEST_CASE("FocalEstimatorOptions::Check names the value refused", "[trackers][fo
   options.min_key_frames = 20;  // More than max_key_frames.
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("min_key_frames") != std::string::npos);
+  options = facetrack::FocalEstimatorOptions();
+  options.max_template_error = 0.0;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("max_template_error") != std::string::npos);
 }
 
 TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and tracks on with it",
