@@ -197,12 +197,12 @@ TemplateResult RefinePose(const cv::Mat& image, const HeadTemplate& head, const 
     // face's among them, with normalization_mads).
     const std::vector<double> at_start =
         SampleAtPoints(image, WithDepthGain(used_points, state.depth_gain), start, camera);
-    std::vector<int> every_used(at_start.size());
-    std::iota(every_used.begin(), every_used.end(), 0);
+    std::vector<int> measured(at_start.size());
+    std::iota(measured.begin(), measured.end(), 0);
     if (options.normalization_mads > 0.0) {
-      every_used = FacePoints(used_intensities, at_start, every_used, options.normalization_mads);
+      measured = FacePoints(used_intensities, at_start, measured, options.normalization_mads);
     }
-    const ZeroMeanSums z = SumsOver(used_intensities, at_start, every_used);
+    const ZeroMeanSums z = SumsOver(used_intensities, at_start, measured);
     norm.template_mean = z.template_mean;
     norm.image_mean = z.image_mean;
     // The image's contrast brought to the template's: sigma_T / sigma_I.

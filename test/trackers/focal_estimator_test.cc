@@ -79,6 +79,14 @@ TEST_CASE("The focal estimate recovers a known focal length from rendered views 
     // nearer the truth than the tracker's.
     REQUIRE(e.poses.size() == 8);
     CHECK(std::abs(e.poses[2].ry() - 0.0) < 0.5 * kDeg);
+    if (widths == 0.9) {
+      // The template's bound alone: the same views refused once their
+      // error is above it (an expression's is 0.4, the next test).
+      CHECK(e.zssd < 0.01);
+      facetrack::FocalEstimatorOptions strict = options;
+      strict.max_template_error = 0.5 * e.zssd;
+      CHECK_FALSE(Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, strict).trusted);
+    }
   }
 }
 
@@ -116,15 +124,6 @@ TEST_CASE("The focal estimate says when the head has not turned enough, or the v
   CHECK(unlike.solved);
   CHECK_FALSE(unlike.trusted);
   CHECK(unlike.zssd > options.max_template_error);
-  // The template's bound alone: views it trusts, refused once their error
-  // is above it.
-  const facetrack::FocalEstimate clean = Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, options);
-  INFO(clean.Describe());
-  REQUIRE(clean.trusted);
-  CHECK(clean.zssd < 0.1 * unlike.zssd);
-  facetrack::FocalEstimatorOptions strict = options;
-  strict.max_template_error = 0.5 * clean.zssd;
-  CHECK_FALSE(Estimate(RenderedKeyFrames(truth, 20.0, 3), truth, strict).trusted);
 }
 
 TEST_CASE("A frame is a key frame only when it has turned away from every key frame", "[trackers][focal]") {
