@@ -153,9 +153,8 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   fit.remove_outliers = true;
   // For the same reason the start normalisation is over every point, not
   // the face's points of TemplateTrackerOptions::normalization_mads: a
-  // wrong focal length's worst-matched points would fall out of it (the
-  // set's test clip at 0.6 widths then gave halves 399 and 369 px, not
-  // trusted, against 403 and 403).
+  // wrong focal length's worst-matched points would fall out of it. (Not
+  // measured apart: the set's estimates were taken with this in place.)
   fit.normalization_mads = 0.0;
   const double aspect = camera.fy / camera.fx;
   std::map<double, Trial> trials;
