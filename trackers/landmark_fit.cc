@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <facetrack/core/landmarks.h>
@@ -231,6 +232,39 @@ bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& vie
   }
   fit->rms_px = std::sqrt(sum_sq / (views.size() * Ibug68ToCandide().size()));
   return true;
+}
+
+bool FitViewPoses(const CandideModel& model, const std::vector<LandmarkView>& views, const LandmarkFitOptions& options,
+                  std::vector<LandmarkFit>* fits, std::string* error) {
+  CHECK(fits != nullptr);
+  CHECK(error != nullptr);
+  fits->clear();
+  if (views.empty()) {
+    *error = "view poses: no views";
+    return false;
+  }
+  LandmarkFitOptions held = options;
+  held.hold_tilt = true;
+  for (size_t v = 0; v < views.size(); ++v) {
+    LandmarkFit fit;
+    if (!FitModelToLandmarks(model, views[v].landmarks, held, &fit, error, &views[v].pose)) {
+      *error = "view " + std::to_string(v) + ": " + *error;
+      return false;
+    }
+    fits->push_back(fit);
+  }
+  return true;
+}
+
+double MedianRollCorrection(const std::vector<Pose>& tracked, const std::vector<Pose>& fitted) {
+  CHECK_EQ(tracked.size(), fitted.size());
+  CHECK(!tracked.empty());
+  std::vector<double> rz;
+  for (size_t k = 0; k < tracked.size(); ++k) rz.push_back(fitted[k].rz() - tracked[k].rz());
+  const size_t mid = rz.size() / 2;
+  std::nth_element(rz.begin(), rz.begin() + mid, rz.end());
+  if (rz.size() % 2 == 1) return rz[mid];
+  return 0.5 * (rz[mid] + *std::max_element(rz.begin(), rz.begin() + mid));
 }
 
 }  // namespace facetrack

@@ -96,4 +96,22 @@ struct IdentityFit {
 bool FitIdentity(const CandideModel& model, const std::vector<LandmarkView>& views, const Eigen::VectorXd& base_shape,
                  const LandmarkFitOptions& options, IdentityFit* fit, std::string* error);
 
+// Each view's pose fitted to its landmarks as FitModelToLandmarks() fits a
+// placement (the same units, prior and loss of `options`), from the view's
+// own pose with its tilt (rx, ry) held: the views' in-plane poses (rz, s,
+// tx, ty) by the placement's own measure, to compare with the tracked ones
+// (MedianRollCorrection). The views' animation is not read. One fit per
+// view, in their order. False with a message for bad options, no view or a
+// view without 68 landmarks.
+bool FitViewPoses(const CandideModel& model, const std::vector<LandmarkView>& views, const LandmarkFitOptions& options,
+                  std::vector<LandmarkFit>* fits, std::string* error);
+
+// How far a placement's roll is off, from views tracked after it: the
+// median over the views of their landmarks' roll (`fitted`, FitViewPoses)
+// less their tracked one (`tracked`), radians. The template tracker keeps
+// the placement's error in every frame it tracks, while the landmark
+// predictor's error changes from frame to frame (docs/placement.md). As
+// many of each, at least one.
+double MedianRollCorrection(const std::vector<Pose>& tracked, const std::vector<Pose>& fitted);
+
 }  // namespace facetrack

@@ -65,9 +65,9 @@ FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
 
 }  // namespace
 
-bool IdentityOptions::Check(std::string* error) const {
-  return OptionCheck("identity", error)
-             .That(views == 0 || views >= 2, "views must be 0 (never) or >= 2, got " + std::to_string(views))
+bool PlacementViewsOptions::Check(std::string* error) const {
+  return OptionCheck("placement", error)
+             .That(views == 0 || views >= 2, "views must be 0 (none) or >= 2, got " + std::to_string(views))
              .AtLeast("every", every, 1)
              .Above("max_turn_deg", max_turn_deg, 0.0)
              .InRange("min_confidence", min_confidence, 0.0, 1.0)
@@ -76,7 +76,7 @@ bool IdentityOptions::Check(std::string* error) const {
          fit.Check(error);
 }
 
-LandmarkFitOptions IdentityOptions::DefaultFit() {
+LandmarkFitOptions PlacementViewsOptions::DefaultFit() {
   LandmarkFitOptions fit;
   fit.shape_units.erase(std::remove(fit.shape_units.begin(), fit.shape_units.end(), "mouth_vertical_position"),
                         fit.shape_units.end());
@@ -89,7 +89,7 @@ LandmarkFitOptions IdentityOptions::DefaultFit() {
 
 bool PipelineOptions::Check(std::string* error) const {
   return init.Check(error) && flow.Check(error) && templ.Check(error) && mouth.Check(error) && eyebrows.Check(error) &&
-         camera.Check(error) && focal.Check(error) && identity.Check(error) &&
+         camera.Check(error) && focal.Check(error) && views.Check(error) &&
          OptionCheck("", error)
              .That(use_optical_flow || use_template, "at least one of the optical flow and the template stage must run")
              .AtLeast("reproject_motion_px", reproject_motion_px, 0.0)
@@ -363,9 +363,9 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   result->pose = pose_;
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
-  const bool identity = options_.identity.views > 0 && initializer_.uses_landmarks();
-  if (tracking_ && (identity || estimating_focal_)) KeepPlacementFrame();
-  StartIdentity(result);
+  const bool views = options_.views.views > 0 && !placement_landmarks_.empty();
+  if (tracking_ && (views || estimating_focal_)) KeepPlacementFrame();
+  StartViews(result);
   return tracking_;
 }
 
@@ -389,14 +389,14 @@ void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
   }
 }
 
-void Pipeline::StartIdentity(FrameResult* result) {
-  identity_views_.clear();
-  identity_open_ = false;
-  if (!tracking_ || options_.identity.views == 0 || !initializer_.uses_landmarks()) return;
+void Pipeline::StartViews(FrameResult* result) {
+  views_.clear();
+  views_open_ = false;
+  if (!tracking_ || options_.views.views == 0 || placement_landmarks_.empty()) return;
   const auto t0 = Clock::now();
-  identity_open_ = AddIdentityView();
-  frames_to_identity_view_ = options_.identity.every;
-  result->timings.identity_ms += MsSince(t0);
+  views_open_ = AddView();
+  frames_to_view_ = options_.views.every;
+  result->timings.views_ms += MsSince(t0);
 }
 
 void Pipeline::KeepPlacementFrame() {
@@ -421,50 +421,96 @@ void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult*
   result->pose = pose_;
 }
 
-bool Pipeline::AddIdentityView() {
+bool Pipeline::AddView() {
   const std::vector<Eigen::Vector2d> mesh =
       ProjectIbug68(shape_, model_->triangles, PoseCamera<double>(pose_.data(), camera_));
   ConvertRegion(SmoothRegion(last_face_));  // Where the predictor reads.
   std::vector<Eigen::Vector2d> seen = initializer_.PredictNear(work_gray_, mesh);
   if (seen.size() != 68) return false;
-  identity_views_.push_back({std::move(seen), pose_, animation_params_});
+  views_.push_back({std::move(seen), pose_, animation_params_});
   return true;
 }
 
-void Pipeline::TakeIdentityView(FrameResult* result) {
-  const IdentityOptions& o = options_.identity;
-  if (--frames_to_identity_view_ > 0) return;
+void Pipeline::TakeView(FrameResult* result) {
+  const PlacementViewsOptions& o = options_.views;
+  if (--frames_to_view_ > 0) return;
   // A frame that does not qualify: the next one is tried.
   const double max_turn = o.max_turn_deg * kRadiansPerDegree;
   if (std::abs(pose_.rx()) > max_turn || std::abs(pose_.ry()) > max_turn || result->confidence < o.min_confidence) {
     return;
   }
   const auto t0 = Clock::now();
-  frames_to_identity_view_ = o.every;
-  if (AddIdentityView() && static_cast<int>(identity_views_.size()) >= o.views) AdoptIdentity(result);
-  result->timings.identity_ms += MsSince(t0);
+  frames_to_view_ = o.every;
+  if (AddView() && static_cast<int>(views_.size()) >= o.views) AdoptViews(result);
+  result->timings.views_ms += MsSince(t0);
 }
 
-void Pipeline::AdoptIdentity(FrameResult* result) {
-  identity_open_ = false;
-  LandmarkFitOptions options = options_.identity.fit;
+bool Pipeline::ViewPoses(std::vector<Pose>* tracked, std::vector<Pose>* fitted) const {
+  LandmarkFitOptions options = options_.init.landmark_fit;
+  options.camera = camera_;
+  std::vector<LandmarkFit> fits;
+  std::string error;
+  if (!FitViewPoses(*model_, views_, options, &fits, &error)) {
+    LOG(WARNING) << "frame " << frame_ << ": " << error << "; the placement stays as it was";
+    return false;
+  }
+  // A view whose points a placement would refuse is left out.
+  for (size_t v = 0; v < views_.size(); ++v) {
+    const double eye_distance = std::max(LandmarkEyeDistance(views_[v].landmarks), 1.0);
+    if (fits[v].rms_px / eye_distance > options_.init.max_landmark_rms) continue;
+    tracked->push_back(views_[v].pose);
+    fitted->push_back(fits[v].pose);
+  }
+  if (2 * fitted->size() >= views_.size()) return true;
+  VLOG(1) << "frame " << frame_ << ": " << fitted->size() << " of " << views_.size()
+          << " views fit as a placement would; the placement stays as it was";
+  return false;
+}
+
+bool Pipeline::ViewIdentity(Eigen::VectorXd* shape, Pose* placed, std::vector<Pose>* tracked,
+                            std::vector<Pose>* fitted) const {
+  LandmarkFitOptions options = options_.views.fit;
   options.camera = camera_;
   IdentityFit fit;
   std::string error;
-  if (!FitIdentity(*model_, identity_views_, shape_params_, options, &fit, &error)) {
+  if (!FitIdentity(*model_, views_, shape_params_, options, &fit, &error)) {
     LOG(WARNING) << "frame " << frame_ << ": " << error << "; the identity stays as placed";
-    return;
+    return false;
   }
   double eye_distance = 0.0;
-  for (const LandmarkView& view : identity_views_) eye_distance += LandmarkEyeDistance(view.landmarks);
-  eye_distance /= identity_views_.size();
-  if (fit.rms_px > options_.identity.max_landmark_rms * std::max(eye_distance, 1.0)) return;
-  // The placement made again with the identity, at the pose the fit gives
-  // its frame; this frame at the fit's pose where the new template does not
-  // refine it. The expression tracked since stays.
-  shape_params_ = fit.shape;
-  PlaceAgain(fit.poses.front(), fit.poses.back(), result);
-  result->identity_adopted = true;
+  for (const LandmarkView& view : views_) eye_distance += LandmarkEyeDistance(view.landmarks);
+  eye_distance = std::max(eye_distance / views_.size(), 1.0);
+  if (fit.rms_px > options_.views.max_landmark_rms * eye_distance) {
+    VLOG(1) << "frame " << frame_ << ": the identity leaves the views' points " << fit.rms_px / eye_distance
+            << " eye distances off (RMS); the identity stays as placed";
+    return false;
+  }
+  *shape = fit.shape;
+  *placed = fit.poses.front();  // Its scale and position for the new shape.
+  for (const LandmarkView& view : views_) tracked->push_back(view.pose);
+  *fitted = fit.poses;
+  return true;
+}
+
+void Pipeline::AdoptViews(FrameResult* result) {
+  views_open_ = false;
+  Eigen::VectorXd shape = shape_params_;
+  Pose placed = views_.front().pose;
+  std::vector<Pose> tracked, fitted;
+  if (!(options_.views.fit_shape ? ViewIdentity(&shape, &placed, &tracked, &fitted) : ViewPoses(&tracked, &fitted))) {
+    return;
+  }
+  // The placement made again on its frame with the roll the views give
+  // it; this frame's pose refined from the tracked one turned the same
+  // way. The expression tracked since stays.
+  const double roll = MedianRollCorrection(tracked, fitted);
+  VLOG(1) << "frame " << frame_ << ": the placement's roll corrected by " << roll / kRadiansPerDegree << " deg from "
+          << fitted.size() << " views";
+  placed.params[Pose::kRz] = views_.front().pose.rz() + roll;
+  pose_.params[Pose::kRz] += roll;
+  shape_params_ = shape;
+  PlaceAgain(placed, pose_, result);
+  result->views_adopted = true;
 }
 
 void Pipeline::UpdateFocalEstimate(FrameResult* result) {
@@ -777,8 +823,8 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   Report(refined, gain, result);
   // 4. The feature trackers (section 4.3), on the frames the head is tracked in.
   if (refined.acceptable && (options_.use_mouth || options_.use_eyebrows)) TrackFeatures(smooth_, previous, result);
-  // 5. A view of the face for its identity, and with the last, the identity.
-  if (identity_open_ && refined.acceptable) TakeIdentityView(result);
+  // 5. A view of the face for the placement, and with the last, its correction.
+  if (views_open_ && refined.acceptable) TakeView(result);
   // 6. The landmarks' drift check.
   if (initializer_.uses_landmarks() && options_.drift_check_every > 0) CheckDrift(result);
 }

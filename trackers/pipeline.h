@@ -24,24 +24,31 @@
 
 namespace facetrack {
 
-// The identity from several frames (docs/placement.md): the shape units
-// fitted to the landmark predictor's points in views of the tracked face,
-// then held until the next placement. Needs the landmark predictor
-// (FaceInitializerOptions::use_landmarks).
-struct IdentityOptions {
-  // Views of one placement the identity is fitted to: the placement's frame
-  // and the tracked frames after it that qualify. 0 (the default): never,
-  // the mean identity with eq. 18's mouth unit, as the eyes' placement has.
-  // On real faces the views bring the mesh's 68 points nearer the
-  // predictor's in later frames; on the synthetic set they cost pose
-  // accuracy (docs/placement.md). 0 or >= 2.
-  int views = 0;
-  int every = 5;                // Tracked frames at least between two views. >= 1.
+// The placement refined from several frames (docs/placement.md): the
+// landmark predictor's points in views of the tracked face after a landmark
+// placement, each view's pose fitted to them as the placement was, and the
+// placement's roll corrected by the median of the views' against their
+// tracked one (MedianRollCorrection); with fit_shape, the face's own shape
+// units fitted to the views too, then held until the next placement. Needs the landmark predictor
+// (FaceInitializerOptions::use_landmarks); a given start (StartAt) takes no
+// views.
+struct PlacementViewsOptions {
+  // Views of one placement: the placement's frame and the tracked frames
+  // after it that qualify. 0: none, the placement as it was. 0 or >= 2.
+  int views = 10;
+  int every = 3;                // Tracked frames at least between two views. >= 1.
   double max_turn_deg = 20.0;   // A view's yaw and pitch at most this, where the predictor's points are good. > 0.
   double min_confidence = 0.8;  // A view's confidence (FrameResult) at least this. In [0, 1].
-  // A fit leaving the points further than this share of their eye distance
-  // (RMS over the views) is not adopted. > 0.
+  // With fit_shape: an identity leaving the points further than this share
+  // of their eye distance (RMS over the views) is not adopted. Without, a
+  // view is left out where a placement would refuse its points
+  // (FaceInitializerOptions::max_landmark_rms). > 0.
   double max_landmark_rms = 0.12;
+  // The shape units fitted to the views too, shared by all (FitIdentity),
+  // instead of the placement's. On real faces the mesh's 68 points come
+  // nearer the predictor's in later frames; on the synthetic set, whose
+  // heads have CANDIDE's mean shape, it costs pose accuracy (docs/placement.md).
+  bool fit_shape = false;
   LandmarkFitOptions fit = DefaultFit();
   bool Check(std::string* error) const;
   // Every shape unit but eq. 18's mouth unit, which the lip line gives;
@@ -122,7 +129,7 @@ struct PipelineOptions {
   double drift_check_confidence = 0.8;    // In [0, 1].
   double max_drift_eye_distances = 0.15;  // > 0.
   int drift_checks = 2;                   // >= 1.
-  IdentityOptions identity;
+  PlacementViewsOptions views;
   bool Check(std::string* error) const;
 };
 
@@ -155,17 +162,18 @@ struct FrameResult {
   bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
   Pose drifted_pose;            // With replaced: the tracked pose the check found off,
   Eigen::Matrix3Xd drifted_shape;  // and the model's shape then (model units).
-  // This frame's landmarks completed the identity's views (IdentityOptions),
-  // and the identity fitted to them was adopted: the models made anew from
-  // the placement's frame, the pose fitted again.
-  bool identity_adopted = false;
+  // This frame's landmarks completed the placement's views
+  // (PlacementViewsOptions), and the correction (and identity) fitted to
+  // them was adopted: the models made anew from the placement's frame, the
+  // pose refined again.
+  bool views_adopted = false;
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
     double convert_ms = 0, detect_ms = 0, flow_lk_ms = 0, flow_fit_ms = 0, template_ms = 0, mouth_ms = 0,
            eyebrows_ms = 0, total_ms = 0;
     double drift_ms = 0;     // The drift check, and a re-placement it made.
-    double identity_ms = 0;  // The identity's view (a prediction) and its fit.
+    double views_ms = 0;     // The placement's views (a prediction each) and their fit.
   } timings;
 };
 
@@ -294,21 +302,28 @@ class Pipeline {
   void MakeModels(const cv::Mat& smooth, const Pose& pose);
   // The drift check of a tracked frame (PipelineOptions::drift_check_every).
   void CheckDrift(FrameResult* result);
-  // The placement's frame kept (grey and smoothed) where the identity or
-  // the focal estimate will make the models again from it.
+  // The placement's frame kept (grey and smoothed) where its views or the
+  // focal estimate will make the models again from it.
   void KeepPlacementFrame();
   // The placement made again at `placed` from its frame, through camera_:
   // eq. 18's lip line located again, the models cut again; then this
   // frame's pose refined by the new template (`fallback` where that is not
   // acceptable) and the flow's points put back on the model.
   void PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result);
-  // The identity's steps (IdentityOptions): the placement's view taken; a
-  // tracked frame's view taken when it qualifies; with the last view, the
-  // fit, and the models made again with it.
-  void StartIdentity(FrameResult* result);
-  void TakeIdentityView(FrameResult* result);
-  bool AddIdentityView();  // This frame's predicted points at pose_; false where the predictor found none.
-  void AdoptIdentity(FrameResult* result);
+  // The placement's views (PlacementViewsOptions): the placement's view
+  // taken; a tracked frame's view taken when it qualifies; with the last
+  // view, the fit, and the models made again at the corrected placement.
+  void StartViews(FrameResult* result);
+  void TakeView(FrameResult* result);
+  bool AddView();  // This frame's predicted points at pose_; false where the predictor found none.
+  void AdoptViews(FrameResult* result);
+  // The views' tracked poses and their landmarks' (fitted) poses: each
+  // fitted as a placement, those a placement would refuse left out (false
+  // when more than half are); or, with fit_shape, the identity's fit to all
+  // of them (false where it leaves them too far off), with the shape and
+  // the placement's frame's pose it gives.
+  bool ViewPoses(std::vector<Pose>* tracked, std::vector<Pose>* fitted) const;
+  bool ViewIdentity(Eigen::VectorXd* shape, Pose* placed, std::vector<Pose>* tracked, std::vector<Pose>* fitted) const;
   // Takes this tracked frame as a key frame of the focal estimate when it
   // has turned far enough, estimates again and, when trusted, uses it (the
   // models made again through the new camera) and estimates no more.
@@ -347,7 +362,7 @@ class Pipeline {
   cv::Rect converted_;       // What of gray_ holds this frame (working pixels).
   cv::Mat input_gray_, detection_gray_;  // The frame in grey, and reduced for the detector.
   bool estimating_focal_ = false;  // camera_'s focal length is estimated from the video (not given).
-  std::vector<FocalKeyFrame> focal_key_frames_;  // Since the last placement (or identity).
+  std::vector<FocalKeyFrame> focal_key_frames_;  // Since the models were last cut.
   FocalEstimate focal_estimate_;
   Eigen::VectorXd shape_params_;
   Eigen::VectorXd animation_params_;
@@ -379,12 +394,12 @@ class Pipeline {
   int failed_detections_ = 0;       // Detector frames without a face since the last placement (the search schedule).
   int frames_to_drift_check_ = 0;   // Tracked frames until the next drift check.
   int drift_strikes_ = 0;           // Drift checks in a row that found the mesh off the landmarks.
-  // The identity's views since the placement, taken while identity_open_;
-  // the placement's frame (grey and smoothed, working pixels) to make the
+  // The placement's views since it, taken while views_open_; the
+  // placement's frame (grey and smoothed, working pixels) to make the
   // models again from.
-  std::vector<LandmarkView> identity_views_;
-  bool identity_open_ = false;
-  int frames_to_identity_view_ = 0;
+  std::vector<LandmarkView> views_;
+  bool views_open_ = false;
+  int frames_to_view_ = 0;
   cv::Mat placement_gray_, placement_smooth_;
   Pose placement_pose_;  // Where the models were last cut at, in that frame.
   // The placement's 68 landmarks in that frame (working pixels; none from

@@ -293,3 +293,60 @@ TEST_CASE("FitIdentity refuses no views, a view without 68 points and a wrong sh
   CHECK_FALSE(facetrack::FitIdentity(m, views, Eigen::VectorXd::Zero(3), facetrack::LandmarkFitOptions(), &fit, &error));
   CHECK(error.find("base shape has 3 entries") != std::string::npos);
 }
+
+TEST_CASE("The views' median roll corrects a placement that one view alone would not", "[trackers][landmarks]") {
+  const facetrack::CandideModel& m = Candide();
+  const facetrack::Camera camera = SetCamera();
+  const Eigen::Matrix3Xd shape =
+      m.Deform(Eigen::VectorXd::Zero(m.shape_units.size()), Eigen::VectorXd::Zero(m.animation_units.size()));
+  // Eight views of a head turning and rolling. The tracker carries the
+  // placement's roll error (-3 degrees) into each; the predictor's points
+  // are rolled by an error of their own in each frame, one of them by 8.
+  const double placement_error = -3.0 * 0.0174533;
+  const double predictor_roll_deg[] = {2.0, -1.5, 1.0, -2.0, 0.5, 1.5, -1.0, 8.0};
+  std::vector<facetrack::LandmarkView> views;
+  std::vector<facetrack::Pose> tracked;
+  for (int v = 0; v < 8; ++v) {
+    const facetrack::Pose truth(0.03 * (v % 3), 0.04 * v - 0.12, 0.02 * v, 130.0 + v, 320.0 + 3 * v, 240.0 - 2 * v);
+    facetrack::Pose seen = truth;
+    seen.params[facetrack::Pose::kRz] += predictor_roll_deg[v] * 0.0174533;
+    facetrack::Pose carried = truth;
+    carried.params[facetrack::Pose::kRz] += placement_error;
+    views.push_back(
+        {NoisyLandmarks(shape, seen, camera, 21 + v), carried, Eigen::VectorXd::Zero(m.animation_units.size())});
+    tracked.push_back(carried);
+  }
+  facetrack::LandmarkFitOptions options = facetrack::LandmarkFitOptions();
+  options.shape_units = {"mouth_vertical_position"};  // As the placement fits.
+  options.animation_units.clear();
+  options.robust_loss_px = 4.0;
+  options.camera = camera;
+  std::vector<facetrack::LandmarkFit> fits;
+  std::string error;
+  REQUIRE(facetrack::FitViewPoses(m, views, options, &fits, &error));
+  REQUIRE(fits.size() == views.size());
+  std::vector<facetrack::Pose> fitted;
+  for (size_t v = 0; v < fits.size(); ++v) {
+    INFO("view " << v);
+    // The tilt held at the tracked one; the roll the predictor's.
+    CHECK(fits[v].pose.rx() == views[v].pose.rx());
+    CHECK(fits[v].pose.ry() == views[v].pose.ry());
+    CHECK(std::abs(fits[v].pose.rz() - views[v].pose.rz() + placement_error) / 0.0174533 -
+              std::abs(predictor_roll_deg[v]) <
+          0.5);
+    fitted.push_back(fits[v].pose);
+  }
+  // The median of the eight: 0.75 degrees of the predictor's own left, where
+  // the placement's frame alone (view 0) would leave 2 and the worst view 8.
+  const double correction = facetrack::MedianRollCorrection(tracked, fitted);
+  INFO("correction " << correction / 0.0174533 << " deg");
+  CHECK(std::abs(correction + placement_error) / 0.0174533 < 1.2);
+  CHECK(std::abs(fitted[0].rz() - tracked[0].rz() + placement_error) / 0.0174533 > 1.5);
+
+  CHECK_FALSE(facetrack::FitViewPoses(m, {}, options, &fits, &error));
+  CHECK(error.find("no views") != std::string::npos);
+  views[1].landmarks.resize(20);
+  CHECK_FALSE(facetrack::FitViewPoses(m, views, options, &fits, &error));
+  CHECK(error.find("view 1") != std::string::npos);
+  CHECK(error.find("got 20") != std::string::npos);
+}

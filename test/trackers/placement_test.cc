@@ -231,8 +231,9 @@ TEST_CASE("The identity fitted over views brings the mesh nearer the landmarks o
   };
   auto run = [&](int views, int* adopted_at) {
     facetrack::PipelineOptions options;
-    options.identity.views = views;
-    options.identity.every = 3;
+    options.views.views = views;
+    options.views.every = 3;
+    options.views.fit_shape = views > 0;
     options.drift_check_every = 1;
     options.max_drift_eye_distances = 1e9;
     facetrack::Pipeline pipeline(Candide(), options);
@@ -243,7 +244,7 @@ TEST_CASE("The identity fitted over views brings the mesh nearer the landmarks o
     for (int f = 0; f < 40; ++f) {
       const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), kPinhole));
       REQUIRE(r.has_pose());
-      if (r.identity_adopted && *adopted_at < 0) *adopted_at = r.frame;
+      if (r.views_adopted && *adopted_at < 0) *adopted_at = r.frame;
       if (f >= 20 && r.drift_checked) {
         later += r.drift;
         ++checked;
@@ -261,4 +262,41 @@ TEST_CASE("The identity fitted over views brings the mesh nearer the landmarks o
   // The placement's view, then one every 3 tracked frames: frames 4, 7, 10.
   CHECK(adopted_at == 10);
   CHECK(with_identity < 0.85 * mean_identity);  // 0.049 against 0.061.
+}
+
+TEST_CASE("A landmark placement is refined from its views; a given start takes none", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // No views without the predictor.
+  // The head rolls and turns a little, so that the views differ.
+  auto pose_at = [](int f) {
+    return Pose(4 * kDegree * std::sin(0.3 * f), 10 * kDegree * std::sin(0.17 * f), 6 * kDegree * std::sin(0.23 * f),
+                130.0, 320.0, 240.0);
+  };
+  facetrack::PipelineOptions options;
+  options.views.views = 4;
+  options.views.every = 3;
+  auto run = [&](bool given_start, int* adopted_at, double* max_roll_error_after) {
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    if (given_start) pipeline.StartAt(pose_at(0));
+    for (int f = 0; f < 30; ++f) {
+      const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), kPinhole));
+      REQUIRE(r.has_pose());
+      if (r.views_adopted) *adopted_at = r.frame;
+      if (*adopted_at > 0) {
+        *max_roll_error_after = std::max(*max_roll_error_after, std::abs(r.pose.rz() - pose_at(f).rz()) / kDegree);
+      }
+    }
+  };
+  int adopted_at = -1, given = -1;
+  double roll_error = 0.0, unused = 0.0;
+  run(false, &adopted_at, &roll_error);
+  run(true, &given, &unused);
+  INFO("adopted in frame " << adopted_at << "; largest roll error after " << roll_error << " deg");
+  // The placement's view, then one every 3 tracked frames: frames 4, 7, 10.
+  CHECK(adopted_at == 10);
+  // The predictor reads this render's roll 1.2 to 1.4 degrees low in every
+  // frame: the views move the placement by their spread, not further.
+  CHECK(roll_error < 2.0);
+  CHECK(given == -1);
 }

@@ -114,11 +114,14 @@ DEFINE_int32(drift_check_every, 0,
 DEFINE_double(drift_threshold, 0.15,
               "A drift check finds the mesh off when its 68 points are this far from the landmarks on average, in "
               "eye distances.");
-DEFINE_int32(identity_views, 0,
-             "With --init=landmarks: fit the face's shape units to the landmarks of this many views of it (the "
-             "placement's frame and near-frontal tracked frames after it), then hold them; 5 fits real faces' "
-             "68 points better, for --landmarks (0: the mean identity; docs/placement.md).");
-DEFINE_int32(identity_every, 5, "Tracked frames at least between two views of --identity_views.");
+DEFINE_int32(placement_views, 10,
+             "With --init=landmarks: correct each placement's roll, scale and position by the median of what the "
+             "landmarks of this many views say of it (the placement's frame and near-frontal tracked frames after "
+             "it), then track on from the corrected placement (0: the placement as it is; docs/placement.md).");
+DEFINE_int32(placement_every, 3, "Tracked frames at least between two views of --placement_views.");
+DEFINE_bool(identity, false,
+            "With --placement_views: also fit the face's shape units to the views, then hold them: the mesh's 68 "
+            "points nearer a real face's, for --landmarks (false: the placement's; docs/placement.md).");
 DEFINE_int32(min_face_px, 48, "Smallest face the detector looks for, pixels.");
 DEFINE_int32(redetect_full_search_every, 15,
              "After a head loss, search the whole frame at every face size on every N-th failed try and the one after "
@@ -326,8 +329,9 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.confirm_score = FLAGS_confirm_score;
   options->drift_check_every = FLAGS_drift_check_every;
   options->max_drift_eye_distances = FLAGS_drift_threshold;
-  options->identity.views = FLAGS_identity_views;
-  options->identity.every = FLAGS_identity_every;
+  options->views.views = FLAGS_placement_views;
+  options->views.every = FLAGS_placement_every;
+  options->views.fit_shape = FLAGS_identity;
   options->init.min_face_px = FLAGS_min_face_px;
   options->init.redetect_full_search_every = FLAGS_redetect_full_search_every;
   options->init.redetect_split_face_px = FLAGS_redetect_split_face_px;

@@ -28,7 +28,7 @@ const std::vector<std::pair<std::string, std::string>>& StageTimings::Rows() {
       {"mouth", "mouth"},
       {"eyebrows (both)", "eyebrows"},
       {"drift checks (the frames with one)", "drift"},
-      {"identity views and fit (the tracked frames with one)", "identity"},
+      {"placement views and their fit (the tracked frames with one)", "views"},
       {"total tracking, without decoding", "total"},
       {"first detection: frames until the face is first placed", "first_detect"},
       {"re-detection frames: the detector after a loss", "detect_frames"},
@@ -54,7 +54,7 @@ void StageTimings::Add(const FrameResult& r) {
   mouth_.push_back(r.timings.mouth_ms);
   eyebrows_.push_back(r.timings.eyebrows_ms);
   if (r.drift_checked) drift_.push_back(r.timings.drift_ms);
-  if (r.timings.identity_ms > 0.0) identity_.push_back(r.timings.identity_ms);
+  if (r.timings.views_ms > 0.0) views_.push_back(r.timings.views_ms);
   total_.push_back(r.timings.total_ms);
 }
 
@@ -67,7 +67,7 @@ const std::vector<double>& StageTimings::Series(const std::string& key) const {
   if (key == "mouth") return mouth_;
   if (key == "eyebrows") return eyebrows_;
   if (key == "drift") return drift_;
-  if (key == "identity") return identity_;
+  if (key == "views") return views_;
   if (key == "total") return total_;
   if (key == "detector") return detector_;
   if (key == "first_detect") return first_detect_;

@@ -39,8 +39,8 @@ class StageTimings {
 
  private:
   const std::vector<double>& Series(const std::string& key) const;
-  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, drift_, identity_, total_, detect_, detector_,
-      decode_, first_detect_;
+  std::vector<double> convert_, flow_lk_, flow_fit_, templ_, mouth_, eyebrows_, drift_, views_, total_, detect_,
+      detector_, decode_, first_detect_;
   bool placed_ = false;  // The face was placed once: later detector frames are re-detections.
 };
 

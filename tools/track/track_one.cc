@@ -168,7 +168,7 @@ void Count(const FrameResult& r, TrackReport* report) {
   report->detections += r.status == FrameStatus::kPlaced;
   report->drift_checks += r.drift_checked;
   report->replacements += r.replaced;
-  report->identities += r.identity_adopted;
+  report->placements_refined += r.views_adopted;
   if (r.status == FrameStatus::kPlaced) report->template_points = r.template_points;
 }
 
@@ -500,11 +500,11 @@ std::string SummaryLine(const TrackRequest& request, const TrackReport& report) 
   char counts[384];
   std::snprintf(counts, sizeof(counts),
                 ": %d frames, tracked %d (%.1f%%), %d head losses, %d detections (template of %d points), %d "
-                "identities fitted, %d drift checks, %d re-placements; tracking "
+                "placements refined from views, %d drift checks, %d re-placements; tracking "
                 "%.2f ms/frame mean, %.2f median; decoding %.2f ms/frame; camera ",
                 report.frames, report.tracked, 100.0 * report.tracked / std::max(1, report.frames), report.head_losses,
-                report.detections, report.template_points, report.identities, report.drift_checks, report.replacements,
-                report.tracking_ms / std::max(1, report.frames), report.median_ms,
+                report.detections, report.template_points, report.placements_refined, report.drift_checks,
+                report.replacements, report.tracking_ms / std::max(1, report.frames), report.median_ms,
                 report.decode_ms / std::max(1, report.frames));
   return request.input.Name() + counts + report.camera + "; wrote " + request.out_csv +
          (request.overlay.empty() ? "" : ", " + request.overlay);

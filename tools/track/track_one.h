@@ -53,7 +53,7 @@ struct TrackReport {
   std::string message;  // Why, when status != kInputOk.
   int frames = 0, tracked = 0, head_losses = 0, detections = 0, template_points = 0;
   int drift_checks = 0, replacements = 0;  // The landmarks' drift checks, and the re-placements they made.
-  int identities = 0;                      // Identities fitted over several views and adopted (IdentityOptions).
+  int placements_refined = 0;              // Placements corrected from their views (PlacementViewsOptions).
   bool csv_written = false;  // out_csv holds the frames read (also for a truncated video or no face).
   double tracking_ms = 0.0, decode_ms = 0.0;  // Summed over the frames.
   double median_ms = 0.0;                     // Tracking, per frame.
