@@ -110,6 +110,13 @@ bool MouthTrackerOptions::Check(std::string* error) const {
       .AtLeast("hold_ratio", hold_ratio, 0.0)
       .AtLeast("hold_floor", hold_floor, 0.0)
       .InRange("hold_history", hold_history, 1, 100000)
+      .AtLeast("cover_ratio", cover_ratio, 0.0)
+      .AtLeast("cover_floor", cover_floor, 0.0)
+      .AtLeast("surround_margin", surround_margin, 0.0)
+      .Above("cover_error_floor", cover_error_floor, 0.0)
+      .InRange("cover_history", cover_history, 1, 100000)
+      .InRange("cover_lookback", cover_lookback, 1, 1000)
+      .InRange("cover_warmup", cover_warmup, 1, cover_history)
       .InRange("shutter", shutter, 0.0, 1.0)
       .That(corner_template_px / 2.0 <= margin && corner_template_px / 2.0 <= height_px / 2.0 - harris_window_px,
             "corner_template_px " + std::to_string(corner_template_px) + " does not fit the corners of a " +
@@ -431,6 +438,34 @@ void MouthMatchHistory::Add(const double similarity[MouthModel::kNumParts], cons
     std::nth_element(sorted_.begin(), sorted_.begin() + sorted_.size() / 2, sorted_.end());
     hold_above_[part] = std::max(options.hold_floor, options.hold_ratio * sorted_[sorted_.size() / 2]);
   }
+}
+
+std::vector<int> MouthSurround(const MouthModel& mouth, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                               const std::vector<Eigen::Vector3i>& triangles, const std::vector<bool>& moved,
+                               double margin) {
+  const Eigen::Vector2d a = mouth.region.ToModel(Eigen::Vector2d::Zero());
+  const Eigen::Vector2d b = mouth.region.ToModel(Eigen::Vector2d(mouth.region.cols(), mouth.region.rows()));
+  const Eigen::Vector2d size = (a - b).cwiseAbs();
+  const Eigen::Vector2d lo = a.cwiseMin(b) - margin * size, hi = a.cwiseMax(b) + margin * size;
+  std::vector<int> surround;
+  for (int i = 0; i < head.size(); ++i) {
+    const Eigen::Vector3i& t = triangles[head.points[i].triangle];
+    if (moved[t[0]] || moved[t[1]] || moved[t[2]]) continue;
+    const Eigen::Vector2d xy = head.points[i].On(shape, triangles).head<2>();
+    if ((xy.array() >= lo.array()).all() && (xy.array() <= hi.array()).all()) surround.push_back(i);
+  }
+  return surround;
+}
+
+void MouthMatchHistory::AddCover(double cover, const MouthTrackerOptions& options) {
+  recent_cover_.push_back(cover);
+  while (static_cast<int>(recent_cover_.size()) > options.cover_history) recent_cover_.pop_front();
+  // Not before a second of frames: the template, just cut, matches the
+  // frames after it better than the footage will.
+  if (options.cover_ratio <= 0.0 || static_cast<int>(recent_cover_.size()) < options.cover_warmup) return;
+  sorted_.assign(recent_cover_.begin(), recent_cover_.end());
+  std::nth_element(sorted_.begin(), sorted_.begin() + sorted_.size() / 2, sorted_.end());
+  cover_above_ = options.cover_ratio * sorted_[sorted_.size() / 2];
 }
 
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,

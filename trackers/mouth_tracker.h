@@ -9,9 +9,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include <facetrack/core/candide_model.h>
 #include <facetrack/core/camera.h>
+#include <facetrack/core/candide_model.h>
 #include <facetrack/core/pose.h>
+#include <facetrack/trackers/head_template.h>
 #include <facetrack/trackers/rectified_image.h>
 
 namespace facetrack {
@@ -54,6 +55,25 @@ struct MouthTrackerOptions {
   double hold_ratio = 6.0;
   double hold_floor = 0.3;
   int hold_history = 50;
+  // The mouth taken for covered, all four units held (not in the thesis):
+  // when eq. 26 over the head template's points about the mouth
+  // (MouthSurround, surround_margin), over eq. 26 of the frame (at least
+  // cover_error_floor), exceeds cover_floor and cover_ratio times its median
+  // over the last cover_history frames (MouthMatchHistory). An occluder that
+  // comes from the side covers those points before the lips. cover_ratio 0:
+  // never. Where the cover starts, the units go back to where they were
+  // cover_lookback frames before: an occluder can reach the lips a frame or
+  // two before the ratio rises far enough. No cover is judged in the first
+  // cover_warmup frames of the history. cover_ratio, cover_floor,
+  // surround_margin >= 0; cover_error_floor > 0; cover_history >= 1;
+  // cover_lookback >= 1; cover_warmup in [1, cover_history].
+  double cover_ratio = 10.0;
+  double cover_floor = 0.5;
+  double surround_margin = 0.5;
+  double cover_error_floor = 0.02;
+  int cover_history = 150;
+  int cover_lookback = 2;
+  int cover_warmup = 25;
   // The exposure, as a share of the frame interval (not in the thesis). A
   // moving head smears the frame along the mouth's motion, over this share
   // of the way it moves from one frame to the next; the templates, cut in
@@ -114,13 +134,30 @@ class MouthMatchHistory {
   double HoldAbove(int part) const { return hold_above_[part]; }
   // A frame's final matches; the thresholds for the next frame follow.
   void Add(const double similarity[MouthModel::kNumParts], const MouthTrackerOptions& options);
+  // The same for the mouth's cover (MouthTrackerOptions::cover_ratio): the
+  // ratio above which the next frame's mouth is covered.
+  double CoverAbove() const { return cover_above_; }
+  void AddCover(double cover, const MouthTrackerOptions& options);
 
  private:
   static constexpr double kNever = std::numeric_limits<double>::infinity();
   std::deque<double> recent_[MouthModel::kNumParts];
   double hold_above_[MouthModel::kNumParts] = {kNever, kNever, kNever, kNever};
+  std::deque<double> recent_cover_;
+  double cover_above_ = kNever;
   std::vector<double> sorted_;  // Reused for the medians.
 };
+
+// The head template's points about the mouth (not in the thesis): inside
+// the mouth's rectified region widened by `margin` times its width and
+// height on each side, in the frontal view of `shape`, on triangles that no
+// vertex flagged in `moved` (one flag per vertex: those the mouth's units
+// move) belongs to. Cheeks, chin and the skin under the nose: an expression
+// leaves them matching the template, an occluder over the mouth covers
+// them, and one that comes from the side covers them before the lips.
+std::vector<int> MouthSurround(const MouthModel& mouth, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                               const std::vector<Eigen::Vector3i>& triangles, const std::vector<bool>& moved,
+                               double margin);
 
 // The mouth's motion blur in a frame (not in the thesis): the line, in
 // rectified pixels, that the mouth's centre sweeps while the shutter is

@@ -132,6 +132,7 @@ Pipeline::Pipeline(std::shared_ptr<const CandideModel> shared_model, const Pipel
   }
   deformable_.assign(model.NumVertices(), false);
   expressive_.assign(model.NumVertices(), false);
+  mouth_moved_.assign(model.NumVertices(), false);
   auto mark = [&model](const std::vector<std::string>& units, std::vector<bool>* moved) {
     for (const std::string& name : units) {
       const int u = model.FindAnimationUnit(name);
@@ -143,6 +144,7 @@ Pipeline::Pipeline(std::shared_ptr<const CandideModel> shared_model, const Pipel
   if (options.use_mouth) mark(mouth, &deformable_);
   mark(brows, &expressive_);
   mark(mouth, &expressive_);
+  mark(mouth, &mouth_moved_);
 }
 
 bool Pipeline::Init(std::string* error) {
@@ -344,6 +346,7 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   Smooth(SmoothRegion(last_face_));  // What the new models sample.
   MakeModels(smooth_, pose_);
   mouth_history_ = MouthMatchHistory();
+  mouth_units_before_.clear();
   ResetFlowPoints(pose_);
   focal_key_frames_.clear();  // Of the models replaced.
   flow_outliers_.assign(model_->NumVertices(), false);
@@ -382,6 +385,9 @@ void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
   mouth_ = options_.use_mouth
                ? MakeMouthModel(*model_, neutral, smooth, pose, camera_, options_.mouth, placement_landmarks_)
                : MouthModel();
+  mouth_surround_ = mouth_.valid ? MouthSurround(mouth_, template_, neutral, model_->triangles, mouth_moved_,
+                                                 options_.mouth.surround_margin)
+                                 : std::vector<int>();
   for (int side = 0; side < 2; ++side) {
     eyebrows_[side] = options_.use_eyebrows
                           ? MakeEyebrowModel(*model_, neutral, side == 0, smooth, pose, camera_, options_.eyebrows)
@@ -584,17 +590,39 @@ cv::Mat Pipeline::EyebrowImage() const {
   return both;
 }
 
+void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previous, FrameResult* result) {
+  const MouthTrackerOptions& o = options_.mouth;
+  // How the template's points about the mouth match, against how the
+  // face's do (MouthTrackerOptions::cover_ratio).
+  const double surround = ZssdOver(smooth, template_, TemplatePoints(template_, shape_, model_->triangles),
+                                   mouth_surround_, pose_, template_state_.depth_gain, camera_);
+  result->mouth_cover = surround / std::max(result->template_error, o.cover_error_floor);
+  result->mouth_covered = result->mouth_cover > o.cover_floor && result->mouth_cover > mouth_history_.CoverAbove();
+  mouth_history_.AddCover(result->mouth_cover, o);
+  if (result->mouth_covered) {
+    // Covered since this frame: the updates of the frames the occluder
+    // reached the mouth in before it was seen are taken back.
+    if (!mouth_units_before_.empty()) {
+      for (int unit : {mouth_.au_upper, mouth_.au_jaw, mouth_.au_stretch, mouth_.au_depress}) {
+        animation_params_[unit] = mouth_units_before_.front()[unit];
+      }
+    }
+    mouth_units_before_.clear();
+    return;
+  }
+  mouth_units_before_.push_back(animation_params_);
+  while (static_cast<int>(mouth_units_before_.size()) > o.cover_lookback) mouth_units_before_.pop_front();
+  // The frame's motion blur at the mouth, from its motion since the last
+  // frame; the first frame after the placement gives the placement frame's
+  // too.
+  const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, o);
+  if (!mouth_.initial_blur) mouth_.initial_blur = blur;
+  TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, o, &animation_params_, &mouth_history_);
+}
+
 void Pipeline::TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result) {
   auto t0 = Clock::now();
-  if (mouth_.valid) {
-    // The frame's motion blur at the mouth, from its motion since the last
-    // frame; the first frame after the placement gives the placement
-    // frame's too.
-    const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, options_.mouth);
-    if (!mouth_.initial_blur) mouth_.initial_blur = blur;
-    TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, options_.mouth, &animation_params_,
-               &mouth_history_);
-  }
+  if (mouth_.valid) TrackMouthUnlessCovered(smooth, previous, result);
   result->timings.mouth_ms = MsSince(t0);
   t0 = Clock::now();
   for (const EyebrowModel& brow : eyebrows_) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -167,6 +168,12 @@ struct FrameResult {
   // them was adopted: the models made anew from the placement's frame, the
   // pose refined again.
   bool views_adopted = false;
+  // With the mouth tracked: eq. 26 over the head template's points about
+  // the mouth (MouthSurround) over eq. 26 of the frame (template_error, at
+  // least MouthTrackerOptions::cover_error_floor), and whether that took
+  // the mouth for covered and held its units (cover_ratio).
+  double mouth_cover = 0.0;
+  bool mouth_covered = false;
   int flow_points = 0, flow_outliers = 0, template_points = 0, template_outliers = 0;
   SolveSummary flow_summary, template_summary;
   struct Timings {
@@ -329,6 +336,10 @@ class Pipeline {
   // models made again through the new camera) and estimates no more.
   void UpdateFocalEstimate(FrameResult* result);
   void TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result);
+  // TrackMouth, unless the mouth is covered (MouthTrackerOptions::
+  // cover_ratio): then its units are held, at their values of cover_lookback
+  // frames before where the cover starts.
+  void TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previous, FrameResult* result);
   FlowGain FlowBrightnessGain();
   // The size of the region the Lucas-Kanade pyramids cover for a face box:
   // `current` while it is large enough and not much larger.
@@ -349,6 +360,7 @@ class Pipeline {
   int mouth_shape_unit_ = -1;
   std::vector<bool> deformable_;  // Per vertex: moved by a tracked unit (for expression_point_weight).
   std::vector<bool> expressive_;  // Per vertex: moved by one of the ten units, tracked or not (the focal search).
+  std::vector<bool> mouth_moved_;  // Per vertex: moved by one of the four mouth units (MouthSurround).
 
   // Per-frame state.
   int frame_ = 0;
@@ -387,6 +399,10 @@ class Pipeline {
   HeadTemplate template_;
   MouthModel mouth_;
   MouthMatchHistory mouth_history_;  // How well the mouth's parts matched lately (since initialisation).
+  std::vector<int> mouth_surround_;  // The template's points about the mouth (MouthSurround).
+  // The animation before each of the last uncovered frames' mouth updates
+  // (MouthTrackerOptions::cover_lookback).
+  std::deque<Eigen::VectorXd> mouth_units_before_;
   EyebrowModel eyebrows_[2];         // The subject's left, right.
   TemplateTrackState template_state_;
   int bad_frames_ = 0;

@@ -275,4 +275,19 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
   return Zssd(SumsOver(head.intensities, sampled, FacePoints(head.intensities, sampled, used, options.face_mads)));
 }
 
+double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                const std::vector<int>& which, const Pose& pose, double depth_gain, const Camera& camera) {
+  if (which.empty()) return 0.0;
+  std::vector<Eigen::Vector3d> chosen;
+  std::vector<double> intensities;
+  for (int i : which) {
+    chosen.push_back(points[i]);
+    intensities.push_back(head.intensities[i]);
+  }
+  const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(chosen, depth_gain), pose, camera);
+  std::vector<int> all(which.size());
+  for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  return Zssd(SumsOver(intensities, sampled, all));
+}
+
 }  // namespace facetrack

@@ -97,4 +97,12 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
 // The state at the frame the template was taken from.
 TemplateTrackState InitialTemplateState(const HeadTemplate& head);
 
+// eq. 26 over the template points `which` alone (indices), normalised over
+// them, at `pose` with `depth_gain`: how well one part of the face matches
+// its template, 0 perfect, 2 uncorrelated (the Pipeline's mouth cover,
+// MouthTrackerOptions::max_surround_error). `points`: every template
+// point's position (TemplatePoints). 0 for no points.
+double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
+                const std::vector<int>& which, const Pose& pose, double depth_gain, const Camera& camera);
+
 }  // namespace facetrack

@@ -407,6 +407,7 @@ TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again afte
     // within 0.05 (docs/notes/2026-12-18-placement.md).
     options.init.use_landmarks = false;
     options.mouth.hold_ratio = hold_ratio;
+    options.mouth.cover_ratio = 0.0;  // The parts' hold alone (the cover: the test below).
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
@@ -438,6 +439,87 @@ TEST_CASE("A mouth hidden by an occluder keeps its units, and follows again afte
   CHECK(held < 0.05);
   CHECK(free > 0.1);  // What the hold prevents.
   CHECK(after_held < 0.05);
+}
+
+TEST_CASE("A mouth an occluder slides over from the side is held from before it reached the lips",
+          "[trackers][mouth][pipeline]") {
+  const Eigen::VectorXd truth = Animation({{"jaw_drop", 0.2}, {"lip_stretcher", 0.15}});
+  const cv::Mat visible = RenderAt(kFrontal, kWeak, truth);
+  // The background's texture sliding in from the image left over the lower
+  // face (the nose's tip to the chin), 8 px a frame, as a hand would, until
+  // it covers the mouth to past its middle.
+  cv::Mat texture;
+  facetrack::test::Face().background(cv::Rect(20, 300, 160, 100)).convertTo(texture, CV_8UC3);
+  const auto covered_to = [&](int right) {
+    cv::Mat frame = visible.clone();
+    const int left = right - texture.cols;
+    const cv::Rect on_frame = cv::Rect(left, 250, texture.cols, texture.rows) & cv::Rect(0, 0, 640, 480);
+    texture(cv::Rect(on_frame.x - left, 0, on_frame.width, on_frame.height)).copyTo(frame(on_frame));
+    return frame;
+  };
+  const auto worst_error = [&](double cover_ratio, int* covered_frames) {
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+    options.use_mouth = true;
+    options.init.use_landmarks = false;  // As the test above.
+    options.mouth.cover_ratio = cover_ratio;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(RenderAt(kFrontal)).has_pose());
+    for (int f = 0; f < 30; ++f) REQUIRE(pipeline.Track(visible).has_pose());  // Past the cover's warm-up.
+    double worst = 0.0;
+    *covered_frames = 0;
+    for (int right = 230; right <= 350; right += 8) {
+      const facetrack::FrameResult r = pipeline.Track(covered_to(right));
+      *covered_frames += r.mouth_covered;
+      for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+        const int unit = Candide().FindAnimationUnit(name);
+        worst = std::max(worst, std::abs(pipeline.animation()[unit] - truth[unit]));
+      }
+    }
+    return worst;
+  };
+  int covered = 0, never = 0;
+  const double held = worst_error(facetrack::MouthTrackerOptions().cover_ratio, &covered);
+  const double free = worst_error(0.0, &never);
+  INFO("worst unit error while it slides in: " << held << " with the cover (" << covered << " of 16 frames covered), "
+                                               << free << " without");
+  CHECK(held < 0.05);
+  CHECK(covered > 0);
+  CHECK(never == 0);
+  CHECK(free > 2.0 * held);
+}
+
+TEST_CASE("MouthSurround takes the points about the mouth that its units do not move", "[trackers][mouth]") {
+  const facetrack::CandideModel& m = Candide();
+  const Eigen::Matrix3Xd shape =
+      m.Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(m.animation_units.size()));
+  const cv::Mat frame = SmoothFloat(RenderAt(kFrontal));
+  const facetrack::MouthModel mouth = facetrack::MakeMouthModel(m, shape, frame, kFrontal, kWeak, {});
+  REQUIRE(mouth.valid);
+  const facetrack::HeadTemplate head =
+      facetrack::ExtractHeadTemplate(frame, shape, m.triangles, kFrontal, kWeak, facetrack::HeadTemplateOptions());
+  std::vector<bool> moved(m.NumVertices(), false);
+  for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+    for (const auto& [vertex, delta] : m.animation_units[m.FindAnimationUnit(name)].displacements) moved[vertex] = true;
+  }
+  const std::vector<int> surround = facetrack::MouthSurround(mouth, head, shape, m.triangles, moved, 0.5);
+  const std::vector<int> none = facetrack::MouthSurround(mouth, head, shape, m.triangles, moved, 0.0);
+  INFO(surround.size() << " of " << head.size() << " template points about the mouth, " << none.size()
+                       << " inside its region");
+  CHECK(surround.size() >= 20);
+  CHECK(static_cast<int>(surround.size()) < head.size() / 3);
+  CHECK(none.size() < surround.size());
+  const Eigen::Vector2d a = mouth.region.ToModel(Eigen::Vector2d::Zero());
+  const Eigen::Vector2d b = mouth.region.ToModel(Eigen::Vector2d(mouth.region.cols(), mouth.region.rows()));
+  const Eigen::Vector2d size = (a - b).cwiseAbs();
+  for (int i : surround) {
+    const Eigen::Vector3i& t = m.triangles[head.points[i].triangle];
+    CHECK_FALSE((moved[t[0]] || moved[t[1]] || moved[t[2]]));
+    const Eigen::Vector2d xy = head.points[i].On(shape, m.triangles).head<2>();
+    CHECK(xy.x() >= a.cwiseMin(b).x() - 0.5 * size.x() - 1e-9);
+    CHECK(xy.x() <= a.cwiseMax(b).x() + 0.5 * size.x() + 1e-9);
+  }
 }
 
 TEST_CASE("MouthSimilarityMap equals MouthSimilarity at every corner", "[trackers][mouth]") {

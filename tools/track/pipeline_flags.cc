@@ -157,6 +157,10 @@ DEFINE_bool(mouth_landmark_corners, true,
 DEFINE_double(mouth_hold_ratio, 6.0,
               "A mouth part matching worse than this many times its recent median is taken for hidden and holds its "
               "units (--mouth; 0: never).");
+DEFINE_double(mouth_cover_ratio, 10.0,
+              "The mouth taken for covered, all four units held, while the head template's points about it match "
+              "this many times worse (relative to the face's) than their recent median (--mouth; 0: never; "
+              "docs/feature_tracking.md).");
 DEFINE_string(camera_model, "pinhole",
               "How the video was filmed: pinhole (a real lens; intrinsics from --fx --fy --cx --cy, else from the "
               "frame size) or weak (the thesis's weak perspective, for its ablation tables). docs/camera.md.");
@@ -341,6 +345,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
+  options->mouth.cover_ratio = FLAGS_mouth_cover_ratio;
   options->mouth.shutter = FLAGS_mouth_shutter;
   options->mouth.harris_window_px = FLAGS_mouth_harris_px;
   options->mouth.landmark_corners = FLAGS_mouth_landmark_corners;
