@@ -292,13 +292,13 @@ bool FaceInitializer::Load(const FaceInitializerOptions& options, std::string* e
 std::optional<FaceInitialization> FaceInitializer::Place(const cv::Mat& gray, const CandideModel& model,
                                                          const Camera& camera, const cv::Rect& roi,
                                                          double expected_face_px, int failed_tries, cv::Rect* seen_face,
-                                                         bool seen_before) {
+                                                         bool seen_before, const Pose* tilt) {
   if (!uses_landmarks()) {
     return Detect(gray, model, camera, roi, expected_face_px, failed_tries, seen_face, seen_before);
   }
   const std::optional<cv::Rect> face = FindFace(gray, roi, expected_face_px, failed_tries);
   if (!face) return std::nullopt;
-  if (auto placed = PlaceOnLandmarks(gray, model, camera, *face)) return placed;
+  if (auto placed = PlaceOnLandmarks(gray, model, camera, *face, tilt)) return placed;
   // A face the landmarks cannot place (dlib's detector does not confirm
   // it, or the fit fails: a head turned far, at a re-acquisition): the
   // eyes' placement, which refuses what has no pair of eyes.
@@ -339,13 +339,14 @@ std::optional<cv::Rect> FaceInitializer::FindFace(const cv::Mat& gray, const cv:
 }
 
 std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Mat& gray, const CandideModel& model,
-                                                                    const Camera& camera, const cv::Rect& face) const {
+                                                                    const Camera& camera, const cv::Rect& face,
+                                                                    const Pose* tilt) const {
   // The cascade's box confirmed by the detector the predictor was trained
   // with, in whose box it then runs: the cascades' false faces (in noise,
   // in the background) are refused here (docs/placement.md).
   const std::optional<cv::Rect2d> box = landmarks_.Confirm(gray, face, options_.confirm_score);
   if (!box) return std::nullopt;
-  return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face);
+  return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face, nullptr, tilt);
 }
 
 void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
@@ -381,10 +382,22 @@ void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen
   if (FitModelToLandmarks(model, points, options, &between, &error, &partly)) *fit = between;
 }
 
+void FaceInitializer::FitAtTilt(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
+                                LandmarkFitOptions options, const Pose& tilt, LandmarkFit* fit) {
+  Pose from = fit->pose;
+  from.params[Pose::kRx] = tilt.rx();
+  from.params[Pose::kRy] = tilt.ry();
+  options.hold_tilt = true;
+  LandmarkFit held;
+  std::string error;
+  if (FitModelToLandmarks(model, points, options, &held, &error, &from)) *fit = held;
+}
+
 std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& gray, const CandideModel& model,
                                                                  const Camera& camera,
                                                                  const std::vector<Eigen::Vector2d>& points,
-                                                                 const cv::Rect& face, const Pose* start) const {
+                                                                 const cv::Rect& face, const Pose* start,
+                                                                 const Pose* tilt) const {
   LandmarkFitOptions options = options_.landmark_fit;
   options.camera = camera;
   LandmarkFit fit;
@@ -395,7 +408,12 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
   // model as well (docs/placement.md, "A turned face").
   const double eye_distance = std::max(LandmarkEyeDistance(points), 1.0);
   if (fit.rms_px / eye_distance > options_.max_landmark_rms) return std::nullopt;
-  if (start == nullptr && options_.turned_gain_full > 0.0) FitTurn(model, points, options, &fit);
+  if (start == nullptr && options_.turned_gain_full > 0.0) {
+    const Pose frontal = fit.pose;
+    FitTurn(model, points, options, &fit);
+    const bool turned = fit.pose.rx() != frontal.rx() || fit.pose.ry() != frontal.ry();
+    if (turned && tilt != nullptr) FitAtTilt(model, points, options, *tilt, &fit);
+  }
   FaceInitialization init;
   init.right_eye = cv::Point2d(0.5 * (points[36] + points[39]).x(), 0.5 * (points[36] + points[39]).y());
   init.left_eye = cv::Point2d(0.5 * (points[42] + points[45]).x(), 0.5 * (points[42] + points[45]).y());

@@ -138,11 +138,11 @@ class FaceInitializer {
 
   // The placement the options choose: Detect() from the eyes, or a face box
   // (FindFace) and PlaceOnLandmarks(), with Detect() where that fails; the
-  // same arguments as Detect().
+  // same arguments as Detect(), and PlaceOnPoints()'s tilt.
   std::optional<FaceInitialization> Place(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
                                           const cv::Rect& roi = cv::Rect(), double expected_face_px = 0.0,
-                                          int failed_tries = 0, cv::Rect* seen_face = nullptr,
-                                          bool seen_before = false);
+                                          int failed_tries = 0, cv::Rect* seen_face = nullptr, bool seen_before = false,
+                                          const Pose* tilt = nullptr);
 
   // The largest face in an 8-bit grey frame, its Viola-Jones box: the whole
   // frame at every size without roi (the LBP cascade, then the Haar ones); with roi and expected_face_px, a
@@ -155,15 +155,20 @@ class FaceInitializer {
   // the box confirmed by dlib's face detector (LandmarkDetector::Confirm),
   // the predictor in its box, then PlaceOnPoints(). Needs uses_landmarks().
   std::optional<FaceInitialization> PlaceOnLandmarks(const cv::Mat& gray, const CandideModel& model,
-                                                     const Camera& camera, const cv::Rect& face) const;
+                                                     const Camera& camera, const cv::Rect& face,
+                                                     const Pose* tilt = nullptr) const;
   // The model fitted to 68 points of the 8-bit grey frame (from `start` when
   // given, else from their eyes), eq. 18's mouth unit located there at the
   // fitted pose. Nothing when the fit does not converge or leaves the points
   // too far (max_landmark_rms). face: the box to remember (may be empty).
-  std::optional<FaceInitialization> PlaceOnPoints(const cv::Mat& gray, const CandideModel& model,
-                                                  const Camera& camera,
+  // The tilt (rx, ry) is the frontal one, or a turn the points show
+  // (FitTurn). With `tilt`, such a turn gives way to that pose's rx and ry,
+  // held (FitAtTilt): a re-acquisition soon after a head was lost under an
+  // occluder, whose points on a face still partly covered read a turn
+  // poorly (PipelineOptions::reacquire_tilt_frames).
+  std::optional<FaceInitialization> PlaceOnPoints(const cv::Mat& gray, const CandideModel& model, const Camera& camera,
                                                   const std::vector<Eigen::Vector2d>& points, const cv::Rect& face,
-                                                  const Pose* start = nullptr) const;
+                                                  const Pose* start = nullptr, const Pose* tilt = nullptr) const;
   // The predictor alone, in the box of 68 points (the tracked mesh's).
   std::vector<Eigen::Vector2d> PredictNear(const cv::Mat& gray, const std::vector<Eigen::Vector2d>& points) const {
     return landmarks_.Predict(gray, LandmarkBoxFromPoints(points));
@@ -200,6 +205,9 @@ class FaceInitializer {
   // of that tilt, by the yaw's gain (options_.turned_gain_from, _full).
   void FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points, LandmarkFitOptions options,
                LandmarkFit* fit) const;
+  // *fit (its tilt held) fitted again with its tilt held at `tilt`'s rx and ry.
+  static void FitAtTilt(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
+                        LandmarkFitOptions options, const Pose& tilt, LandmarkFit* fit);
   // One search: a region; the face's expected width there (0: every size)
   // and the width it is reduced to for the face cascade; a re-detection (its
   // face cascade, and its eye search bounded in time) or a first detection;

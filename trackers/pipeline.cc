@@ -97,6 +97,7 @@ bool PipelineOptions::Check(std::string* error) const {
              .Above("max_template_error", max_template_error, 0.0)
              .AtLeast("occluded_agreement_px", occluded_agreement_px, 0.0)
              .AtLeast("max_bad_frames", max_bad_frames, 0)
+             .AtLeast("reacquire_tilt_frames", reacquire_tilt_frames, 0)
              .InRange("expression_point_weight", expression_point_weight, 0.0, 1.0)
              .InRange("smooth_region_margin", smooth_region_margin, 0.25, 10.0)
              .InRange("smooth_sigma_px", smooth_sigma_px, 0.0, 10.0)
@@ -249,16 +250,20 @@ std::optional<FaceInitialization> Pipeline::Detect(FrameResult* result) {
     expected_face_px = seen_before ? seen_face_.width
                                    : face_box_per_scale_ * pose_.scale() * scale_.factor / reduced.factor;
   }
+  // Soon after a head loss, the tilt last tracked (reacquire_tilt_frames).
+  const bool soon_after_loss =
+      options_.reacquire_tilt_frames > 0 && lost_frame_ >= 0 && frame_ - lost_frame_ <= options_.reacquire_tilt_frames;
   std::optional<FaceInitialization> found =
       start_pose_ ? initializer_.PlaceAt(gray, camera, reduced.FromFrame(*start_pose_))
                   : initializer_.Place(gray, *model_, camera, roi, expected_face_px, failed_detections_, &seen_face_,
-                                       seen_before);
+                                       seen_before, soon_after_loss ? &accepted_pose_ : nullptr);
   result->timings.detect_ms += MsSince(t0);
   if (!found) {
     ++failed_detections_;
     return std::nullopt;
   }
   failed_detections_ = 0;
+  lost_frame_ = -1;
   seen_face_ = cv::Rect();
   // For a later re-detection's size (a given start has no box: kept as it was).
   if (!start_pose_) face_box_per_scale_ = found->face.width / found->pose.scale();
@@ -340,7 +345,8 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   }
   animation_params_.setZero();
   shape_ = model_->Deform(shape_params_, animation_params_);
-  pose_ = found.pose;
+  pose_ = accepted_pose_ = found.pose;
+  accepted_motion_px_ = 0.0;
   placement_landmarks_ = found.landmarks;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(SmoothRegion(last_face_));  // What the new models sample.
@@ -419,7 +425,7 @@ void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult*
   shape_ = model_->Deform(shape_params_, animation_params_);
   FrameResult scratch;
   const Refinement refined = Refine(pose_, false, &scratch);
-  pose_ = refined.acceptable ? refined.pose : fallback;
+  pose_ = accepted_pose_ = refined.acceptable ? refined.pose : fallback;
   if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
   ResetFlowPoints(pose_);
   focal_key_frames_.clear();  // Of the models replaced.
@@ -674,6 +680,7 @@ void Pipeline::StartOver(const cv::Size& size) {
   last_face_ = cv::Rect();
   seen_face_ = cv::Rect();
   failed_detections_ = 0;
+  lost_frame_ = -1;
   input_size_ = size;
   input_camera_ = options_.camera.Resolve(size.width, size.height);
   scale_ = ImageScale();
@@ -775,7 +782,7 @@ Pipeline::Refinement Pipeline::Refine(const Pose& estimate, bool from_flow, Fram
 void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result) {
   if (refined.acceptable) {
     bad_frames_ = 0;
-    pose_ = refined.pose;
+    pose_ = accepted_pose_ = refined.pose;
     if (options_.use_template) template_state_ = refined.templ.next;
     const bool slow = result->motion_px <= options_.reproject_motion_px;
     const bool scattered = options_.use_optical_flow && flow.sigma_sq_distance > options_.reproject_sigma_px2;
@@ -790,6 +797,9 @@ void Pipeline::Switch(const Refinement& refined, const OpticalFlowResult& flow, 
         bad_frames_ > options_.max_bad_frames) {
       tracking_ = false;
       result->head_lost = true;
+      // A head lost while it hardly moved (an occluder, the light) is still
+      // turned as it was; one lost in fast motion may have turned on.
+      if (accepted_motion_px_ <= options_.reproject_motion_px) lost_frame_ = frame_;
     } else {
       pose_ = refined.pose;  // Kept to go on from, but not reported: the frame is not acceptable.
     }
@@ -842,6 +852,7 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   const Pose estimate = from_flow.value_or(pose_);                             // 1. (4.2.2)
   result->motion_px = MeanMotionPx(estimate, previous);                        // eq. 36
   const Refinement refined = Refine(estimate, from_flow.has_value(), result);  // 2. (4.2.3)
+  if (refined.acceptable) accepted_motion_px_ = MeanMotionPx(refined.pose, previous);
   Switch(refined, flow, result);                         // 3. (4.2.4)
   result->motion_px *= scale_.factor;                    // Reported in the frame's pixels.
   if (!tracking_) {

@@ -79,6 +79,15 @@ struct PipelineOptions {
   // over 0.6 while the pose holds (docs/robust_fitting.md). 0: eq. 26 alone, the thesis. >= 0.
   double occluded_agreement_px = 1.0;
   int max_bad_frames = 3;        // Consecutive unacceptable frames during fast motion before the head is lost. >= 0.
+  // A landmark placement within this many frames of a head loss, where the
+  // points read a turn (FaceInitializer::FitTurn), holds the tilt (rx, ry)
+  // of the last acceptable frame instead (FaceInitializer::PlaceOnPoints),
+  // when that frame's mean vertex motion (eq. 36) was at most
+  // reproject_motion_px: a head lost while it hardly moved (an occluder)
+  // is still turned about as it was, and the points of a face still partly
+  // covered read a turn poorly; one lost in fast motion may have turned on
+  // (docs/placement.md, "Re-acquisition: the tilt last tracked"). 0: never. >= 0.
+  int reacquire_tilt_frames = 50;
   double smooth_sigma_px = 1.0;  // Gaussian smoothing of the frame for the template, pixels. >= 0.
   // While tracking, the frame is smoothed only within the last face box
   // grown by this share of its size on every side (the template and the
@@ -408,6 +417,9 @@ class Pipeline {
   int bad_frames_ = 0;
   std::optional<Pose> start_pose_;  // StartAt()'s pose, until the frame that places the model there.
   int failed_detections_ = 0;       // Detector frames without a face since the last placement (the search schedule).
+  int lost_frame_ = -1;             // The frame whose head loss the next placement follows; -1: none (or a new video).
+  Pose accepted_pose_;              // The last acceptable frame's pose (bad frames move pose_ on).
+  double accepted_motion_px_ = 0.0;  // Its mean vertex motion from the frame before (eq. 36), working pixels.
   int frames_to_drift_check_ = 0;   // Tracked frames until the next drift check.
   int drift_strikes_ = 0;           // Drift checks in a row that found the mesh off the landmarks.
   // The placement's views since it, taken while views_open_; the

@@ -143,6 +143,32 @@ TEST_CASE("A face turned in the first frame is placed turned, a frontal one fron
   CHECK(frontal->pose.ry() == 0.0);
 }
 
+TEST_CASE("Soon after a loss a turn the points read gives way to the tilt last tracked", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // The eyes' placement has no turn to replace.
+  facetrack::FaceInitializer init;
+  std::string error;
+  REQUIRE(init.Load(facetrack::FaceInitializerOptions(), &error));
+  // The last tracked tilt (PipelineOptions::reacquire_tilt_frames): a head
+  // lost under an occluder, still turned about as it was.
+  const Pose last(-7 * kDegree, 18 * kDegree, 0.0, 1.0, 0.0, 0.0);
+  const Pose truth(-10 * kDegree, 22 * kDegree, 6 * kDegree, 130.0, 320.0, 240.0);
+  const cv::Mat gray = facetrack::test::Gray(facetrack::test::RenderAt(truth, kPinhole));
+  const auto held = init.Place(gray, Candide(), kPinhole, cv::Rect(), 0.0, 0, nullptr, false, &last);
+  REQUIRE(held.has_value());
+  INFO("placed at " << Describe(held->pose));
+  CHECK(held->pose.rx() == Approx(last.rx()).margin(1e-9));
+  CHECK(held->pose.ry() == Approx(last.ry()).margin(1e-9));
+  // The rest of the pose is fitted at that tilt.
+  CHECK(std::abs(held->pose.rz() - truth.rz()) < 2.0 * kDegree);
+  CHECK(held->pose.scale() == Approx(truth.scale()).epsilon(0.06));
+  // A face the points read as frontal stays frontal: only a turn is replaced.
+  const cv::Mat front = facetrack::test::Gray(facetrack::test::RenderAt(Pose(0, 0, 0, 130.0, 320.0, 240.0), kPinhole));
+  const auto frontal = init.Place(front, Candide(), kPinhole, cv::Rect(), 0.0, 0, nullptr, false, &last);
+  REQUIRE(frontal.has_value());
+  CHECK(frontal->pose.rx() == 0.0);
+  CHECK(frontal->pose.ry() == 0.0);
+}
+
 TEST_CASE("A grey and soft photograph's face is confirmed below dlib's own threshold", "[trackers][placement]") {
   if (!facetrack::LandmarkDetector::Available()) return;  // No confirmation without dlib.
   // Einstein's photo, frontalised on the mesh: dlib's face detector scores

@@ -108,6 +108,10 @@ DEFINE_bool(placement_turn, true,
             "With --init=landmarks: where the first frame's points (or those after a loss) show the head clearly "
             "turned, place the model turned (docs/placement.md, \"A turned face\"); false: always frontal, as "
             "eq. 14-17.");
+DEFINE_int32(reacquire_tilt_frames, 50,
+             "With --init=landmarks: a placement within this many frames of a head lost while it hardly moved keeps "
+             "the tilt (pitch and yaw) last tracked where the points read a turn (0: never; docs/placement.md, "
+             "\"Re-acquisition\").");
 DEFINE_int32(drift_check_every, 0,
              "With --init=landmarks: check the tracked mesh against the landmarks every this many frames, and place "
              "it again when it has drifted (0: never; experimental, docs/placement.md).");
@@ -115,9 +119,9 @@ DEFINE_double(drift_threshold, 0.15,
               "A drift check finds the mesh off when its 68 points are this far from the landmarks on average, in "
               "eye distances.");
 DEFINE_int32(placement_views, 10,
-             "With --init=landmarks: correct each placement's roll, scale and position by the median of what the "
-             "landmarks of this many views say of it (the placement's frame and near-frontal tracked frames after "
-             "it), then track on from the corrected placement (0: the placement as it is; docs/placement.md).");
+             "With --init=landmarks: correct each placement's roll by the median of what the landmarks of this "
+             "many tracked frames after it say of it, then track on from the corrected placement (0: the placement as "
+             "it is; docs/placement.md).");
 DEFINE_int32(placement_every, 3, "Tracked frames at least between two views of --placement_views.");
 DEFINE_bool(identity, false,
             "With --placement_views: also fit the face's shape units to the views, then hold them: the mesh's 68 "
@@ -331,6 +335,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.landmark_model = FLAGS_landmark_model;
   if (!FLAGS_placement_turn) options->init.turned_gain_full = 0.0;
   options->init.confirm_score = FLAGS_confirm_score;
+  options->reacquire_tilt_frames = FLAGS_reacquire_tilt_frames;
   options->drift_check_every = FLAGS_drift_check_every;
   options->max_drift_eye_distances = FLAGS_drift_threshold;
   options->views.views = FLAGS_placement_views;
