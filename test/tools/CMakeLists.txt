@@ -248,6 +248,8 @@ facetrack_cli_test(track_occluded_agreement 2 "occluded_agreement_px must be >= 
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --occluded_agreement_px=-1)
 facetrack_cli_test(track_mouth_cover_ratio 2 "mouth cover_ratio must be >= 0, got -1"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --mouth_cover_ratio=-1)
+facetrack_cli_test(track_reacquire_tilt_frames 2 "reacquire_tilt_frames must be >= 0, got -1"
+                   ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --reacquire_tilt_frames=-1)
 facetrack_cli_test(track_placement_views 2 "placement views must be 0 .none. or >= 2, got 1"
                    ${track_tool} --video=x.avi --out_csv=${cli_out}/x.csv --placement_views=1)
 facetrack_cli_test(track_placement_every 2 "placement every must be >= 1, got 0"

@@ -200,6 +200,45 @@ TEST_CASE("A grey and soft photograph's face is confirmed below dlib's own thres
   CHECK_FALSE(strict.Place(gray, Candide(), kPinhole).has_value());
 }
 
+TEST_CASE("A head lost while still is found again at the tilt it was tracked at", "[trackers][placement]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // The eyes' placement has no turn to replace.
+  // A head turned 22 degrees and pitched 10, still; two frames without it
+  // (an occluder over all of it) lose it; then it is back.
+  const Pose truth(-10 * kDegree, 22 * kDegree, 6 * kDegree, 130.0, 320.0, 240.0);
+  const cv::Mat face = facetrack::test::RenderAt(truth, kPinhole);
+  cv::Mat empty;
+  facetrack::test::Face().background.convertTo(empty, CV_8UC3);
+  auto run = [&](int reacquire_tilt_frames, Pose* last_tracked, Pose* found_again) {
+    facetrack::PipelineOptions options;
+    options.reacquire_tilt_frames = reacquire_tilt_frames;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    pipeline.StartAt(truth);
+    for (int f = 0; f < 6; ++f) {
+      const facetrack::FrameResult r = pipeline.Track(face);
+      REQUIRE(r.has_pose());
+      *last_tracked = r.pose;
+    }
+    bool lost = false;
+    for (int f = 0; f < 2; ++f) lost = pipeline.Track(empty).head_lost || lost;
+    REQUIRE(lost);
+    const facetrack::FrameResult again = pipeline.Track(face);
+    REQUIRE(again.status == facetrack::FrameStatus::kPlaced);
+    *found_again = again.pose;
+  };
+  Pose last, held, read;
+  run(50, &last, &held);
+  INFO("last tracked " << Describe(last) << "; found again " << Describe(held));
+  CHECK(held.rx() == Approx(last.rx()).margin(1e-9));
+  CHECK(held.ry() == Approx(last.ry()).margin(1e-9));
+  // Without the rule the points' own turn, near but not at the tracked one.
+  run(0, &last, &read);
+  INFO("without the rule " << Describe(read));
+  CHECK(std::abs(read.ry() - truth.ry()) < 3.0 * kDegree);
+  CHECK(std::abs(read.ry() - last.ry()) > 1e-6);
+}
+
 TEST_CASE("The turn's thresholds are checked", "[trackers][placement]") {
   facetrack::FaceInitializerOptions options;
   options.turned_gain_full = options.turned_gain_from;
