@@ -349,7 +349,7 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnLandmarks(const cv::Ma
   return PlaceOnPoints(gray, model, camera, landmarks_.Predict(gray, *box), face, nullptr, tilt);
 }
 
-void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
+bool FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
                               LandmarkFitOptions options, LandmarkFit* fit) const {
   // The evidence: how much closer the points come with the yaw free. A
   // face's left and right mirror each other, so its own proportions hide
@@ -359,27 +359,29 @@ void FaceInitializer::FitTurn(const CandideModel& model, const std::vector<Eigen
   options.hold_rx = true;
   LandmarkFit yawed;
   std::string error;
-  if (!FitModelToLandmarks(model, points, options, &yawed, &error, &frontal)) return;
+  if (!FitModelToLandmarks(model, points, options, &yawed, &error, &frontal)) return false;
   const double gain = (fit->rms_px - yawed.rms_px) / std::max(LandmarkEyeDistance(points), 1.0);
   const double share = std::clamp(
       (gain - options_.turned_gain_from) / (options_.turned_gain_full - options_.turned_gain_from), 0.0, 1.0);
   VLOG(1) << "placement: the yaw fitted at " << yawed.pose.ry() * kDegreesPerRadian << " deg brings the points " << gain
           << " eye distances closer; the turn taken at " << share;
-  if (share == 0.0) return;
+  if (share == 0.0) return false;
   // The turn: rx and ry fitted together, then held at their share.
   options.hold_rx = false;
   LandmarkFit turned;
-  if (!FitModelToLandmarks(model, points, options, &turned, &error, &frontal)) return;
+  if (!FitModelToLandmarks(model, points, options, &turned, &error, &frontal)) return false;
   if (share == 1.0) {
     *fit = turned;
-    return;
+    return true;
   }
   Pose partly = turned.pose;
   partly.params[Pose::kRx] *= share;
   partly.params[Pose::kRy] *= share;
   options.hold_tilt = true;
   LandmarkFit between;
-  if (FitModelToLandmarks(model, points, options, &between, &error, &partly)) *fit = between;
+  if (!FitModelToLandmarks(model, points, options, &between, &error, &partly)) return false;
+  *fit = between;
+  return true;
 }
 
 void FaceInitializer::FitAtTilt(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,
@@ -408,11 +410,8 @@ std::optional<FaceInitialization> FaceInitializer::PlaceOnPoints(const cv::Mat& 
   // model as well (docs/placement.md, "A turned face").
   const double eye_distance = std::max(LandmarkEyeDistance(points), 1.0);
   if (fit.rms_px / eye_distance > options_.max_landmark_rms) return std::nullopt;
-  if (start == nullptr && options_.turned_gain_full > 0.0) {
-    const Pose frontal = fit.pose;
-    FitTurn(model, points, options, &fit);
-    const bool turned = fit.pose.rx() != frontal.rx() || fit.pose.ry() != frontal.ry();
-    if (turned && tilt != nullptr) FitAtTilt(model, points, options, *tilt, &fit);
+  if (start == nullptr && options_.turned_gain_full > 0.0 && FitTurn(model, points, options, &fit) && tilt != nullptr) {
+    FitAtTilt(model, points, options, *tilt, &fit);
   }
   FaceInitialization init;
   init.right_eye = cv::Point2d(0.5 * (points[36] + points[39]).x(), 0.5 * (points[36] + points[39]).y());

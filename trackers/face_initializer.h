@@ -203,7 +203,8 @@ class FaceInitializer {
   void LocateMouth(const cv::Mat& gray, const Camera& camera, FaceInitialization* init) const;
   // *fit (its tilt held) replaced by the fit with its tilt free, or a share
   // of that tilt, by the yaw's gain (options_.turned_gain_from, _full).
-  void FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points, LandmarkFitOptions options,
+  // Whether it was: the points showed a turn.
+  bool FitTurn(const CandideModel& model, const std::vector<Eigen::Vector2d>& points, LandmarkFitOptions options,
                LandmarkFit* fit) const;
   // *fit (its tilt held) fitted again with its tilt held at `tilt`'s rx and ry.
   static void FitAtTilt(const CandideModel& model, const std::vector<Eigen::Vector2d>& points,

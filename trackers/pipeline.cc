@@ -600,8 +600,8 @@ void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previo
   const MouthTrackerOptions& o = options_.mouth;
   // How the template's points about the mouth match, against how the
   // face's do (MouthTrackerOptions::cover_ratio).
-  const double surround = ZssdOver(smooth, template_, TemplatePoints(template_, shape_, model_->triangles),
-                                   mouth_surround_, pose_, template_state_.depth_gain, camera_);
+  const double surround = ZssdOver(smooth, template_, shape_, model_->triangles, mouth_surround_, pose_,
+                                   template_state_.depth_gain, camera_);
   result->mouth_cover = surround / std::max(result->template_error, o.cover_error_floor);
   result->mouth_covered = result->mouth_cover > o.cover_floor && result->mouth_cover > mouth_history_.CoverAbove();
   mouth_history_.AddCover(result->mouth_cover, o);

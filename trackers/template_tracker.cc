@@ -275,13 +275,14 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
   return Zssd(SumsOver(head.intensities, sampled, FacePoints(head.intensities, sampled, used, options.face_mads)));
 }
 
-double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                const std::vector<int>& which, const Pose& pose, double depth_gain, const Camera& camera) {
+double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
+                double depth_gain, const Camera& camera) {
   if (which.empty()) return 0.0;
   std::vector<Eigen::Vector3d> chosen;
   std::vector<double> intensities;
   for (int i : which) {
-    chosen.push_back(points[i]);
+    chosen.push_back(head.points[i].On(shape, triangles));
     intensities.push_back(head.intensities[i]);
   }
   const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(chosen, depth_gain), pose, camera);

@@ -98,11 +98,11 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
 TemplateTrackState InitialTemplateState(const HeadTemplate& head);
 
 // eq. 26 over the template points `which` alone (indices), normalised over
-// them, at `pose` with `depth_gain`: how well one part of the face matches
-// its template, 0 perfect, 2 uncorrelated (the Pipeline's mouth cover,
-// MouthTrackerOptions::max_surround_error). `points`: every template
-// point's position (TemplatePoints). 0 for no points.
-double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const std::vector<Eigen::Vector3d>& points,
-                const std::vector<int>& which, const Pose& pose, double depth_gain, const Camera& camera);
+// them, on `shape` at `pose` with `depth_gain`: how well one part of the
+// face matches its template, 0 perfect, 2 uncorrelated (the Pipeline's
+// mouth cover, MouthTrackerOptions::cover_ratio). 0 for no points.
+double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
+                double depth_gain, const Camera& camera);
 
 }  // namespace facetrack
