@@ -4,10 +4,11 @@
 # truth_k_no_flow, truth_k_no_outliers, truth_k_least_squares, truth_k_thesis_zssd:
 # --true_camera
 # --start_csv=build/synth),
-# from the truth as a user would (truth: no intrinsics; truth_est:
-# --estimate_focal; truth_weak: --camera_model=weak), and from the
+# from the truth as a user would (truth: no intrinsics, the focal length
+# estimated; truth_prior: --estimate_focal=false, the prior kept;
+# truth_weak: --camera_model=weak), and from the
 # detector (full: the defaults, the landmark placement; full_vj:
-# --init=viola_jones, the thesis's eyes; full_k, full_est, no_flow,
+# --init=viola_jones, the thesis's eyes; full_k, full_prior, no_flow,
 # no_outliers, least_squares, thesis_zssd, full_weak):
 # the thesis's tables 4 to 9 on the standard synthetic set, the camera's
 # rows, and the real videos.
@@ -86,7 +87,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "- **From the truth** (\`--start_csv\`, runs named truth*): the tracker starts from the true pose of frame 1,"
   echo "  as the thesis does (section 5.1.1), and its errors are absolute. \`truth_k\` is also given each"
   echo "  sequence's camera (\`--true_camera\`, its \`<name>.camera.txt\`): what tracking itself adds. \`truth\`"
-  echo "  is given no intrinsics, as a user's run is (the prior of one frame width); \`truth_est\` estimates it."
+  echo "  is given no intrinsics, as a user's run is: the focal length is estimated from the video where the head"
+  echo "  turns enough, else the prior of one frame width; \`truth_prior\` keeps the prior (\`--estimate_focal=false\`)."
   echo "- **Detector start, aligned** (\`--first_frame\`): the whole system, with the tracker's error in its"
   echo "  first frame subtracted from every frame. A misplacement of the model on the head (too large, shifted)"
   echo "  does not subtract away: it turns and scales with the head, and under a pinhole it also puts the"
@@ -143,8 +145,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
       echo "## Off the optical axis: the head 12 cm to either side while it turns"
     fi
     echo
-    tables "From the truth" "$folder" "" truth_k truth truth_est truth_weak
-    tables "Detector start, aligned" "$folder" --first_frame full_k full full_vj full_est full_weak
+    tables "From the truth" "$folder" "" truth_k truth truth_prior truth_weak
+    tables "Detector start, aligned" "$folder" --first_frame full_k full full_vj full_prior full_weak
   done
   echo "## Turned at the start: the first frame 20 degrees to the side, 10 down and 8 rolled"
   echo
@@ -235,8 +237,8 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo
   echo "| run | flags | e_xrot | e_yrot | e_zrot | e_rot | e_trans | lost frames | head losses |"
   echo "|---|---|---|---|---|---|---|---|---|"
-  for run in truth_k truth_k_no_flow truth_k_no_outliers truth_k_least_squares truth_k_thesis_zssd truth truth_est \
-    truth_weak full full_vj full_k full_est full_weak no_flow no_outliers least_squares thesis_zssd mouth; do
+  for run in truth_k truth_k_no_flow truth_k_no_outliers truth_k_least_squares truth_k_thesis_zssd truth truth_prior \
+    truth_weak full full_vj full_k full_prior full_weak no_flow no_outliers least_squares thesis_zssd mouth; do
     [ -d "$runs/$run" ] || continue
     flags=$(cat "$runs/$run/flags" 2>/dev/null || echo "")
     align=--first_frame

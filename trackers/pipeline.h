@@ -121,9 +121,11 @@ struct PipelineOptions {
   // A pinhole's focal length estimated from the video itself when none is
   // given (camera.fx == 0) and the template stage runs: searched over the
   // key frames of the tracked head once the face has turned enough, and
-  // used when it is trusted. Off by default: its trust does not see a bias
-  // the views share (docs/camera.md).
-  bool estimate_focal = false;
+  // used when it is trusted. On by default: on the synthetic set it takes
+  // the mean rotation error from the true start 0.91 -> 0.59 deg, from the
+  // detector's 2.07 -> 1.92; its trust does not see a bias the views share
+  // (docs/camera.md, "The focal length from the video").
+  bool estimate_focal = true;
   FocalEstimatorOptions focal;
   // Drift checks, with the landmark placement (init.use_landmarks;
   // docs/placement.md): every drift_check_every-th tracked frame (0: never,

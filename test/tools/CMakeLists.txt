@@ -57,9 +57,11 @@ facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 he
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/restart.csv
                    --restart_every=2)
 set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
-# A wide lens's focal length estimated from a turning head, and the video
-# tracked again from its first frame through it (--retrack_after_focal);
-# the summary, long with the estimate, whole to its last path. 40 frames:
+# A wide lens's focal length estimated (by default) from a turning head,
+# and the video tracked again from its first frame through it
+# (--retrack_after_focal); the summary, long with the estimate, whole to
+# its last path. With --estimate_focal=false the prior of one frame width
+# stays, and the summary names no estimate. 40 frames:
 # on the first 30 the two halves of the key frames have given 400 and 368
 # px, 8 % apart, which the estimator does not trust (5 %).
 facetrack_cli_test(synth_wide_lens 0 "wrote 1 sequences, 40 frames"
@@ -67,9 +69,12 @@ facetrack_cli_test(synth_wide_lens 0 "wrote 1 sequences, 40 frames"
 set_tests_properties(cli:synth_wide_lens PROPERTIES FIXTURES_SETUP synth_wide)
 facetrack_cli_test(track_retrack_after_focal 0
                    "40 frames, tracked 40 .*focal length [0-9]+ px \\(used.*tracked again from frame 1 after frame [0-9]+.*; wrote .*wide.csv"
-                   ${track_tool} --video=${cli_out}/synth_wide/lenna_mixed_f06.avi --out_csv=${cli_out}/wide.csv
-                   --estimate_focal)
+                   ${track_tool} --video=${cli_out}/synth_wide/lenna_mixed_f06.avi --out_csv=${cli_out}/wide.csv)
 set_tests_properties(cli:track_retrack_after_focal PROPERTIES FIXTURES_REQUIRED synth_wide)
+facetrack_cli_test(track_focal_prior 0 "40 frames, tracked 40 .*camera pinhole fx=640.0 fy=640.0 cx=319.5 cy=239.5; wrote .*wide_prior.csv"
+                   ${track_tool} --video=${cli_out}/synth_wide/lenna_mixed_f06.avi --out_csv=${cli_out}/wide_prior.csv
+                   --estimate_focal=false)
+set_tests_properties(cli:track_focal_prior PROPERTIES FIXTURES_REQUIRED synth_wide)
 # Started from the ground truth's frame 1 (the thesis's protocol): every
 # pose error under 0.5 deg and 0.5 px on the four frames, read from the table.
 facetrack_cli_test(track_start_csv 0 "4 frames, tracked 4 \\(100.0%\\), 0 head losses"

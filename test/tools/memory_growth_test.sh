@@ -2,7 +2,7 @@
 # No memory growth over a long run: facetrack-bench over 2400 frames of
 # franck.mp4 samples the resident size every tenth of the run; the last
 # sample may exceed the one at half the run by at most 3 MB. The first half
-# holds the one-time work (with --estimate_focal, the focal solves: at most
+# holds the one-time work (the focal estimate's solves, where it runs: at most
 # 12, whose sparse-QR covariance leaves 3-4 MB in the heap, done by frame
 # 1200 on franck.mp4). Skipped (status 77) under
 # AddressSanitizer, whose quarantine grows the resident size by design.

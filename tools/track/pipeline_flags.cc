@@ -180,10 +180,10 @@ DEFINE_string(calibration, "",
 DEFINE_double(focal_prior, 1.0,
               "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
               "view; docs/camera.md).");
-DEFINE_bool(estimate_focal, false,
+DEFINE_bool(estimate_focal, true,
             "Without --fx: search for the focal length that best explains the video once the face has turned 30 "
-            "degrees out of the picture's plane, and use it when it is trusted. Experimental (docs/camera.md). "
-            "false: keep --focal_prior.");
+            "degrees out of the picture's plane, and use it when it is trusted (docs/camera.md). false: keep "
+            "--focal_prior.");
 
 namespace facetrack {
 
