@@ -49,6 +49,33 @@ Trial Try(const std::vector<FocalKeyFrame>& key_frames, const TemplateThrough& c
   return trial;
 }
 
+// Each key frame's fit is the template tracker's, with more iterations and
+// the model's depth as it is (a fitted depth gain would take up the
+// perspective the search measures).
+TemplateTrackerOptions KeyFrameFit(const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options) {
+  TemplateTrackerOptions fit = templ;
+  fit.depth_gain_stddev = 0.0;
+  fit.solve.max_iterations = options.max_iterations;
+  // The points a key frame shows at a grazing angle or hides are left out
+  // of its fits (as eq. 33's outliers are). Not eq. 33's own outliers of a
+  // fit through the camera as it is: those are the points a wrong focal
+  // length mismatches most, what the search measures (with them the set's
+  // 0.6-width estimates were up to 56 % long).
+  fit.remove_outliers = true;
+  // For the same reason the start normalisation is over every point, not
+  // the face's points of TemplateTrackerOptions::normalization_mads: a
+  // wrong focal length's worst-matched points would fall out of it. (Not
+  // measured apart: the set's estimates were taken with this in place.)
+  fit.normalization_mads = 0.0;
+  return fit;
+}
+
+double MeanZssd(const Trial& trial) {
+  double sum = 0.0;
+  for (double z : trial.zssd) sum += z;
+  return trial.zssd.empty() ? 0.0 : sum / trial.zssd.size();
+}
+
 // The focal length of least summed error over the key frames whose index
 // has the parity `parity` (-1: all), from the trials: the best one and a
 // parabola in ln f through it and its neighbours. *inside: the best is not
@@ -91,6 +118,11 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
       .Above("coarse_step", coarse_step, 1.0)
       .Above("fine_step", fine_step, 1.0)
       .AtLeast("max_iterations", max_iterations, 1)
+      .InRange("placement_rounds", placement_rounds, 0, 10)
+      .Above("placement_scale_step", placement_scale_step, 0.0)
+      .Above("placement_shift_px", placement_shift_px, 0.0)
+      .Above("placement_roll_deg", placement_roll_deg, 0.0)
+      .AtLeast("placement_halvings", placement_halvings, 0)
       .ok();
 }
 
@@ -106,7 +138,14 @@ std::string FocalEstimate::Describe() const {
                   fx, trusted ? "used" : "not trusted", halves_fx[0], halves_fx[1], key_frames, spread_deg, zssd,
                   evaluations, time_ms);
   }
-  return text;
+  if (!refined_placement) return text;
+  char placement[200];
+  std::snprintf(placement, sizeof(placement),
+                "; placement refined: scale %+.1f %%, position %+.1f, %+.1f px, roll %+.2f deg, template error "
+                "%.4f -> %.4f, %d placements tried",
+                100.0 * placement_scale_change, placement_dx, placement_dy, placement_droll * kDegreesPerRadian,
+                zssd_before_placement, zssd, placement_evaluations);
+  return std::string(text) + placement;
 }
 
 double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames) {
@@ -139,23 +178,7 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   estimate.spread_deg = RotationSpreadDeg(key_frames);
   if (estimate.key_frames < options.min_key_frames || estimate.spread_deg < options.min_spread_deg) return estimate;
 
-  // Each fit is the template tracker's, with more iterations and the
-  // model's depth as it is (a fitted depth gain would take up the
-  // perspective the search measures).
-  TemplateTrackerOptions fit = templ;
-  fit.depth_gain_stddev = 0.0;
-  fit.solve.max_iterations = options.max_iterations;
-  // The points a key frame shows at a grazing angle or hides are left out
-  // of its fits (as eq. 33's outliers are). Not eq. 33's own outliers of a
-  // fit through the camera as it is: those are the points a wrong focal
-  // length mismatches most, what the search measures (with them the set's
-  // 0.6-width estimates were up to 56 % long).
-  fit.remove_outliers = true;
-  // For the same reason the start normalisation is over every point, not
-  // the face's points of TemplateTrackerOptions::normalization_mads: a
-  // wrong focal length's worst-matched points would fall out of it. (Not
-  // measured apart: the set's estimates were taken with this in place.)
-  fit.normalization_mads = 0.0;
+  const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
   const double aspect = camera.fy / camera.fx;
   std::map<double, Trial> trials;
   auto try_at = [&](double fx) {
@@ -181,12 +204,93 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   const Trial at = try_at(estimate.fx)->second;
   estimate.evaluations = static_cast<int>(trials.size());
   estimate.poses = at.poses;
-  for (double z : at.zssd) estimate.zssd += z / at.zssd.size();
+  estimate.zssd = MeanZssd(at);
   estimate.solved = true;
   estimate.trusted = inside && inside_even && inside_odd && estimate.disagreement <= options.max_disagreement &&
                      estimate.zssd <= options.max_template_error;
   estimate.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return estimate;
+}
+
+PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames, const TemplateAt& cut,
+                                    const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                    const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
+                                    const FocalEstimatorOptions& options) {
+  constexpr int kMaxStepsOneWay = 5;  // At the first step: 10 % of the scale, 10 px, 5 degrees.
+  const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
+  PlacementRefinement result;
+  auto cost = [&](const Pose& p) {
+    ++result.evaluations;
+    const TemplateThrough at = [&](const Camera& c) { return cut(c, p); };
+    return MeanZssd(Try(key_frames, at, shape, triangles, camera, fit, options.min_facing_cos));
+  };
+  result.placement = placement;
+  result.before = result.after = cost(placement);
+  const int params[4] = {Pose::kScale, Pose::kTx, Pose::kTy, Pose::kRz};
+  double step[4] = {options.placement_scale_step * placement.scale(), options.placement_shift_px,
+                    options.placement_shift_px, options.placement_roll_deg * kRadiansPerDegree};
+  for (int round = 0; round <= options.placement_halvings; ++round) {
+    for (int j = 0; j < 4; ++j) {
+      // A step each way; the way that improves is taken again while it
+      // improves.
+      for (double sign : {-1.0, 1.0}) {
+        bool moved = false;
+        for (int k = 0; k < kMaxStepsOneWay; ++k) {
+          Pose p = result.placement;
+          p.params[params[j]] += sign * step[j];
+          const double c = cost(p);
+          if (c >= result.after) break;
+          result.after = c;
+          result.placement = p;
+          moved = true;
+        }
+        if (moved) break;
+      }
+    }
+    for (double& s : step) s *= 0.5;
+  }
+  return result;
+}
+
+FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::vector<FocalKeyFrame>& key_frames,
+                                      const TemplateAt& cut, const Eigen::Matrix3Xd& shape,
+                                      const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, int width,
+                                      const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options,
+                                      Pose* placement) {
+  CHECK(estimate.trusted) << "the placement is refined with a trusted estimate";
+  const auto t0 = std::chrono::steady_clock::now();
+  FocalEstimate best = estimate;
+  Pose at = *placement;
+  int evaluations = 0, focal_evaluations = estimate.evaluations;
+  const double aspect = camera.fy / camera.fx;
+  for (int round = 0; round < options.placement_rounds; ++round) {
+    Camera through = camera;
+    through.fx = best.fx;
+    through.fy = best.fx * aspect;
+    const PlacementRefinement moved = RefinePlacement(key_frames, cut, shape, triangles, through, at, templ, options);
+    evaluations += moved.evaluations;
+    if (!(moved.after < moved.before)) break;  // Nowhere better.
+    const TemplateThrough cut_there = [&](const Camera& c) { return cut(c, moved.placement); };
+    const FocalEstimate next =
+        EstimateFocalLength(key_frames, cut_there, shape, triangles, through, width, templ, options);
+    focal_evaluations += next.evaluations;
+    if (!next.trusted) break;
+    best = next;
+    at = moved.placement;
+  }
+  if (at.params == placement->params) return estimate;
+  best.refined_placement = true;
+  best.placement_scale_change = at.scale() / placement->scale() - 1.0;
+  best.placement_dx = at.tx() - placement->tx();
+  best.placement_dy = at.ty() - placement->ty();
+  best.placement_droll = at.rz() - placement->rz();
+  best.zssd_before_placement = estimate.zssd;
+  best.placement_evaluations = evaluations;
+  best.evaluations = focal_evaluations;
+  best.time_ms =
+      estimate.time_ms + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  *placement = at;
+  return best;
 }
 
 }  // namespace facetrack

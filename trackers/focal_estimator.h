@@ -55,6 +55,18 @@ struct FocalEstimatorOptions {
   // faces the camera at less than this cosine (0.3: 72.5 degrees from its
   // normal; the parts the turn hides or shows at a grazing angle). 0..0.99.
   double min_facing_cos = 0.3;
+  // The landmark placement refined with a trusted estimate (RefinePlacement):
+  // this many rounds of its scale, position and roll searched at the focal
+  // length, then the focal length searched again at the placement. The
+  // predictor's points put a face's model a few percent small or a degree
+  // rolled, and the template, cut there, carries that into every frame and
+  // into the focal length (docs/camera.md, "The placement refined"). 0: not
+  // refined. 0..10.
+  int placement_rounds = 2;
+  // The placement search's first steps, each halved placement_halvings
+  // times: a share of the scale, pixels of position, degrees of roll. > 0.
+  double placement_scale_step = 0.02, placement_shift_px = 2.0, placement_roll_deg = 1.0;
+  int placement_halvings = 4;  // >= 0.
   bool Check(std::string* error) const;
 };
 
@@ -77,6 +89,13 @@ struct FocalEstimate {
   double zssd = 0.0;        // The template's mean ZSSD-N over the key frames at fx.
   int evaluations = 0;      // Focal lengths tried.
   std::vector<Pose> poses;  // Each key frame's pose fitted at fx.
+  // With the placement refined (placement_rounds): how it moved (a share of
+  // the scale, frame pixels, radians), the key frames' template error before
+  // it, and the placements tried. refined_placement false: not refined.
+  bool refined_placement = false;
+  double placement_scale_change = 0.0, placement_dx = 0.0, placement_dy = 0.0, placement_droll = 0.0;
+  double zssd_before_placement = 0.0;
+  int placement_evaluations = 0;
   double time_ms = 0.0;
   std::string Describe() const; // One line for the log.
 };
@@ -104,5 +123,42 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
                                   const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
                                   const Camera& camera, int width, const TemplateTrackerOptions& templ,
                                   const FocalEstimatorOptions& options);
+
+// The placement's template cut through `camera` at `placement` (a pose in
+// the placement's frame), as TemplateThrough cuts it at the placement's own.
+using TemplateAt = std::function<HeadTemplate(const Camera& camera, const Pose& placement)>;
+
+// What RefinePlacement gave.
+struct PlacementRefinement {
+  Pose placement;       // The refined placement.
+  double before = 0.0;  // The key frames' mean ZSSD-N (eq. 26) at the placement given,
+  double after = 0.0;   // and at the refined one.
+  int evaluations = 0;  // Placements tried.
+};
+
+// The placement's in-plane pose (scale, tx, ty, rz; its tilt kept) under
+// which the template cut at it best matches the key frames through `camera`
+// (each key frame's pose fitted to it as EstimateFocalLength fits them): a
+// search coordinate by coordinate, a step each way and again that way while
+// it improves (up to five), the steps of FocalEstimatorOptions halved
+// placement_halvings times. Where the head
+// turns out of the picture's plane, a template cut at a misplaced model has
+// its texture on the wrong depths, and no pose matches every view.
+PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames, const TemplateAt& cut,
+                                    const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
+                                    const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
+                                    const FocalEstimatorOptions& options);
+
+// A trusted `estimate` (EstimateFocalLength at *placement) and its
+// placement refined together: placement_rounds rounds of RefinePlacement at
+// the estimate's focal length, each followed by EstimateFocalLength at the
+// placement it gave, while that stays trusted and the placement improves.
+// Returns the last trusted estimate (refined_placement and its fields set
+// where the placement moved) and leaves its placement in *placement.
+FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::vector<FocalKeyFrame>& key_frames,
+                                      const TemplateAt& cut, const Eigen::Matrix3Xd& shape,
+                                      const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, int width,
+                                      const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options,
+                                      Pose* placement);
 
 }  // namespace facetrack

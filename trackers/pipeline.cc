@@ -60,6 +60,8 @@ FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
   estimate.fx *= scale.factor;
   for (double& fx : estimate.halves_fx) fx *= scale.factor;
   for (Pose& p : estimate.poses) p = scale.ToFrame(p);
+  estimate.placement_dx *= scale.factor;
+  estimate.placement_dy *= scale.factor;
   return estimate;
 }
 
@@ -262,6 +264,8 @@ std::optional<FaceInitialization> Pipeline::Detect(FrameResult* result) {
     ++failed_detections_;
     return std::nullopt;
   }
+  placement_refined_ = refined_placement_ && refined_placement_->frame == frame_;
+  if (placement_refined_) found = AtRefinedPlacement(*found, gray, camera, reduced);
   failed_detections_ = 0;
   lost_frame_ = -1;
   seen_face_ = cv::Rect();
@@ -269,6 +273,17 @@ std::optional<FaceInitialization> Pipeline::Detect(FrameResult* result) {
   if (!start_pose_) face_box_per_scale_ = found->face.width / found->pose.scale();
   start_pose_.reset();
   return Rescaled(*found, reduced, ImageScale());
+}
+
+FaceInitialization Pipeline::AtRefinedPlacement(const FaceInitialization& found, const cv::Mat& gray,
+                                                const Camera& camera, const ImageScale& reduced) {
+  FaceInitialization at = initializer_.PlaceAt(gray, camera, reduced.FromFrame(refined_placement_->pose));
+  at.face = found.face;
+  at.landmarks = found.landmarks;  // The mouth's corners are cut there.
+  at.landmark_rms = found.landmark_rms;
+  at.shape = refined_placement_->shape;  // Eq. 18's unit as PlaceAgain located it (and any identity).
+  refined_placement_.reset();
+  return at;
 }
 
 cv::Mat Pipeline::DetectionGray(ImageScale* reduced) {
@@ -348,6 +363,7 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   pose_ = accepted_pose_ = found.pose;
   accepted_motion_px_ = 0.0;
   placement_landmarks_ = found.landmarks;
+  placement_frame_ = frame_;
   last_face_ = ProjectedBox(shape_, pose_, camera_);
   Smooth(SmoothRegion(last_face_));  // What the new models sample.
   MakeModels(smooth_, pose_);
@@ -404,7 +420,9 @@ void Pipeline::MakeModels(const cv::Mat& smooth, const Pose& pose) {
 void Pipeline::StartViews(FrameResult* result) {
   views_.clear();
   views_open_ = false;
-  if (!tracking_ || options_.views.views == 0 || placement_landmarks_.empty()) return;
+  // A refined placement's roll is already the key frames' (the views would
+  // move it back towards the predictor's).
+  if (!tracking_ || options_.views.views == 0 || placement_landmarks_.empty() || placement_refined_) return;
   const auto t0 = Clock::now();
   views_open_ = AddView();
   frames_to_view_ = options_.views.every;
@@ -529,22 +547,33 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
   focal_key_frames_.push_back({pose_, smooth_.clone()});
   const Eigen::Matrix3Xd neutral = NeutralShape();
-  const auto cut = [&](const Camera& camera) {
-    return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement_pose_, camera,
-                               options_.templ.grid, expressive_, 0.0);
+  const auto cut_at = [&](const Camera& camera, const Pose& placement) {
+    return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement, camera, options_.templ.grid,
+                               expressive_, 0.0);
   };
-  const FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, cut, neutral, model_->triangles, camera_,
-                                                     frame_size_.width, options_.templ, options_.focal);
+  const auto cut = [&](const Camera& camera) { return cut_at(camera, placement_pose_); };
+  FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, cut, neutral, model_->triangles, camera_,
+                                               frame_size_.width, options_.templ, options_.focal);
+  // The landmark placement refined with it; a given start (no landmarks)
+  // is taken as it is.
+  Pose placed = placement_pose_;
+  if (estimate.trusted && !placement_landmarks_.empty()) {
+    estimate = RefinePlacementAndFocal(estimate, focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
+                                       frame_size_.width, options_.templ, options_.focal, &placed);
+  }
   if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = InFrame(estimate, scale_);  // A solved one is kept.
   if (!estimate.trusted) return;
   // The focal length from now on, the models cut again through it from the
-  // placement's frame, this frame (the last key frame) at its pose in the
-  // estimate where the new template does not refine it.
+  // placement's frame (at the refined placement), this frame (the last key
+  // frame) at its pose in the estimate where the new template does not
+  // refine it.
   const double aspect = camera_.fy / camera_.fx;
   camera_.fx = estimate.fx;
   camera_.fy = estimate.fx * aspect;
   input_camera_ = scale_.ToFrame(camera_);
-  PlaceAgain(placement_pose_, estimate.poses.back(), result);
+  PlaceAgain(placed, estimate.poses.back(), result);
+  // Rewind() places the model there again, in the same frame.
+  if (estimate.refined_placement) refined_placement_ = {placement_frame_, scale_.ToFrame(placed), shape_params_};
   estimating_focal_ = false;
   result->focal_updated = true;
 }
@@ -690,6 +719,7 @@ void Pipeline::StartOver(const cv::Size& size) {
   estimating_focal_ =
       options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_template;
   focal_key_frames_.clear();
+  refined_placement_.reset();
   focal_estimate_ = FocalEstimate();
 }
 
@@ -699,11 +729,13 @@ void Pipeline::Rewind() {
   const bool learnt = !estimating_focal_ && focal_estimate_.trusted;
   const Camera camera = input_camera_;
   const FocalEstimate estimate = focal_estimate_;
+  const std::optional<RefinedPlacement> refined = refined_placement_;
   StartOver(input_size_);
   if (!learnt) return;
   input_camera_ = camera_ = camera;  // StartOver left the scale at 1.
   estimating_focal_ = false;
   focal_estimate_ = estimate;  // What the run reports.
+  refined_placement_ = refined;
 }
 
 bool Pipeline::CanTrack() const { return tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty()); }

@@ -293,6 +293,11 @@ class Pipeline {
   // where it was not yet in this frame; the whole frame where it is small.
   void ConvertRegion(const cv::Rect& region);
   cv::Mat DetectionGray(ImageScale* scale);  // The frame as the detector sees it, and how it is reduced.
+  // The second pass's placement in refined_placement_'s frame: the
+  // landmarks' placement `found` moved to the refined pose and shape (the
+  // detector's pixels, `reduced`), eq. 18's lip line located there.
+  FaceInitialization AtRefinedPlacement(const FaceInitialization& found, const cv::Mat& gray, const Camera& camera,
+                                        const ImageScale& reduced);
   // TrackHead()'s steps.
   struct Refinement {
     Pose pose;
@@ -435,6 +440,17 @@ class Pipeline {
   // The placement's 68 landmarks in that frame (working pixels; none from
   // the eyes or a given start): the mouth's corners are cut there.
   std::vector<Eigen::Vector2d> placement_landmarks_;
+  int placement_frame_ = 0;  // The frame (1, 2, ...) the model was last placed in from the detector.
+  // A landmark placement refined with the focal estimate
+  // (FocalEstimatorOptions::placement_rounds), in the frame's pixels, for
+  // Rewind() to place the model there again in the same frame.
+  struct RefinedPlacement {
+    int frame = 0;
+    Pose pose;
+    Eigen::VectorXd shape;  // sigma of eq. 5 there.
+  };
+  std::optional<RefinedPlacement> refined_placement_;
+  bool placement_refined_ = false;  // The model was placed at refined_placement_'s pose.
   // A face the last (every-size) try found, its eyes not yet searched for
   // (the detector's pixels).
   cv::Rect seen_face_;

@@ -57,8 +57,10 @@ facetrack_cli_test(track_restart_every 0 "4 frames, tracked 4 \\(100.0%\\), 0 he
                    ${track_tool} --video=${cli_out}/synth/lenna_zrot_fast.avi --out_csv=${cli_out}/restart.csv
                    --restart_every=2)
 set_tests_properties(cli:track_restart_every PROPERTIES FIXTURES_REQUIRED synth_video)
-# A wide lens's focal length estimated (by default) from a turning head,
-# and the video tracked again from its first frame through it
+# A wide lens's focal length estimated (by default) from a turning head
+# (the landmark placement refined with it where that improves it, as it
+# does in the Release build but not in the sanitizers' on these 40
+# frames), and the video tracked again from its first frame through it
 # (--retrack_after_focal); the summary, long with the estimate, whole to
 # its last path. With --estimate_focal=false the prior of one frame width
 # stays, and the summary names no estimate. 40 frames:
@@ -113,6 +115,8 @@ facetrack_cli_test(track_small_split 2 "redetect_split_face_px must be >= 24, go
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --redetect_split_face_px=10)
 facetrack_cli_test(track_wide_lip_gap 2 "lip_template_gap_px 30 with lip_template_h_px 12 does not fit"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_lip_gap_px=30)
+facetrack_cli_test(track_many_placement_rounds 2 "focal estimate placement_rounds must be in 0..10, got 11"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --focal_placement_rounds=11)
 facetrack_cli_test(track_long_shutter 2 "mouth shutter must be in 0..1, got 2"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_shutter=2)
 facetrack_cli_test(track_negative_harris 2 "mouth harris_window_px must be >= 0, got -1"

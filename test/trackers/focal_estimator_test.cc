@@ -259,3 +259,63 @@ TEST_CASE("Rewound after a trusted estimate, the pipeline tracks the first frame
   // the first time, through the prior.
   CHECK(again.early_error_deg < 0.7 * first.early_error_deg);
 }
+
+namespace {
+
+// The placement's template through a camera at a placement, cut from the
+// frontal frame rendered at kStart through `truth`.
+facetrack::TemplateAt CutAt(const Camera& truth) {
+  const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(kStart, truth));
+  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
+      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  return [placed, shape](const Camera& camera, const Pose& placement) {
+    return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, placement, camera, {});
+  };
+}
+
+}  // namespace
+
+TEST_CASE("The turned views move a misplaced placement back onto the face", "[trackers][focal]") {
+  const facetrack::FocalEstimatorOptions options;
+  const Camera truth = Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
+  const std::vector<FocalKeyFrame> frames = RenderedKeyFrames(truth, 20.0, 7);
+  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
+      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  const auto& triangles = facetrack::test::Candide().triangles;
+  // As the landmarks place a face: 4 % small, 2.5 and 2 px off, 1.5 deg rolled.
+  Pose misplaced = kStart;
+  misplaced.params[Pose::kScale] *= 0.96;
+  misplaced.params[Pose::kTx] -= 2.5;
+  misplaced.params[Pose::kTy] += 2.0;
+  misplaced.params[Pose::kRz] += 1.5 * kDeg;
+  const facetrack::PlacementRefinement r = facetrack::RefinePlacement(
+      frames, CutAt(truth), shape, triangles, truth, misplaced, facetrack::TemplateTrackerOptions(), options);
+  INFO("scale " << r.placement.scale() << " tx " << r.placement.tx() << " ty " << r.placement.ty() << " rz "
+                << r.placement.rz() / kDeg << " error " << r.before << " -> " << r.after << " in " << r.evaluations);
+  CHECK(r.after < 0.5 * r.before);
+  CHECK(std::abs(r.placement.scale() / kStart.scale() - 1.0) < 0.01);
+  CHECK(std::abs(r.placement.tx() - kStart.tx()) < 1.0);
+  CHECK(std::abs(r.placement.ty() - kStart.ty()) < 1.0);
+  CHECK(std::abs(r.placement.rz()) < 0.5 * kDeg);
+  CHECK(r.placement.rx() == 0.0);  // The tilt is kept.
+  CHECK(r.placement.ry() == 0.0);
+
+  // With the focal length: the estimate at the misplaced model, then the
+  // two refined together.
+  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
+  const facetrack::TemplateAt cut_at = CutAt(truth);
+  const facetrack::TemplateThrough cut = [&](const Camera& c) { return cut_at(c, misplaced); };
+  const facetrack::FocalEstimate first = facetrack::EstimateFocalLength(frames, cut, shape, triangles, prior, 640,
+                                                                        facetrack::TemplateTrackerOptions(), options);
+  REQUIRE(first.trusted);
+  Pose placed = misplaced;
+  const facetrack::FocalEstimate both = facetrack::RefinePlacementAndFocal(
+      first, frames, cut_at, shape, triangles, prior, 640, facetrack::TemplateTrackerOptions(), options, &placed);
+  INFO(first.Describe() << " | " << both.Describe());
+  CHECK(both.trusted);
+  CHECK(both.refined_placement);
+  CHECK(std::abs(both.fx / truth.fx - 1.0) < std::abs(first.fx / truth.fx - 1.0));
+  CHECK(std::abs(both.fx / truth.fx - 1.0) < 0.05);
+  CHECK(std::abs(placed.rz()) < 0.5 * kDeg);
+  CHECK(both.zssd < first.zssd);
+}

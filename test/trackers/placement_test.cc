@@ -365,3 +365,48 @@ TEST_CASE("A landmark placement is refined from its views; a given start takes n
   CHECK(roll_error < 2.0);
   CHECK(given == -1);
 }
+
+TEST_CASE("The landmark placement is refined with the focal length, and tracked again from there",
+          "[trackers][placement][focal]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // Only a landmark placement is refined.
+  // A 0.6-width lens and a head turning from frontal (the focal estimate's
+  // pipeline test), placed by the detector.
+  const facetrack::Camera wide = facetrack::Camera::Pinhole(384.0, 384.0, 319.5, 239.5);
+  auto pose_at = [](int f) {
+    return Pose(18 * kDegree * std::sin(2 * 3.14159265 * f / 70.0), 30 * kDegree * std::sin(2 * 3.14159265 * f / 50.0),
+                0.0, 130.0, 320.0, 240.0);
+  };
+  // The placement's error: its scale's share, its distance in pixels, its roll in degrees.
+  auto off = [&](const Pose& p) {
+    return std::vector<double>{std::abs(p.scale() / 130.0 - 1.0), std::hypot(p.tx() - 320.0, p.ty() - 240.0),
+                               std::abs(p.rz()) / kDegree};
+  };
+  facetrack::Pipeline pipeline(Candide(), facetrack::PipelineOptions());
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  Pose placed;
+  int refined_at = -1;
+  for (int f = 0; f < 90 && refined_at < 0; ++f) {
+    const facetrack::FrameResult r = pipeline.Track(facetrack::test::RenderAt(pose_at(f), wide));
+    REQUIRE(r.has_pose());
+    if (f == 0) placed = r.pose;
+    if (r.focal_updated) refined_at = f;
+  }
+  const facetrack::FocalEstimate estimate = pipeline.focal_estimate();
+  INFO(estimate.Describe());
+  REQUIRE(refined_at > 0);
+  REQUIRE(estimate.refined_placement);
+  pipeline.Rewind();
+  const facetrack::FrameResult again = pipeline.Track(facetrack::test::RenderAt(pose_at(0), wide));
+  REQUIRE(again.status == facetrack::FrameStatus::kPlaced);
+  const std::vector<double> before = off(placed), after = off(again.pose);
+  INFO("placed " << Describe(placed) << ", again " << Describe(again.pose));
+  // The placement as refined, in the first frame of the second pass, nearer
+  // the truth in scale, position and roll. Measured: 0.8 % -> 0.6 %, 2.3 ->
+  // 1.4 px, 1.29 -> 0.85 deg.
+  CHECK(again.pose.scale() / placed.scale() - 1.0 == Approx(estimate.placement_scale_change).margin(0.002));
+  CHECK(after[0] < before[0]);
+  CHECK(after[1] < before[1]);
+  CHECK(after[2] < before[2]);
+  CHECK(std::abs(pipeline.camera().fx / wide.fx - 1.0) < 0.1);
+}

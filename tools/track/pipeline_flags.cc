@@ -184,6 +184,10 @@ DEFINE_bool(estimate_focal, true,
             "Without --fx: search for the focal length that best explains the video once the face has turned 30 "
             "degrees out of the picture's plane, and use it when it is trusted (docs/camera.md). false: keep "
             "--focal_prior.");
+DEFINE_int32(focal_placement_rounds, 2,
+             "With a trusted focal estimate: rounds of the landmark placement's scale, position and roll searched "
+             "so that its template matches the turned key frames best, each followed by the focal length searched "
+             "again (docs/camera.md, \"The placement refined\"). 0: the placement is not refined. 0..10.");
 
 namespace facetrack {
 
@@ -357,6 +361,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.recheck_neutral_corners = FLAGS_mouth_recheck_corners;
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
+  options->focal.placement_rounds = FLAGS_focal_placement_rounds;
   return options->Check(error);
 }
 
