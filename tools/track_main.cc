@@ -82,8 +82,9 @@ DEFINE_bool(timings, false,
             "Print per-stage milliseconds per frame (median, 90th percentile, max), as the thesis's table 10.");
 DEFINE_bool(progress, true, "Print a progress line (frames, fps, time left) on stderr.");
 DEFINE_bool(retrack_after_focal, true,
-            "With --estimate_focal: once an estimate is trusted, track the video (or the folder of images) again "
-            "from its first frame through it, so that no row keeps the prior's pose; false: the rows before it "
+            "Once a focal estimate is trusted (--estimate_focal) or the placement refined "
+            "(--focal_placement_rounds), track the video (or the folder of images) again from its first frame "
+            "through them, so that no row keeps the prior's pose or the placement's error; false: the rows before "
             "keep them. A camera is never tracked again.");
 DEFINE_bool(decode_ahead, true,
             "Decode the next frames on a second thread while tracking, so decoding runs on another core. A batch "

@@ -70,6 +70,16 @@ TemplateTrackerOptions KeyFrameFit(const TemplateTrackerOptions& templ, const Fo
   return fit;
 }
 
+// How `refinement`'s placement moved from `given`, and whether it did.
+void Moved(const Pose& given, PlacementRefinement* refinement) {
+  const Pose& at = refinement->placement;
+  refinement->refined = at.params != given.params;
+  refinement->scale_change = at.scale() / given.scale() - 1.0;
+  refinement->dx = at.tx() - given.tx();
+  refinement->dy = at.ty() - given.ty();
+  refinement->droll = at.rz() - given.rz();
+}
+
 double MeanZssd(const Trial& trial) {
   double sum = 0.0;
   for (double z : trial.zssd) sum += z;
@@ -138,14 +148,21 @@ std::string FocalEstimate::Describe() const {
                   fx, trusted ? "used" : "not trusted", halves_fx[0], halves_fx[1], key_frames, spread_deg, zssd,
                   evaluations, time_ms);
   }
-  if (!refined_placement) return text;
-  char placement[200];
-  std::snprintf(placement, sizeof(placement),
-                "; placement refined: scale %+.1f %%, position %+.1f, %+.1f px, roll %+.2f deg, template error "
-                "%.4f -> %.4f, %d placements tried",
-                100.0 * placement_scale_change, placement_dx, placement_dy, placement_droll * kDegreesPerRadian,
-                zssd_before_placement, zssd, placement_evaluations);
-  return std::string(text) + placement;
+  return text;
+}
+
+std::string PlacementRefinement::Describe() const {
+  char text[240];
+  if (!refined) {
+    std::snprintf(text, sizeof(text), "placement not refined: template error %.4f, %d placements tried", before,
+                  evaluations);
+  } else {
+    std::snprintf(text, sizeof(text),
+                  "placement refined: scale %+.1f %%, position %+.1f, %+.1f px, roll %+.2f deg, template error "
+                  "%.4f -> %.4f, %d placements tried in %.0f ms",
+                  100.0 * scale_change, dx, dy, droll * kDegreesPerRadian, before, after, evaluations, time_ms);
+  }
+  return text;
 }
 
 double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames) {
@@ -217,6 +234,7 @@ PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames
                                     const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
                                     const FocalEstimatorOptions& options) {
   constexpr int kMaxStepsOneWay = 5;  // At the first step: 10 % of the scale, 10 px, 5 degrees.
+  const auto t0 = std::chrono::steady_clock::now();
   const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
   PlacementRefinement result;
   auto cost = [&](const Pose& p) {
@@ -249,6 +267,8 @@ PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames
     }
     for (double& s : step) s *= 0.5;
   }
+  Moved(placement, &result);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 
@@ -278,17 +298,21 @@ FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::
     best = next;
     at = moved.placement;
   }
-  if (at.params == placement->params) return estimate;
-  best.refined_placement = true;
-  best.placement_scale_change = at.scale() / placement->scale() - 1.0;
-  best.placement_dx = at.tx() - placement->tx();
-  best.placement_dy = at.ty() - placement->ty();
-  best.placement_droll = at.rz() - placement->rz();
-  best.zssd_before_placement = estimate.zssd;
-  best.placement_evaluations = evaluations;
+  if (at.params == placement->params) {
+    FocalEstimate unmoved = estimate;
+    unmoved.placement.placement = *placement;
+    unmoved.placement.before = unmoved.placement.after = estimate.zssd;
+    unmoved.placement.evaluations = evaluations;
+    return unmoved;
+  }
+  best.placement.placement = at;
+  Moved(*placement, &best.placement);
+  best.placement.before = estimate.zssd;
+  best.placement.after = best.zssd;
+  best.placement.evaluations = evaluations;
   best.evaluations = focal_evaluations;
-  best.time_ms =
-      estimate.time_ms + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  best.placement.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  best.time_ms = estimate.time_ms + best.placement.time_ms;
   *placement = at;
   return best;
 }

@@ -77,6 +77,19 @@ struct FocalKeyFrame {
   cv::Mat smooth;
 };
 
+// What a placement's refinement gave (RefinePlacement, RefinePlacementAndFocal).
+struct PlacementRefinement {
+  bool refined = false;  // The placement moved (its template matches the key frames better).
+  Pose placement;        // The refined placement (the one given where not refined).
+  // How it moved: a share of the scale, pixels, radians.
+  double scale_change = 0.0, dx = 0.0, dy = 0.0, droll = 0.0;
+  double before = 0.0;  // The key frames' mean ZSSD-N (eq. 26) at the placement given,
+  double after = 0.0;   // and at the refined one.
+  int evaluations = 0;  // Placements tried.
+  double time_ms = 0.0;
+  std::string Describe() const;  // For the log: "placement refined: ..." (or not).
+};
+
 // What an estimate gave.
 struct FocalEstimate {
   bool solved = false;          // Searched (enough key frames and spread).
@@ -89,13 +102,9 @@ struct FocalEstimate {
   double zssd = 0.0;        // The template's mean ZSSD-N over the key frames at fx.
   int evaluations = 0;      // Focal lengths tried.
   std::vector<Pose> poses;  // Each key frame's pose fitted at fx.
-  // With the placement refined (placement_rounds): how it moved (a share of
-  // the scale, frame pixels, radians), the key frames' template error before
-  // it, and the placements tried. refined_placement false: not refined.
-  bool refined_placement = false;
-  double placement_scale_change = 0.0, placement_dx = 0.0, placement_dy = 0.0, placement_droll = 0.0;
-  double zssd_before_placement = 0.0;
-  int placement_evaluations = 0;
+  // The placement refined with it (RefinePlacementAndFocal; not refined
+  // where that was not asked for or did not improve it).
+  PlacementRefinement placement;
   double time_ms = 0.0;
   std::string Describe() const; // One line for the log.
 };
@@ -128,14 +137,6 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
 // the placement's frame), as TemplateThrough cuts it at the placement's own.
 using TemplateAt = std::function<HeadTemplate(const Camera& camera, const Pose& placement)>;
 
-// What RefinePlacement gave.
-struct PlacementRefinement {
-  Pose placement;       // The refined placement.
-  double before = 0.0;  // The key frames' mean ZSSD-N (eq. 26) at the placement given,
-  double after = 0.0;   // and at the refined one.
-  int evaluations = 0;  // Placements tried.
-};
-
 // The placement's in-plane pose (scale, tx, ty, rz; its tilt kept) under
 // which the template cut at it best matches the key frames through `camera`
 // (each key frame's pose fitted to it as EstimateFocalLength fits them): a
@@ -153,8 +154,8 @@ PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames
 // placement refined together: placement_rounds rounds of RefinePlacement at
 // the estimate's focal length, each followed by EstimateFocalLength at the
 // placement it gave, while that stays trusted and the placement improves.
-// Returns the last trusted estimate (refined_placement and its fields set
-// where the placement moved) and leaves its placement in *placement.
+// Returns the last trusted estimate (its `placement` refined where the
+// placement moved) and leaves its placement in *placement.
 FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::vector<FocalKeyFrame>& key_frames,
                                       const TemplateAt& cut, const Eigen::Matrix3Xd& shape,
                                       const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, int width,

@@ -55,13 +55,20 @@ FaceInitialization Rescaled(FaceInitialization found, const ImageScale& from, co
   return found;
 }
 
+// A placement's refinement from the working scale to the frame's.
+PlacementRefinement InFrame(PlacementRefinement refinement, const ImageScale& scale) {
+  refinement.placement = scale.ToFrame(refinement.placement);
+  refinement.dx *= scale.factor;
+  refinement.dy *= scale.factor;
+  return refinement;
+}
+
 // The focal estimate's result from the working scale to the frame's.
 FocalEstimate InFrame(FocalEstimate estimate, const ImageScale& scale) {
   estimate.fx *= scale.factor;
   for (double& fx : estimate.halves_fx) fx *= scale.factor;
   for (Pose& p : estimate.poses) p = scale.ToFrame(p);
-  estimate.placement_dx *= scale.factor;
-  estimate.placement_dy *= scale.factor;
+  estimate.placement = InFrame(estimate.placement, scale);
   return estimate;
 }
 
@@ -389,7 +396,19 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   result->confidence = tracking_ ? 1.0 : 0.0;
   result->template_points = template_.size();
   const bool views = options_.views.views > 0 && !placement_landmarks_.empty();
-  if (tracking_ && (views || estimating_focal_)) KeepPlacementFrame();
+  // A landmark placement is refined once the head has turned
+  // (FocalEstimatorOptions::placement_rounds), with the focal length where
+  // that is estimated, else through the focal length given or estimated
+  // before (a pass tracked again); not one
+  // already refined, a given start or the eyes', nor through the prior's
+  // focal length (a wrong one moves the placement to make up for it) or
+  // weak perspective (which cannot explain the turned views: the thesis's
+  // camera, kept for its ablation).
+  const bool known_camera =
+      camera_.pinhole() && (estimating_focal_ || options_.camera.fx > 0.0 || focal_estimate_.trusted);
+  refining_placement_ = options_.focal.placement_rounds > 0 && options_.use_template && known_camera &&
+                        !placement_landmarks_.empty() && !placement_refined_;
+  if (tracking_ && (views || estimating_focal_ || refining_placement_)) KeepPlacementFrame();
   StartViews(result);
   return tracking_;
 }
@@ -543,21 +562,28 @@ void Pipeline::AdoptViews(FrameResult* result) {
   result->views_adopted = true;
 }
 
-void Pipeline::UpdateFocalEstimate(FrameResult* result) {
+void Pipeline::UpdateKeyFrames(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
   focal_key_frames_.push_back({pose_, smooth_.clone()});
   const Eigen::Matrix3Xd neutral = NeutralShape();
-  const auto cut_at = [&](const Camera& camera, const Pose& placement) {
+  const TemplateAt cut_at = [&](const Camera& camera, const Pose& placement) {
     return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement, camera, options_.templ.grid,
                                expressive_, 0.0);
   };
+  if (estimating_focal_) {
+    UpdateFocalEstimate(cut_at, neutral, result);
+  } else {
+    RefinePlacementThroughCamera(cut_at, neutral, result);
+  }
+}
+
+void Pipeline::UpdateFocalEstimate(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral, FrameResult* result) {
   const auto cut = [&](const Camera& camera) { return cut_at(camera, placement_pose_); };
   FocalEstimate estimate = EstimateFocalLength(focal_key_frames_, cut, neutral, model_->triangles, camera_,
                                                frame_size_.width, options_.templ, options_.focal);
-  // The landmark placement refined with it; a given start (no landmarks)
-  // is taken as it is.
+  // The landmark placement refined with it (refining_placement_).
   Pose placed = placement_pose_;
-  if (estimate.trusted && !placement_landmarks_.empty()) {
+  if (estimate.trusted && refining_placement_) {
     estimate = RefinePlacementAndFocal(estimate, focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
                                        frame_size_.width, options_.templ, options_.focal, &placed);
   }
@@ -572,10 +598,35 @@ void Pipeline::UpdateFocalEstimate(FrameResult* result) {
   camera_.fy = estimate.fx * aspect;
   input_camera_ = scale_.ToFrame(camera_);
   PlaceAgain(placed, estimate.poses.back(), result);
-  // Rewind() places the model there again, in the same frame.
-  if (estimate.refined_placement) refined_placement_ = {placement_frame_, scale_.ToFrame(placed), shape_params_};
+  if (refining_placement_) KeepRefinedPlacement(focal_estimate_.placement, placed, result);
   estimating_focal_ = false;
   result->focal_updated = true;
+}
+
+void Pipeline::RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral,
+                                            FrameResult* result) {
+  const FocalEstimatorOptions& o = options_.focal;
+  if (static_cast<int>(focal_key_frames_.size()) < o.min_key_frames ||
+      RotationSpreadDeg(focal_key_frames_) < o.min_spread_deg) {
+    return;
+  }
+  PlacementRefinement refined = RefinePlacement(focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
+                                                placement_pose_, options_.templ, o);
+  // Where the key frames do not match the template even there, the model
+  // does not explain the views (a turn the placement missed, glasses, an
+  // expression): as for a focal estimate, nothing is taken from them.
+  refined.refined = refined.refined && refined.after <= o.max_template_error;
+  if (refined.refined) PlaceAgain(refined.placement, pose_, result);
+  KeepRefinedPlacement(InFrame(refined, scale_), refined.placement, result);
+}
+
+void Pipeline::KeepRefinedPlacement(const PlacementRefinement& refinement, const Pose& placed, FrameResult* result) {
+  placement_refinement_ = refinement;
+  refining_placement_ = false;  // Once a placement.
+  if (!refinement.refined) return;
+  // Rewind() places the model there again, in the same frame.
+  refined_placement_ = {placement_frame_, scale_.ToFrame(placed), shape_params_};
+  result->placement_refined = true;
 }
 
 void Pipeline::CheckDrift(FrameResult* result) {
@@ -598,6 +649,7 @@ void Pipeline::CheckDrift(FrameResult* result) {
     result->drifted_shape = shape_;
     if (const std::optional<FaceInitialization> found =
             initializer_.PlaceOnPoints(work_gray_, *model_, camera_, seen, last_face_, &pose_)) {
+      placement_refined_ = false;  // The landmarks' own placement.
       result->replaced = AdoptPlacement(*found, result);
       result->head_lost = !result->replaced;
       if (!result->replaced) result->status = FrameStatus::kNoPose;
@@ -720,6 +772,8 @@ void Pipeline::StartOver(const cv::Size& size) {
       options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_template;
   focal_key_frames_.clear();
   refined_placement_.reset();
+  refining_placement_ = false;
+  placement_refinement_ = PlacementRefinement();
   focal_estimate_ = FocalEstimate();
 }
 
@@ -730,12 +784,14 @@ void Pipeline::Rewind() {
   const Camera camera = input_camera_;
   const FocalEstimate estimate = focal_estimate_;
   const std::optional<RefinedPlacement> refined = refined_placement_;
+  const PlacementRefinement refinement = placement_refinement_;
   StartOver(input_size_);
+  refined_placement_ = refined;
+  placement_refinement_ = refinement;  // What the run reports.
   if (!learnt) return;
   input_camera_ = camera_ = camera;  // StartOver left the scale at 1.
   estimating_focal_ = false;
   focal_estimate_ = estimate;  // What the run reports.
-  refined_placement_ = refined;
 }
 
 bool Pipeline::CanTrack() const { return tracking_ && !(options_.use_optical_flow && previous_pyramid_.empty()); }
@@ -863,7 +919,7 @@ void Pipeline::Report(const Refinement& refined, const FlowGain& gain, FrameResu
     const cv::Size next = FlowRegionSize(last_face_, flow_region_.size());
     if (next != flow_region_.size()) BuildFlowPyramid(PlaceFlowRegion(last_face_, next), gain);
   }
-  if (refined.acceptable && estimating_focal_) UpdateFocalEstimate(result);
+  if (refined.acceptable && (estimating_focal_ || refining_placement_)) UpdateKeyFrames(result);
 }
 
 void Pipeline::Reacquire(FrameResult* result) {

@@ -169,6 +169,7 @@ struct FrameResult {
   double motion_px = 0.0;       // d_optflow (eq. 36).
   bool reprojected = false;     // The flow points were re-projected from the refined pose.
   bool focal_updated = false;   // This frame's focal estimate was trusted: camera() has its focal length from now on.
+  bool placement_refined = false;  // This frame refined the placement (the models cut again there).
   bool drift_checked = false;   // The landmarks checked the tracked mesh in this frame (drift_check_every).
   double drift = 0.0;           // That check's LandmarkDisagreement, eye distances.
   bool replaced = false;        // The check re-placed the model on the landmarks (the status stays kTracked).
@@ -240,10 +241,11 @@ class Pipeline {
   void Restart() { tracking_ = false; }
 
   // Starts the same input again from its first frame, as a new pipeline
-  // would, but keeping what the frames told of the camera: a trusted focal
-  // estimate's focal length stays, and is not estimated again (an
-  // untrusted one is searched for anew). For an offline run that tracks
-  // the frames before the estimate again through it (docs/camera.md).
+  // would, but keeping what the frames told of the camera and the
+  // placement: a trusted focal estimate's focal length stays, and is not
+  // estimated again (an untrusted one is searched for anew); a refined
+  // placement is made again at its refined pose in its frame. For an
+  // offline run that tracks the frames before them again (docs/camera.md).
   void Rewind();
 
   // Places the model at `pose` in the next frame instead of detecting the
@@ -271,6 +273,9 @@ class Pipeline {
   // and none without a pinhole whose focal length is to be estimated).
   const FocalEstimate& focal_estimate() const { return focal_estimate_; }
   bool estimates_focal() const { return estimating_focal_; }  // The focal length is estimated (not given).
+  // The last landmark placement's refinement (not refined until the head
+  // has turned enough; FocalEstimatorOptions::placement_rounds).
+  const PlacementRefinement& placement_refinement() const { return placement_refinement_; }
   bool tracking() const { return tracking_; }
 
  private:
@@ -347,10 +352,21 @@ class Pipeline {
   // the placement's frame's pose it gives.
   bool ViewPoses(std::vector<Pose>* tracked, std::vector<Pose>* fitted) const;
   bool ViewIdentity(Eigen::VectorXd* shape, Pose* placed, std::vector<Pose>* tracked, std::vector<Pose>* fitted) const;
-  // Takes this tracked frame as a key frame of the focal estimate when it
-  // has turned far enough, estimates again and, when trusted, uses it (the
-  // models made again through the new camera) and estimates no more.
-  void UpdateFocalEstimate(FrameResult* result);
+  // Takes this tracked frame as a key frame when it has turned far enough
+  // from the others; then the focal length is estimated again or, with the
+  // focal length given, the placement refined.
+  void UpdateKeyFrames(FrameResult* result);
+  // The focal length estimated again over the key frames and, when
+  // trusted, used (the landmark placement refined with it, the models made
+  // again through the new camera); it is estimated no more.
+  void UpdateFocalEstimate(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral, FrameResult* result);
+  // Through the camera given: once the key frames have turned enough, the
+  // landmark placement refined (RefinePlacement) and the models made again
+  // there where it moved.
+  void RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral, FrameResult* result);
+  // The refinement reported, and its placement (`placed`, working pixels)
+  // kept for Rewind() where it moved; none again for this placement.
+  void KeepRefinedPlacement(const PlacementRefinement& refinement, const Pose& placed, FrameResult* result);
   void TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result);
   // TrackMouth, unless the mouth is covered (MouthTrackerOptions::
   // cover_ratio): then its units are held, at their values of cover_lookback
@@ -451,6 +467,8 @@ class Pipeline {
   };
   std::optional<RefinedPlacement> refined_placement_;
   bool placement_refined_ = false;  // The model was placed at refined_placement_'s pose.
+  bool refining_placement_ = false;           // The placement is to be refined once the key frames have turned.
+  PlacementRefinement placement_refinement_;  // The last one, in the frame's pixels.
   // A face the last (every-size) try found, its eyes not yet searched for
   // (the detector's pixels).
   cv::Rect seen_face_;

@@ -313,7 +313,7 @@ TEST_CASE("The turned views move a misplaced placement back onto the face", "[tr
       first, frames, cut_at, shape, triangles, prior, 640, facetrack::TemplateTrackerOptions(), options, &placed);
   INFO(first.Describe() << " | " << both.Describe());
   CHECK(both.trusted);
-  CHECK(both.refined_placement);
+  CHECK(both.placement.refined);
   CHECK(std::abs(both.fx / truth.fx - 1.0) < std::abs(first.fx / truth.fx - 1.0));
   CHECK(std::abs(both.fx / truth.fx - 1.0) < 0.05);
   CHECK(std::abs(placed.rz()) < 0.5 * kDeg);

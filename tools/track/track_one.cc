@@ -358,6 +358,14 @@ class Pictures {
   int replacements_ = 0;
 };
 
+// A frame's news of the camera and the placement: the focal estimate it
+// trusted, the placement it refined.
+std::string WhatTheFramesTold(const Pipeline& pipeline, const FrameResult& r) {
+  std::string text = r.focal_updated ? pipeline.focal_estimate().Describe() : "";
+  if (r.placement_refined) text += (text.empty() ? "" : "; ") + pipeline.placement_refinement().Describe();
+  return text;
+}
+
 // The input's end: the CSV closed, and the report's verdict on what was
 // read (a read error, no frame, a truncated video, no face).
 TrackReport Conclude(const Pipeline& pipeline, const TrackRequest& request, const FrameSource& source,
@@ -379,6 +387,7 @@ TrackReport Conclude(const Pipeline& pipeline, const TrackRequest& request, cons
   if (pipeline.camera().pinhole() && (pipeline.estimates_focal() || pipeline.focal_estimate().solved)) {
     report.camera += "; " + pipeline.focal_estimate().Describe();  // Searched for, used or not.
   }
+  if (pipeline.placement_refinement().refined) report.camera += "; " + pipeline.placement_refinement().Describe();
   if (report.tracked == 0) return Failed(report, kInputNoFace, source.name() + ": no face was found in any frame");
   return report;
 }
@@ -450,10 +459,10 @@ TrackReport TrackPass(Pipeline* pipeline, const TrackRequest& request, int* rewi
     track_ms.push_back(r.timings.total_ms);
     Count(r, &report);
     const TrackingRow row = RowOf(*pipeline, r, report.frames, fps, au_index, request.points, frame.size());
-    if (r.focal_updated) {
+    if (r.focal_updated || r.placement_refined) {
       progress.Interrupt();
       std::fprintf(stderr, "%s: frame %d: %s%s\n", source.name().c_str(), r.frame,
-                   pipeline->focal_estimate().Describe().c_str(),
+                   WhatTheFramesTold(*pipeline, r).c_str(),
                    rewind_at ? "; tracking again from the first frame through it" : "");
       if (rewind_at) {
         *rewind_at = r.frame;

@@ -38,9 +38,10 @@ struct TrackRequest {
   enum class Points { kNone, kVertices, kLandmarks };
   Points points = Points::kNone;
   // Where the pipeline estimates the focal length and trusts an estimate,
-  // the input (a video or a folder of images) tracked again from its first
-  // frame through it, so that no row keeps the prior's pose
-  // (Pipeline::Rewind). A camera is never tracked again.
+  // or refines the landmark placement, the input (a video or a folder of
+  // images) tracked again from its first frame through it, so that no row
+  // keeps the prior's pose or the placement's error (Pipeline::Rewind). A
+  // camera is never tracked again.
   bool retrack_after_focal = true;
   bool progress = false;      // A progress line on stderr.
   bool decode_ahead = false;  // Decode the next frames on a second thread while tracking (a second core's work).
@@ -59,8 +60,9 @@ struct TrackReport {
   double median_ms = 0.0;                     // Tracking, per frame.
   StageTimings stages;
   // The camera at the end (Camera::Describe), what the focal estimate
-  // reached and, where it sent the input back to its first frame
-  // (retrack_after_focal), after which frame and at what cost.
+  // reached, how the placement was refined and, where either sent the
+  // input back to its first frame (retrack_after_focal), after which frame
+  // and at what cost.
   std::string camera;
 };
 
