@@ -142,9 +142,9 @@ using TemplateAt = std::function<HeadTemplate(const Camera& camera, const Pose& 
 // (each key frame's pose fitted to it as EstimateFocalLength fits them): a
 // search coordinate by coordinate, a step each way and again that way while
 // it improves (up to five), the steps of FocalEstimatorOptions halved
-// placement_halvings times. Where the head
-// turns out of the picture's plane, a template cut at a misplaced model has
-// its texture on the wrong depths, and no pose matches every view.
+// placement_halvings times. Where the head turns out of the picture's
+// plane, a template cut at a misplaced model has its texture on the wrong
+// depths, and no pose matches every view.
 PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames, const TemplateAt& cut,
                                     const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
                                     const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,

@@ -399,11 +399,10 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   // A landmark placement is refined once the head has turned
   // (FocalEstimatorOptions::placement_rounds), with the focal length where
   // that is estimated, else through the focal length given or estimated
-  // before (a pass tracked again); not one
-  // already refined, a given start or the eyes', nor through the prior's
-  // focal length (a wrong one moves the placement to make up for it) or
-  // weak perspective (which cannot explain the turned views: the thesis's
-  // camera, kept for its ablation).
+  // before (a pass tracked again). Not one already refined, a given start
+  // or the eyes'; nor through the prior's focal length (a wrong one moves
+  // the placement to make up for it) or weak perspective (which cannot
+  // explain the turned views: the thesis's camera, kept for its ablation).
   const bool known_camera =
       camera_.pinhole() && (estimating_focal_ || options_.camera.fx > 0.0 || focal_estimate_.trusted);
   refining_placement_ = options_.focal.placement_rounds > 0 && options_.use_template && known_camera &&
