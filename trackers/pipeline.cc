@@ -457,7 +457,11 @@ void Pipeline::KeepPlacementFrame() {
 
 void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result) {
   shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
+  // The models are cut again in the placement's frame, whose motion blur
+  // the mouth measured on the frame after it: not this frame's.
+  const std::optional<Eigen::Vector2d> placement_blur = mouth_.initial_blur;
   MakeModels(placement_smooth_, placed);
+  if (mouth_.valid) mouth_.initial_blur = placement_blur;
   shape_ = model_->Deform(shape_params_, animation_params_);
   FrameResult scratch;
   const Refinement refined = Refine(pose_, false, &scratch);

@@ -1,10 +1,12 @@
 #include <facetrack/test/catch.h>  // First: see the header.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
 #include <facetrack/test/trackers/render_helpers.h>
 #include <facetrack/trackers/eyebrow_tracker.h>
+#include <facetrack/trackers/landmark_detector.h>
 #include <facetrack/trackers/mouth_tracker.h>
 #include <facetrack/trackers/pipeline.h>
 #include <facetrack/trackers/rectified_image.h>
@@ -720,26 +722,51 @@ TEST_CASE("With both lips hidden the mouth's corners hold their units too", "[tr
   CHECK(covered_lips.y() == Approx(0.2).margin(1e-9));
 }
 
-TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and blurs", "[trackers][mouth][pipeline]") {
-  // The head moves up and down by 40 px over 16 frames, 15.7 px a frame at
-  // its fastest, in the first frame; the shutter is open 0.6 of each frame
-  // (13 views averaged). The mouth never moves.
-  constexpr double kShutter = 0.6;
-  const auto frame_at = [&](int t) {
+// The head moving up and down by 40 px over 16 frames, 15.7 px a frame at
+// its fastest, in the first frame; the shutter open 0.6 of each frame (13
+// views averaged); through `camera`. The mouth never moves.
+constexpr double kShutter = 0.6;
+std::vector<cv::Mat> BlurredBobbingHead(int frames, const facetrack::Camera& camera, double amplitude = 40.0) {
+  std::vector<cv::Mat> out;
+  for (int t = 0; t < frames; ++t) {
     cv::Mat sum = cv::Mat::zeros(480, 640, CV_32FC3);
     for (int k = 0; k <= 12; ++k) {
       const double time = t + kShutter * (k / 12.0 - 0.5);
       cv::Mat view;
-      RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0 + 40.0 * std::sin(2.0 * M_PI * time / 16.0)))
+      RenderAt(Pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0 + amplitude * std::sin(2.0 * M_PI * time / 16.0)), camera)
           .convertTo(view, CV_32FC3);
       sum += view / 13.0;
     }
     cv::Mat frame;
     sum.convertTo(frame, CV_8UC3);
-    return frame;
-  };
-  std::vector<cv::Mat> frames;
-  for (int t = 0; t < 24; ++t) frames.push_back(frame_at(t));
+    out.push_back(frame);
+  }
+  return out;
+}
+
+// The largest of the four mouth units in each of `frames`, tracked by
+// `pipeline`; *adopted_at: the frame the views were adopted in (-1: none).
+std::vector<double> WorstMouthUnits(facetrack::Pipeline* pipeline, const std::vector<cv::Mat>& frames,
+                                    int* adopted_at = nullptr) {
+  std::vector<double> worst;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const facetrack::FrameResult r = pipeline->Track(frames[f]);
+    REQUIRE(r.has_pose());
+    if (adopted_at != nullptr && r.views_adopted) *adopted_at = static_cast<int>(f);
+    worst.push_back(0.0);
+    for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+      worst.back() = std::max(worst.back(), std::abs(pipeline->animation()[Candide().FindAnimationUnit(name)]));
+    }
+  }
+  return worst;
+}
+
+double MaxOf(const std::vector<double>& v, size_t from, size_t to) {
+  return *std::max_element(v.begin() + static_cast<std::ptrdiff_t>(from), v.begin() + static_cast<std::ptrdiff_t>(to));
+}
+
+TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and blurs", "[trackers][mouth][pipeline]") {
+  const std::vector<cv::Mat> frames = BlurredBobbingHead(24, kWeak);
   const auto worst_unit = [&](double shutter) {
     facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
@@ -748,20 +775,42 @@ TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and 
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
-    double worst = 0.0;
-    for (const cv::Mat& frame : frames) {
-      REQUIRE(pipeline.Track(frame).has_pose());
-      for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
-        worst = std::max(worst, std::abs(pipeline.animation()[Candide().FindAnimationUnit(name)]));
-      }
-    }
-    return worst;
+    const std::vector<double> worst = WorstMouthUnits(&pipeline, frames);
+    return MaxOf(worst, 0, worst.size());
   };
   const double compensated = worst_unit(kShutter), ignored = worst_unit(0.0);
   // Measured: 0.05 compensated, 0.50 not.
   INFO("worst mouth unit over 24 frames: " << compensated << " compensated, " << ignored << " not");
   CHECK(compensated < 0.08);
   CHECK(ignored > 4.0 * compensated);
+}
+
+TEST_CASE("The mouth cut again at the views' placement keeps the blur of the placement's frame",
+          "[trackers][mouth][pipeline]") {
+  if (!facetrack::LandmarkDetector::Available()) return;  // No views without the predictor.
+  // The views correct the placement in frame 12, where the head stands
+  // still at the top of its way; in the placement's frame it moves
+  // fastest (23 px a frame). The mouth's templates are cut again in that
+  // frame, and must be matched with its blur, not with frame 12's.
+  const facetrack::Camera pinhole = facetrack::Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
+  const std::vector<cv::Mat> frames = BlurredBobbingHead(44, pinhole, 60.0);
+  facetrack::PipelineOptions options;
+  options.use_mouth = true;
+  options.mouth.shutter = kShutter;
+  options.views.views = 4;
+  options.views.every = 4;
+  options.camera.fx = options.camera.fy = 576.0;
+  facetrack::Pipeline pipeline(Candide(), options);
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  int adopted_at = -1;
+  const std::vector<double> worst = WorstMouthUnits(&pipeline, frames, &adopted_at);
+  REQUIRE(adopted_at == 12);
+  const double before = MaxOf(worst, 0, 12), after = MaxOf(worst, 13, worst.size());
+  // Measured: 0.21 before, 0.21 after (0.36 after, the units held from
+  // frame 15 on, with frame 12's blur).
+  INFO("worst mouth unit: " << before << " in frames 0 to 11, " << after << " in 13 to 43");
+  CHECK(after < 1.1 * before);
 }
 
 TEST_CASE("The mouth's corner templates are cut on the landmarks' corners", "[trackers][mouth]") {
