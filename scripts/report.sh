@@ -95,7 +95,7 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
   echo "  model at the wrong depth. The placement's roll is corrected from its views at frame 28"
   echo "  (\`--placement_views\`, docs/placement.md): the aligned rows count that step as error, the"
   echo "  absolute ones its effect on the pose."
-  echo "  Where the head turns 30 degrees, the placement's scale, position and roll are refined with the"
+  echo "  Where the head turns 20 degrees, the placement's scale, position and roll are refined with the"
   echo "  focal estimate and the input tracked again from there (\`--focal_placement_rounds\`, docs/camera.md)."
   echo "- **Detector start, absolute**: the same run against the truth as rendered."
   echo "- The detector's start is the landmark placement (\`docs/placement.md\`); \`full_vj\` is the thesis's"

@@ -121,6 +121,7 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
       .Above("key_frame_turn_deg", key_frame_turn_deg, 0.0)
       .InRange("min_key_frames", min_key_frames, 4, max_key_frames)
       .Above("min_spread_deg", min_spread_deg, 0.0)
+      .That(min_spread_deg <= 180.0, "min_spread_deg must be <= 180, got " + OptionValue(min_spread_deg))
       .Above("max_disagreement", max_disagreement, 0.0)
       .Above("max_template_error", max_template_error, 0.0)
       .That(min_widths > 0.0 && min_widths < max_widths, "range must have 0 < min_widths < max_widths, got " +

@@ -28,15 +28,16 @@ struct FocalEstimatorOptions {
   // A frame becomes a key frame when the face has turned at least this far
   // from every key frame's direction (out of the picture's plane: a roll
   // about the line of sight shows no depth), degrees. > 0.
-  double key_frame_turn_deg = 5.0;
-  int min_key_frames = 8;  // The estimate is tried from this many key frames on. 4..max_key_frames.
+  double key_frame_turn_deg = 4.0;
+  int min_key_frames = 6;  // The estimate is tried from this many key frames on. 4..max_key_frames.
   // ... and once their directions span this much (the largest angle between
-  // two of them), degrees. > 0.
-  double min_spread_deg = 30.0;
+  // two of them), degrees: a head turned 10 degrees each way. 0 < it <= 180.
+  double min_spread_deg = 20.0;
   // The estimate is trusted, and used, when the estimates of the even and
-  // the odd key frames alone differ by at most this share, and neither is
-  // at the searched range's end. > 0.
-  double max_disagreement = 0.05;
+  // the odd key frames alone (3 to 6 each) differ by at most this share,
+  // and neither is at the searched range's end (docs/camera.md, step 4).
+  // > 0.
+  double max_disagreement = 0.10;
   // ... and when the key frames match the template at that focal length
   // with a mean ZSSD-N (eq. 26) of at most this (0.04: a correlation of
   // about 0.98). Worse, the model does not explain the views (a face the

@@ -117,6 +117,8 @@ facetrack_cli_test(track_wide_lip_gap 2 "lip_template_gap_px 30 with lip_templat
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_lip_gap_px=30)
 facetrack_cli_test(track_many_placement_rounds 2 "focal estimate placement_rounds must be in 0..10, got 11"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --focal_placement_rounds=11)
+facetrack_cli_test(track_absurd_focal_turn 2 "focal estimate min_spread_deg must be <= 180, got 200"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --focal_min_turn=200)
 facetrack_cli_test(track_long_shutter 2 "mouth shutter must be in 0..1, got 2"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_shutter=2)
 facetrack_cli_test(track_negative_harris 2 "mouth harris_window_px must be >= 0, got -1"

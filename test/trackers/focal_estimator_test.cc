@@ -203,7 +203,7 @@ TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and
   CHECK(estimated.updated_at > 0);
   CHECK(std::abs(estimated.fx / truth.fx - 1.0) < 0.1);
   CHECK(prior.fx == 640.0);
-  // Measured: 0.85 deg with the estimate (416 px, used from frame 26), 2.72
+  // Measured: 0.62 deg with the estimate (394 px, used from frame 9), 2.65
   // with the prior.
   CHECK(estimated.late_error_deg < 0.7 * prior.late_error_deg);
   CHECK(estimated.late_error_deg < 2.0);
@@ -222,12 +222,15 @@ TEST_CASE("Rewound after a trusted estimate, the pipeline tracks the first frame
   facetrack::Pipeline pipeline(facetrack::test::Candide(), options);
   std::string error;
   REQUIRE(pipeline.Init(&error));
-  // The worst angle error over frames 10-20 of a pass, its first frame's
-  // number and whether an estimate was used in it.
+  // Each frame's worst angle error in a pass, its first frame's number and
+  // the frame an estimate was used in.
   struct Pass {
-    double early_error_deg = 0.0;
+    std::vector<double> error_deg;
     int first_frame = 0;
     int updated_at = -1;
+    double WorstBefore(int end) const {  // Over frames 3 .. end - 1.
+      return *std::max_element(error_deg.begin() + 3, error_deg.begin() + end);
+    }
   };
   auto pass = [&](int frames) {
     pipeline.StartAt(pose_at(0));
@@ -237,27 +240,29 @@ TEST_CASE("Rewound after a trusted estimate, the pipeline tracks the first frame
       REQUIRE(r.has_pose());
       if (f == 0) out.first_frame = r.frame;
       if (r.focal_updated && out.updated_at < 0) out.updated_at = f;
-      for (int k = 0; k < 3 && f >= 10 && f <= 20; ++k) {
-        out.early_error_deg = std::max(out.early_error_deg, std::abs(r.pose.params[k] - pose_at(f).params[k]) / kDeg);
-      }
+      double worst = 0.0;
+      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(r.pose.params[k] - pose_at(f).params[k]) / kDeg);
+      out.error_deg.push_back(worst);
     }
     return out;
   };
   const Pass first = pass(40);
-  REQUIRE(first.updated_at > 20);  // Frames 10-20 had the prior's 640 px.
+  REQUIRE(first.updated_at > 6);  // The frames before it had the prior's 640 px.
   const double estimate = pipeline.camera().fx;
   pipeline.Rewind();
-  const Pass again = pass(21);
-  INFO(pipeline.focal_estimate().Describe() << "; worst angle error in frames 10-20: " << again.early_error_deg
-                                            << " deg tracked again, " << first.early_error_deg << " first");
+  const Pass again = pass(first.updated_at);
+  const double before = first.WorstBefore(first.updated_at), after = again.WorstBefore(first.updated_at);
+  INFO(pipeline.focal_estimate().Describe()
+       << "; estimated in frame " << first.updated_at << "; worst angle error in frames 3 to it: " << after
+       << " deg tracked again, " << before << " first");
   CHECK(again.first_frame == 1);
   CHECK(again.updated_at < 0);  // Not estimated again: the estimate's focal length from the first frame.
   CHECK_FALSE(pipeline.estimates_focal());
   CHECK(pipeline.camera().fx == estimate);
   CHECK(pipeline.focal_estimate().trusted);
-  // Measured: 1.10 deg tracked again through the estimate (416 px), 2.93
-  // the first time, through the prior.
-  CHECK(again.early_error_deg < 0.7 * first.early_error_deg);
+  // Measured: 0.42 deg tracked again through the estimate (394 px, from
+  // frame 9), 1.84 the first time, through the prior.
+  CHECK(after < 0.7 * before);
 }
 
 namespace {

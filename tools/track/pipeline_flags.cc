@@ -181,9 +181,12 @@ DEFINE_double(focal_prior, 1.0,
               "The pinhole's focal length when none is given, in frame widths (1: a 53 degree horizontal field of "
               "view; docs/camera.md).");
 DEFINE_bool(estimate_focal, true,
-            "Without --fx: search for the focal length that best explains the video once the face has turned 30 "
-            "degrees out of the picture's plane, and use it when it is trusted (docs/camera.md). false: keep "
-            "--focal_prior.");
+            "Without --fx: search for the focal length that best explains the video once the face has turned "
+            "--focal_min_turn degrees out of the picture's plane, and use it when it is trusted (docs/camera.md). "
+            "false: keep --focal_prior.");
+DEFINE_double(focal_min_turn, 20.0,
+              "With --estimate_focal: the turn out of the picture's plane (the largest angle between two key "
+              "frames' face directions, degrees) from which the focal length is searched (docs/camera.md). > 0.");
 DEFINE_int32(focal_placement_rounds, 2,
              "With a trusted focal estimate: rounds of the landmark placement's scale, position and roll searched "
              "so that its template matches the turned key frames best, each followed by the focal length searched "
@@ -362,6 +365,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   if (!CameraOptionsFromFlags(&options->camera, error)) return false;
   options->estimate_focal = FLAGS_estimate_focal;
   options->focal.placement_rounds = FLAGS_focal_placement_rounds;
+  options->focal.min_spread_deg = FLAGS_focal_min_turn;
   return options->Check(error);
 }
 
