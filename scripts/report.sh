@@ -218,13 +218,15 @@ other=$(subset other '*mouth*' '*eyebrows*' '*light*')
     echo "## The real videos"
     echo
     echo "\`build/bin/facetrack-track --input_dir=../shared/data/videos --out_dir=build/runs/videos --contact_sheets\`"
-    echo "(the defaults: head and eyebrows, Viola-Jones start). Tracked: the share of frames with a pose; the contact"
+    echo "(the defaults: head and eyebrows, the landmark placement). Tracked: the share of frames with a pose; the contact"
     echo "sheets, 12 overlay frames spread over each video, show whether the pose sits on the face."
     echo
-    echo "| video | frames | tracked | head losses | detector runs | ms per frame (tracking, mean) |"
-    echo "|---|---|---|---|---|---|"
+    echo "| video | frames | tracked | head losses | detector runs | ms per frame (tracking, mean) | focal length (px) |"
+    echo "|---|---|---|---|---|---|---|"
+    # The camera's columns counted from the row's end: the quoted input
+    # and message before them may hold commas.
     tail -n +2 "$runs/videos/summary.csv" |
-      awk -F, '{printf "| %s | %s | %.1f %% | %s | %s | %s |\n", $1, $4, 100 * $5, $6, $7, $8}'
+      awk -F, '{printf "| %s | %s | %.1f %% | %s | %s | %s | %s (%s) |\n", $1, $4, 100 * $5, $6, $7, $8, $(NF-4), $(NF-5)}'
     echo
     for sheet in "$runs"/videos/*.sheet.jpg; do
       name=$(basename "$sheet" .sheet.jpg)

@@ -273,6 +273,7 @@ class Pipeline {
   // and none without a pinhole whose focal length is to be estimated).
   const FocalEstimate& focal_estimate() const { return focal_estimate_; }
   bool estimates_focal() const { return estimating_focal_; }  // The focal length is estimated (not given).
+  bool focal_given() const { return options_.camera.fx > 0.0; }  // By the caller (CameraOptions::fx).
   // The last landmark placement's refinement (not refined until the head
   // has turned enough; FocalEstimatorOptions::placement_rounds).
   const PlacementRefinement& placement_refinement() const { return placement_refinement_; }

@@ -79,7 +79,15 @@ EXPECT
     [ "$frames" = 40 ] || fail "$name: $frames frames, expected 40"
     awk -v s="$share" 'BEGIN { exit !(s >= 0.95) }' || fail "$name: tracked share $share < 0.95"
     [ "$(wc -l <"$work/out/$name.csv")" = 41 ] || fail "$name.csv is not 40 rows"
+    # The camera tracked through, before the settings: the prior of one
+    # frame width or an estimate, the principal point at the frame's centre.
+    camera=$(awk -F, -v name="$name" '$1 == name { print $(NF-5), $(NF-4), $(NF-3), $(NF-2), $(NF-1) }' "$summary")
+    echo "$camera" | awk '{ exit !(($1 == "prior" && $2 == "640.0" || $1 == "estimated" && $2 > 0) && $3 == $2 &&
+      $4 == "319.5" && $5 == "239.5") }' || fail "$name: camera '$camera' in the summary"
   done
+  head -1 "$summary" | grep -q ',replacements,camera,fx,fy,cx,cy,settings$' || fail "summary header: $(head -1 "$summary")"
+  # An input never read has no camera.
+  [ "$(awk -F, '$1 == "missing" { print $(NF-5) $(NF-4) }' "$summary")" = "" ] || fail "missing input: a camera"
   # The same frames as grey, colour and 16-bit give the same poses.
   for variant in grey sixteen_bit; do
     cmp -s <(cut -d, -f6-11 "$work/out/colour.csv") <(cut -d, -f6-11 "$work/out/$variant.csv") ||

@@ -52,7 +52,7 @@ std::string Quoted(const std::string& text) {
 
 constexpr char kSummaryHeader[] =
     "name,status,status_text,frames,tracked_share,head_losses,detections,ms_per_frame,decode_ms_per_frame,seconds,"
-    "input,message,drift_checks,replacements,settings";
+    "input,message,drift_checks,replacements,camera,fx,fy,cx,cy,settings";
 
 // The summary row of one finished input.
 struct Row {
@@ -79,10 +79,17 @@ Row MakeRow(const BatchInput& in, const TrackReport& r, double seconds, const st
   std::snprintf(numbers, sizeof(numbers), "%d,%s,%d,%.4f,%d,%d,%.3f,%.3f,%.2f", r.status, StatusText(r.status).c_str(),
                 r.frames, r.frames > 0 ? static_cast<double>(r.tracked) / r.frames : 0.0, r.head_losses, r.detections,
                 r.frames > 0 ? r.tracking_ms / r.frames : 0.0, r.frames > 0 ? r.decode_ms / r.frames : 0.0, seconds);
+  // The camera's intrinsics where it has them (a pinhole), else empty.
+  char camera[160] = ",,,";
+  if (r.final_camera.pinhole()) {
+    std::snprintf(camera, sizeof(camera), "%.1f,%.1f,%.1f,%.1f", r.final_camera.fx, r.final_camera.fy,
+                  r.final_camera.cx, r.final_camera.cy);
+  }
   const std::string id = SettingsId(settings);
   return {r.status, id,
           in.name + "," + numbers + "," + Quoted(in.input.Name()) + "," + Quoted(r.message) + "," +
-              std::to_string(r.drift_checks) + "," + std::to_string(r.replacements) + "," + id};
+              std::to_string(r.drift_checks) + "," + std::to_string(r.replacements) + "," + r.camera_source + "," +
+              camera + "," + id};
 }
 
 // Writes text to path through a temporary file and a rename.
@@ -121,17 +128,23 @@ std::string EncodeReport(const TrackReport& r) {
   out.precision(17);
   out << r.status << ' ' << r.frames << ' ' << r.tracked << ' ' << r.head_losses << ' ' << r.detections << ' '
       << r.drift_checks << ' ' << r.replacements << ' ' << r.csv_written << ' ' << r.tracking_ms << ' ' << r.decode_ms
-      << '\n'
+      << ' ' << (r.camera_source.empty() ? "-" : r.camera_source) << ' ' << r.final_camera.pinhole() << ' '
+      << r.final_camera.fx << ' ' << r.final_camera.fy << ' ' << r.final_camera.cx << ' ' << r.final_camera.cy << '\n'
       << r.message;
   return out.str();
 }
 
 bool DecodeReport(const std::string& text, TrackReport* r) {
   std::istringstream in(text);
+  bool pinhole = false;
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
   if (!(in >> r->status >> r->frames >> r->tracked >> r->head_losses >> r->detections >> r->drift_checks >>
-        r->replacements >> r->csv_written >> r->tracking_ms >> r->decode_ms)) {
+        r->replacements >> r->csv_written >> r->tracking_ms >> r->decode_ms >> r->camera_source >> pinhole >> fx >>
+        fy >> cx >> cy)) {
     return false;
   }
+  if (r->camera_source == "-") r->camera_source.clear();
+  r->final_camera = pinhole ? Camera::Pinhole(fx, fy, cx, cy) : Camera::WeakPerspective();
   in.get();
   std::getline(in, r->message, '\0');
   return true;
@@ -422,9 +435,18 @@ TrackReport DiedReport(const BatchInput& in, const Running& r, int wait_status, 
 void EndLog(const std::string& log_path, const BatchInput& in, const TrackReport& report, double seconds) {
   std::FILE* log = std::fopen(log_path.c_str(), "a");
   if (log == nullptr) return;
-  std::fprintf(log, "%s: %s (status %d), %d frames, tracked %d, %d head losses, %.1f s%s%s\n", in.input.Name().c_str(),
-               StatusText(report.status).c_str(), report.status, report.frames, report.tracked, report.head_losses,
-               seconds, report.message.empty() ? "" : ": ", report.message.c_str());
+  std::string camera;
+  if (report.final_camera.pinhole()) {
+    char text[96];
+    std::snprintf(text, sizeof(text), ", camera %s fx=%.1f fy=%.1f", report.camera_source.c_str(),
+                  report.final_camera.fx, report.final_camera.fy);
+    camera = text;
+  } else if (!report.camera_source.empty()) {
+    camera = ", camera " + report.camera_source;
+  }
+  std::fprintf(log, "%s: %s (status %d), %d frames, tracked %d, %d head losses, %.1f s%s%s%s\n",
+               in.input.Name().c_str(), StatusText(report.status).c_str(), report.status, report.frames, report.tracked,
+               report.head_losses, seconds, camera.c_str(), report.message.empty() ? "" : ": ", report.message.c_str());
   std::fclose(log);
 }
 

@@ -384,6 +384,11 @@ TrackReport Conclude(const Pipeline& pipeline, const TrackRequest& request, cons
                       " frames (truncated or corrupt); the CSV holds the frames read");
   }
   report.camera = pipeline.camera().Describe();
+  report.final_camera = pipeline.camera();
+  report.camera_source = !pipeline.camera().pinhole()        ? "weak"
+                         : pipeline.focal_given()            ? "given"
+                         : pipeline.focal_estimate().trusted ? "estimated"
+                                                             : "prior";
   if (pipeline.camera().pinhole() && (pipeline.estimates_focal() || pipeline.focal_estimate().solved)) {
     report.camera += "; " + pipeline.focal_estimate().Describe();  // Searched for, used or not.
   }

@@ -64,6 +64,12 @@ struct TrackReport {
   // input back to its first frame (retrack_after_focal), after which frame
   // and at what cost.
   std::string camera;
+  // The camera the rows were tracked through, and where its focal length
+  // came from: "given" (--fx, --calibration), "estimated" (a trusted
+  // estimate), "prior" (--focal_prior), or "weak" (weak perspective, no
+  // intrinsics). Empty where no frame was read.
+  Camera final_camera;
+  std::string camera_source;
 };
 
 // The pose of frame 1 in a CSV of the conventions (start_csv); false with a
