@@ -176,6 +176,11 @@ double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames) {
   return spread;
 }
 
+bool EnoughTurn(const std::vector<FocalKeyFrame>& key_frames, const FocalEstimatorOptions& options) {
+  return static_cast<int>(key_frames.size()) >= options.min_key_frames &&
+         RotationSpreadDeg(key_frames) >= options.min_spread_deg;
+}
+
 bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pose,
                    const FocalEstimatorOptions& options) {
   if (static_cast<int>(key_frames.size()) >= options.max_key_frames) return false;
@@ -194,7 +199,7 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   FocalEstimate estimate;
   estimate.key_frames = static_cast<int>(key_frames.size());
   estimate.spread_deg = RotationSpreadDeg(key_frames);
-  if (estimate.key_frames < options.min_key_frames || estimate.spread_deg < options.min_spread_deg) return estimate;
+  if (!EnoughTurn(key_frames, options)) return estimate;
 
   const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
   const double aspect = camera.fy / camera.fx;

@@ -113,6 +113,10 @@ struct FocalEstimate {
 // The largest angle between two key frames' face directions, degrees.
 double RotationSpreadDeg(const std::vector<FocalKeyFrame>& key_frames);
 
+// Whether the key frames have turned enough to be searched: min_key_frames
+// of them, their directions spanning min_spread_deg.
+bool EnoughTurn(const std::vector<FocalKeyFrame>& key_frames, const FocalEstimatorOptions& options);
+
 // Whether a tracked frame at `pose` is to be a key frame: room left, and its
 // face direction key_frame_turn_deg or more from every key frame's.
 bool WantsKeyFrame(const std::vector<FocalKeyFrame>& key_frames, const Pose& pose,

@@ -403,8 +403,7 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   // or the eyes'; nor through the prior's focal length (a wrong one moves
   // the placement to make up for it) or weak perspective (which cannot
   // explain the turned views: the thesis's camera, kept for its ablation).
-  const bool known_camera =
-      camera_.pinhole() && (estimating_focal_ || options_.camera.fx > 0.0 || focal_estimate_.trusted);
+  const bool known_camera = camera_.pinhole() && (estimating_focal_ || focal_given() || focal_estimate_.trusted);
   refining_placement_ = options_.focal.placement_rounds > 0 && options_.use_template && known_camera &&
                         !placement_landmarks_.empty() && !placement_refined_;
   if (tracking_ && (views || estimating_focal_ || refining_placement_)) KeepPlacementFrame();
@@ -609,10 +608,7 @@ void Pipeline::UpdateFocalEstimate(const TemplateAt& cut_at, const Eigen::Matrix
 void Pipeline::RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral,
                                             FrameResult* result) {
   const FocalEstimatorOptions& o = options_.focal;
-  if (static_cast<int>(focal_key_frames_.size()) < o.min_key_frames ||
-      RotationSpreadDeg(focal_key_frames_) < o.min_spread_deg) {
-    return;
-  }
+  if (!EnoughTurn(focal_key_frames_, o)) return;
   PlacementRefinement refined = RefinePlacement(focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
                                                 placement_pose_, options_.templ, o);
   // Where the key frames do not match the template even there, the model
@@ -771,8 +767,7 @@ void Pipeline::StartOver(const cv::Size& size) {
   frame_size_ = size;
   camera_ = input_camera_;
   converted_ = cv::Rect();
-  estimating_focal_ =
-      options_.estimate_focal && camera_.pinhole() && options_.camera.fx == 0.0 && options_.use_template;
+  estimating_focal_ = options_.estimate_focal && camera_.pinhole() && !focal_given() && options_.use_template;
   focal_key_frames_.clear();
   refined_placement_.reset();
   refining_placement_ = false;
