@@ -125,6 +125,7 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
              .InRange("rim_coverage", rim_coverage, 0.0, 1.0)
              .Above("rim_contrast", rim_contrast, 0.0)
              .InRange("rim_gap_px", rim_gap_px, 1, 4)
+             .InRange("rim_clearance_px", rim_clearance_px, 0, size_px / 2)
              .ok() &&
          solve.Check(error);
 }
@@ -160,9 +161,13 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
   FindRim(options, rectified, brow.region.ToPixel(shape.col(eye_top).head<2>()).y(), &brow);
   PaintOutRim(brow, options, &rectified);
   for (int i = 0; i < 3; ++i) {
-    const cv::Rect r(cvRound(brow.centres[i].x() - (options.template_w_px - 1) / 2.0),
-                     cvRound(brow.centres[i].y() - (options.template_h_px - 1) / 2.0), options.template_w_px,
-                     options.template_h_px);
+    cv::Rect r(cvRound(brow.centres[i].x() - (options.template_w_px - 1) / 2.0),
+               cvRound(brow.centres[i].y() - (options.template_h_px - 1) / 2.0), options.template_w_px,
+               options.template_h_px);
+    // Above a rim (EyebrowTrackerOptions::rim_clearance_px): cut higher, the part's centre with it.
+    if (brow.rim_row >= 0 && options.rim_clearance_px > 0) {
+      r.y = std::max(0, std::min(r.y, brow.rim_row - options.rim_clearance_px - options.template_h_px + 1));
+    }
     if ((r & cv::Rect(0, 0, rectified.cols, rectified.rows)) != r) {
       brow.valid = false;
       brow.templates.emplace_back();

@@ -39,6 +39,14 @@ struct EyebrowTrackerOptions {
   double rim_coverage = 0.6;
   double rim_contrast = 10.0;  // > 0.
   int rim_gap_px = 2;          // 1..4.
+  // A rim found keeps the parts' templates this many rows above its row:
+  // a template whose lowest row would come closer is cut higher, and the
+  // part's centre moves up with it. A brow just above a rim then matches by
+  // its upper edge and the skin above, which move with it; the rim's corners
+  // and sides, which the painting leaves and which do not move with the
+  // brow, stay out of the templates (docs/feature_tracking.md, "Glasses").
+  // 0: the templates where the parts are. 0..size_px / 2.
+  int rim_clearance_px = 5;
   SolveOptions solve{10};
   bool Check(std::string* error) const;
 };

@@ -470,8 +470,10 @@ void MouthMatchHistory::AddCover(double cover, const MouthTrackerOptions& option
 
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
-                       const MouthTrackerOptions& options, Eigen::VectorXd* animation, MouthMatchHistory* history) {
+                       double gain, const MouthTrackerOptions& options, Eigen::VectorXd* animation,
+                       MouthMatchHistory* history) {
   CHECK(mouth.valid);
+  CHECK_GT(gain, 0.0);
   MouthResult result;
   Eigen::VectorXd& alpha = *animation;
   // The units before this frame, for a part taken for hidden.
@@ -491,6 +493,13 @@ MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const
   if (blur.norm() >= 0.5 || initial_blur.norm() >= 0.5) {
     BlurredTemplates(mouth, blur, blurred_templates);
     templates = blurred_templates;
+  }
+  // The templates in this frame's light (MouthTrackerOptions::follow_light):
+  // eq. 42 takes out their means, so a gain on the whole patch is enough.
+  cv::Mat lit_templates[MouthModel::kNumParts];
+  if (options.follow_light && std::abs(gain - 1.0) > 1e-6) {
+    for (int part = 0; part < MouthModel::kNumParts; ++part) lit_templates[part] = templates[part] * gain;
+    templates = lit_templates;
   }
   const int reach_x = static_cast<int>(std::ceil(0.5 * std::abs(initial_blur.x()))) + 1;
   const int reach_y = static_cast<int>(std::ceil(0.5 * std::abs(initial_blur.y()))) + 1;

@@ -80,6 +80,13 @@ struct MouthTrackerOptions {
   // the first frame, carry that frame's smear. Each is blurred by the
   // other's before they are matched (TrackMouth). 0: no compensation. 0..1.
   double shutter = 0.5;
+  // The light (not in the thesis): eq. 42's numerator compares the
+  // template's and the window's deviations from their means, so its best
+  // window moves when the light's gain changes (a dimmer frame favours
+  // windows of more contrast). With follow_light the templates' zero-mean
+  // part is scaled by the light's gain about the mouth (TrackMouth's
+  // `gain`), which leaves the best window where it was.
+  bool follow_light = true;
   // Ranges the units are clamped to (algorithm 1, step d), CANDIDE units.
   double upper_lip_raiser_min = -0.5, upper_lip_raiser_max = 1.0;
   double jaw_drop_min = -0.2, jaw_drop_max = 1.2;
@@ -184,9 +191,13 @@ cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::
 // units as they were before the frame (the corners: the stretcher and the
 // depressor, when a corner in view is hidden), and the frame's matches are
 // added to it.
+// `gain` is the light's about the mouth against the frame of
+// initialisation's (the Pipeline's MatchOver of the head template's points
+// about it): with options.follow_light the templates' zero-mean part is
+// multiplied by it. > 0.
 MouthResult TrackMouth(const MouthModel& mouth, const CandideModel& model, const Eigen::VectorXd& identity,
                        const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
-                       const MouthTrackerOptions& options, Eigen::VectorXd* animation,
+                       double gain, const MouthTrackerOptions& options, Eigen::VectorXd* animation,
                        MouthMatchHistory* history = nullptr);
 
 // eq. 42, 43: the ZSSD-N of a template against the window of `image` whose

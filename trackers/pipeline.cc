@@ -680,9 +680,9 @@ void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previo
   const MouthTrackerOptions& o = options_.mouth;
   // How the template's points about the mouth match, against how the
   // face's do (MouthTrackerOptions::cover_ratio).
-  const double surround = ZssdOver(smooth, template_, shape_, model_->triangles, mouth_surround_, pose_,
-                                   template_state_.depth_gain, camera_);
-  result->mouth_cover = surround / std::max(result->template_error, o.cover_error_floor);
+  const PartMatch surround = MatchOver(smooth, template_, shape_, model_->triangles, mouth_surround_, pose_,
+                                       template_state_.depth_gain, camera_);
+  result->mouth_cover = surround.zssd / std::max(result->template_error, o.cover_error_floor);
   result->mouth_covered = result->mouth_cover > o.cover_floor && result->mouth_cover > mouth_history_.CoverAbove();
   mouth_history_.AddCover(result->mouth_cover, o);
   if (result->mouth_covered) {
@@ -703,7 +703,8 @@ void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previo
   // too.
   const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, o);
   if (!mouth_.initial_blur) mouth_.initial_blur = blur;
-  TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, o, &animation_params_, &mouth_history_);
+  TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, surround.gain, o, &animation_params_,
+             &mouth_history_);
 }
 
 void Pipeline::TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameResult* result) {

@@ -275,10 +275,11 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
   return Zssd(SumsOver(head.intensities, sampled, FacePoints(head.intensities, sampled, used, options.face_mads)));
 }
 
-double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
-                const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
-                double depth_gain, const Camera& camera) {
-  if (which.empty()) return 0.0;
+PartMatch MatchOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                    const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
+                    double depth_gain, const Camera& camera) {
+  PartMatch match;
+  if (which.empty()) return match;
   std::vector<Eigen::Vector3d> chosen;
   std::vector<double> intensities;
   for (int i : which) {
@@ -288,7 +289,10 @@ double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Mat
   const std::vector<double> sampled = SampleAtPoints(image, WithDepthGain(chosen, depth_gain), pose, camera);
   std::vector<int> all(which.size());
   for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-  return Zssd(SumsOver(intensities, sampled, all));
+  const ZeroMeanSums z = SumsOver(intensities, sampled, all);
+  match.zssd = Zssd(z);
+  if (z.template_mean > 1e-9) match.gain = z.image_mean / z.template_mean;
+  return match;
 }
 
 }  // namespace facetrack

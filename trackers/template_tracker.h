@@ -97,12 +97,18 @@ double FaceZssd(const cv::Mat& image, const HeadTemplate& head, const std::vecto
 // The state at the frame the template was taken from.
 TemplateTrackState InitialTemplateState(const HeadTemplate& head);
 
-// eq. 26 over the template points `which` alone (indices), normalised over
-// them, on `shape` at `pose` with `depth_gain`: how well one part of the
-// face matches its template, 0 perfect, 2 uncorrelated (the Pipeline's
-// mouth cover, MouthTrackerOptions::cover_ratio). 0 for no points.
-double ZssdOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
-                const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
-                double depth_gain, const Camera& camera);
+// How one part of the face matches its template: the template points
+// `which` alone (indices), on `shape` at `pose` with `depth_gain`.
+struct PartMatch {
+  double zssd = 0.0;  // eq. 26 normalised over the points: 0 perfect, 2 uncorrelated (0 for no points).
+  double gain = 1.0;  // The light's gain: the image's mean over the points against the template's, mean I /
+                      // mean I_T (1 for no points or a black template). Motion blur leaves it, as it does not a
+                      // ratio of spreads.
+};
+// The Pipeline's mouth cover (MouthTrackerOptions::cover_ratio) and the
+// light on the mouth (MouthTrackerOptions::follow_light).
+PartMatch MatchOver(const cv::Mat& image, const HeadTemplate& head, const Eigen::Matrix3Xd& shape,
+                    const std::vector<Eigen::Vector3i>& triangles, const std::vector<int>& which, const Pose& pose,
+                    double depth_gain, const Camera& camera);
 
 }  // namespace facetrack

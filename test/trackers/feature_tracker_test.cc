@@ -65,8 +65,8 @@ TEST_CASE("The mouth tracker recovers a known opening of the jaw", "[trackers][m
     const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, Animation({{"jaw_drop", truth}})));
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 8; ++f) {
-      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, Eigen::Vector2d::Zero(), options,
-                            &alpha);
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak,
+                            Eigen::Vector2d::Zero(), 1.0, options, &alpha);
     }
     CHECK(alpha[mouth.au_jaw] == Approx(truth).margin(0.03));
   }
@@ -113,12 +113,42 @@ TEST_CASE("The mouth tracker recovers all four units at once", "[trackers][mouth
   const cv::Mat frame = SmoothFloat(RenderAt(kFrontal, kWeak, truth));
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 8; ++f) {
-    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, Eigen::Vector2d::Zero(), options, &alpha);
+    facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak,
+                          Eigen::Vector2d::Zero(), 1.0, options, &alpha);
   }
   for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
     INFO(Candide().animation_units[unit].column_name);
     CHECK(alpha[unit] == Approx(truth[unit]).margin(0.03));
   }
+}
+
+TEST_CASE("The mouth holds still through a change of light when its templates follow the light", "[trackers][mouth]") {
+  // The whole frame at half its brightness (the synthetic set's light step
+  // takes it to 0.65). eq. 42's zero-mean SSD then prefers windows of more
+  // contrast, and the lips move though the face did not (0.05 here).
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const cv::Mat dim = neutral * 0.5;
+  const auto worst_unit = [&](bool follow_light) {
+    facetrack::MouthTrackerOptions options;
+    options.follow_light = follow_light;
+    const facetrack::MouthModel mouth =
+        facetrack::MakeMouthModel(Candide(), Identity(), neutral, kFrontal, kWeak, options);
+    REQUIRE(mouth.valid);
+    Eigen::VectorXd alpha = Animation({});
+    for (int f = 0; f < 8; ++f) {
+      facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, dim, kFrontal, kWeak,
+                            Eigen::Vector2d::Zero(), 0.5, options, &alpha);
+    }
+    double worst = 0.0;
+    for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
+      worst = std::max(worst, std::abs(alpha[unit]));
+    }
+    return worst;
+  };
+  const double followed = worst_unit(true), ignored = worst_unit(false);
+  INFO("worst unit with the templates in the frame's light " << followed << ", in the first frame's " << ignored);
+  CHECK(followed < 0.01);
+  CHECK(ignored > 0.03);
 }
 
 TEST_CASE("The rectified mouth of a turned face matches its frontal view", "[trackers][rectified]") {
@@ -235,7 +265,8 @@ TEST_CASE("The outer eyebrow parts follow their brows under a model placed 4.5 %
   CHECK(at_default < at_vertex);
 }
 
-TEST_CASE("A glasses rim under the brow is painted out, and the brows follow their units", "[trackers][eyebrows]") {
+TEST_CASE("A glasses rim under the brow is painted out, the templates cut above it, and the brows follow",
+          "[trackers][eyebrows]") {
   // Dark rims 4 px thick, their top bars just under the brows; the head
   // turned a little, so that the rims, in front of the face, shift against it.
   const facetrack::Glasses dark{facetrack::GlassesStyle::kDark, false};
@@ -274,9 +305,13 @@ TEST_CASE("A glasses rim under the brow is painted out, and the brows follow the
   };
   facetrack::EyebrowTrackerOptions no_removal = options;
   no_removal.rim_coverage = 0.0;
-  const double with_removal = worst(options), without = worst(no_removal);
-  INFO("worst unit error: " << with_removal << " with the rim painted out, " << without << " without");
-  CHECK(with_removal < 0.02);
+  facetrack::EyebrowTrackerOptions on_the_parts = options;
+  on_the_parts.rim_clearance_px = 0;
+  const double with_removal = worst(options), without = worst(no_removal), on_parts = worst(on_the_parts);
+  INFO("worst unit error: " << with_removal << " with the rim painted out and the templates above it, " << on_parts
+                            << " with them on the parts, " << without << " without either");
+  CHECK(with_removal < 0.005);
+  CHECK(on_parts > 3.0 * with_removal);  // 0.014 here: the rim's sides in the outer parts' templates.
   CHECK(without > 2.0 * with_removal);
 }
 
@@ -631,7 +666,7 @@ TEST_CASE("A still mouth cut from a frame blurred by the head's motion stays sti
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 5; ++f) {
       facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, sharp, kFrontal, kWeak,
-                            Eigen::Vector2d::Zero(), options, &alpha);
+                            Eigen::Vector2d::Zero(), 1.0, options, &alpha);
     }
     double worst = 0.0;
     for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
@@ -659,7 +694,7 @@ TEST_CASE("Mouth corners estimated far out come back through the search from neu
     Eigen::VectorXd alpha = Animation({{"lip_stretcher", stretch_start}, {"lip_corner_depressor", depress_start}});
     for (int f = 0; f < 3; ++f) {
       facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, neutral, kFrontal, kWeak,
-                            Eigen::Vector2d::Zero(), options, &alpha);
+                            Eigen::Vector2d::Zero(), 1.0, options, &alpha);
     }
     return std::max(std::abs(alpha[mouth.au_stretch]), std::abs(alpha[mouth.au_depress]));
   };
@@ -704,13 +739,13 @@ TEST_CASE("With both lips hidden the mouth's corners hold their units too", "[tr
     Eigen::VectorXd alpha = Animation({});
     for (int f = 0; f < 20; ++f) {
       facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, neutral, kFrontal, kWeak,
-                            Eigen::Vector2d::Zero(), options, &alpha, &history);
+                            Eigen::Vector2d::Zero(), 1.0, options, &alpha, &history);
     }
     alpha[mouth.au_stretch] = 0.2;
     alpha[mouth.au_depress] = 0.2;
     const facetrack::MouthResult result =
         facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, lips_covered ? hidden : neutral,
-                              kFrontal, kWeak, Eigen::Vector2d::Zero(), options, &alpha, &history);
+                              kFrontal, kWeak, Eigen::Vector2d::Zero(), 1.0, options, &alpha, &history);
     INFO("lips' matches " << result.similarity[0] << ", " << result.similarity[1] << "; hidden above "
                           << history.HoldAbove(0) << ", " << history.HoldAbove(1));
     return Eigen::Vector2d(alpha[mouth.au_stretch], alpha[mouth.au_depress]);
@@ -836,7 +871,7 @@ TEST_CASE("The mouth's corner templates are cut on the landmarks' corners", "[tr
       Eigen::VectorXd alpha = Animation({});
       for (int f = 0; f < 8; ++f) {
         facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, frame, placed, kWeak,
-                              Eigen::Vector2d::Zero(), options, &alpha);
+                              Eigen::Vector2d::Zero(), 1.0, options, &alpha);
       }
       worst_error = std::max(worst_error, std::abs(alpha[mouth.au_stretch] - s));
     }

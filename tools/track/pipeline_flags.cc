@@ -139,6 +139,9 @@ DEFINE_int32(redetect_full_eye_face_px, 160,
 DEFINE_double(eyebrow_rim_coverage, 0.6,
               "A glasses rim below a brow is found where a thin dark line crosses this share of the rectified brow, "
               "and painted out before the brow is matched (0: never; docs/feature_tracking.md, \"Glasses\").");
+DEFINE_int32(eyebrow_rim_clearance_px, 5,
+             "Where a glasses rim is found below a brow, the brow's templates are cut at least this many rectified "
+             "rows above it (0: where the brow's parts are; 0..15 for the 30 px brow).");
 DEFINE_double(eyebrow_outer_inset, 0.15,
               "The outer eyebrow part's centre this share of the way from the brow's outer vertex to its middle "
               "(0..0.5; 0 is the thesis's corner).");
@@ -149,6 +152,9 @@ DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and eac
 DEFINE_double(mouth_shutter, 0.5,
               "The exposure as a share of the frame interval: the mouth's templates and the frame are each "
               "blurred by the other's motion blur before they are matched. 0: no compensation. 0..1 (--mouth).");
+DEFINE_bool(mouth_follow_light, true,
+            "Scale the mouth's templates by the light's gain on the face about the mouth since the templates were "
+            "cut, so that a change of light moves no lip (--mouth).");
 DEFINE_bool(mouth_recheck_corners, true,
             "Search the mouth's corners again each frame with the stretcher and the depressor at 0, and keep the "
             "better match (--mouth).");
@@ -354,11 +360,13 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->init.redetect_full_eye_face_px = FLAGS_redetect_full_eye_face_px;
   options->eyebrows.outer_inset = FLAGS_eyebrow_outer_inset;
   options->eyebrows.rim_coverage = FLAGS_eyebrow_rim_coverage;
+  options->eyebrows.rim_clearance_px = FLAGS_eyebrow_rim_clearance_px;
   options->eyebrows.neutral_recheck = FLAGS_eyebrow_neutral_recheck;
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->mouth.cover_ratio = FLAGS_mouth_cover_ratio;
   options->mouth.shutter = FLAGS_mouth_shutter;
+  options->mouth.follow_light = FLAGS_mouth_follow_light;
   options->mouth.harris_window_px = FLAGS_mouth_harris_px;
   options->mouth.landmark_corners = FLAGS_mouth_landmark_corners;
   options->mouth.recheck_neutral_corners = FLAGS_mouth_recheck_corners;
