@@ -291,7 +291,8 @@ PartMatch MatchOver(const cv::Mat& image, const HeadTemplate& head, const Eigen:
   for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
   const ZeroMeanSums z = SumsOver(intensities, sampled, all);
   match.zssd = Zssd(z);
-  if (z.template_mean > 1e-9) match.gain = z.image_mean / z.template_mean;
+  // A black frame (a fade, a covered lens) is no change of light: no gain.
+  if (z.template_mean > 1.0 && z.image_mean > 1.0) match.gain = z.image_mean / z.template_mean;
   return match;
 }
 

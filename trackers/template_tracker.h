@@ -102,8 +102,8 @@ TemplateTrackState InitialTemplateState(const HeadTemplate& head);
 struct PartMatch {
   double zssd = 0.0;  // eq. 26 normalised over the points: 0 perfect, 2 uncorrelated (0 for no points).
   double gain = 1.0;  // The light's gain: the image's mean over the points against the template's, mean I /
-                      // mean I_T (1 for no points or a black template). Motion blur leaves it, as it does not a
-                      // ratio of spreads.
+                      // mean I_T (1 for no points, or either mean under one grey level). Motion blur leaves it,
+                      // as it does not a ratio of spreads. > 0.
 };
 // The Pipeline's mouth cover (MouthTrackerOptions::cover_ratio) and the
 // light on the mouth (MouthTrackerOptions::follow_light).

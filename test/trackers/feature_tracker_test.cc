@@ -367,6 +367,28 @@ TEST_CASE("The eyebrow estimate recovers within ten frames of a wrong one", "[tr
   CHECK(recovered_after <= 10);
 }
 
+TEST_CASE("Black frames while the mouth is tracked stop no track and move no unit", "[trackers][mouth][pipeline]") {
+  // A fade to black, or a hand over the lens: no light to follow, and no
+  // mouth. The light's gain about the mouth is then not taken (it would be
+  // 0), and the face after the black frames is tracked as before them.
+  facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+  options.use_mouth = true;
+  facetrack::Pipeline pipeline(Candide(), options);
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  const cv::Mat face = RenderAt(kFrontal);
+  for (int f = 0; f < 3; ++f) REQUIRE(pipeline.Track(face).has_pose());
+  const cv::Mat black = cv::Mat::zeros(face.size(), face.type());
+  for (int f = 0; f < 3; ++f) pipeline.Track(black);
+  bool tracked_again = false;
+  for (int f = 0; f < 10 && !tracked_again; ++f) tracked_again = pipeline.Track(face).has_pose();
+  CHECK(tracked_again);
+  for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+    INFO(name);
+    CHECK(std::abs(pipeline.animation()[Candide().FindAnimationUnit(name)]) < 0.05);
+  }
+}
+
 TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trackers][mouth][pipeline]") {
   const int jaw = Candide().FindAnimationUnit("jaw_drop");
   const Eigen::VectorXd open = Animation({{"jaw_drop", 0.2}});
