@@ -122,6 +122,7 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
              .Above("raise_max", raise_max, raise_min)
              .InRange("outer_inset", outer_inset, 0.0, 0.5)
              .InRange("neutral_recheck", neutral_recheck, 0.0, 1.0)
+             .Above("max_yaw_rad", max_yaw_rad, 0.0)
              .InRange("rim_coverage", rim_coverage, 0.0, 1.0)
              .Above("rim_contrast", rim_contrast, 0.0)
              .InRange("rim_gap_px", rim_gap_px, 1, 4)
@@ -133,6 +134,7 @@ bool EyebrowTrackerOptions::Check(std::string* error) const {
 EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd& shape, bool left, const cv::Mat& image,
                               const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options) {
   EyebrowModel brow;
+  brow.left = left;
   // Outer, middle (top and bottom), inner vertices and the units that raise them.
   const int outer = left ? 15 : 48, mid_top = left ? 16 : 49, mid_bottom = left ? 18 : 51, inner = left ? 17 : 50;
   const char* names[3] = {left ? "raise_l_o_eyebrow" : "raise_r_o_eyebrow",
@@ -200,6 +202,9 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
   CHECK(brow.valid);
   EyebrowResult result;
+  // The outer part beyond max_yaw_rad on the far side keeps its unit.
+  const double outer_before = (*animation)[brow.units[0]];
+  const bool outer_seen = brow.left ? pose.ry() <= options.max_yaw_rad : pose.ry() >= -options.max_yaw_rad;
   Eigen::Vector3d x;
   result.summary = FitBrow(brow, model, identity, image, pose, camera, options, *animation, &result.rectified, &x);
   if (!result.summary.usable) return result;
@@ -235,6 +240,7 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
       }
     }
   }
+  if (!outer_seen) (*animation)[brow.units[0]] = outer_before;
   return result;
 }
 

@@ -27,6 +27,13 @@ struct EyebrowTrackerOptions {
   // error there is under this share of its error at the estimate takes that
   // fit (TrackEyebrow; not in the thesis). 0: never. 0..1.
   double neutral_recheck = 0.5;
+  // The turned head (not in the thesis; algorithm 1's yaw rule, step 4c,
+  // for the brows): beyond this yaw the far brow's outer part lies on the
+  // side of the head, foreshortened and near the silhouette, and its unit
+  // keeps the value it had before the frame (TrackEyebrow). ry > 0 turns
+  // the nose to the image right and the subject's left brow away.
+  // 0.436: 25 degrees. > 0.
+  double max_yaw_rad = 0.436;
   // Glasses (not in the thesis): a rim's top bar below the brow is a dark
   // line straight across the rectified brow, which the brow's templates
   // would follow. At initialisation a row darker than the rows rim_gap_px
@@ -63,6 +70,7 @@ struct EyebrowModel {
   // A glasses rim found below the brow at initialisation
   // (EyebrowTrackerOptions::rim_coverage): its row in the rectified image; -1: none.
   int rim_row = -1;
+  bool left = true;  // The subject's left eyebrow (model x > 0).
   bool valid = false;
 };
 

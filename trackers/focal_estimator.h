@@ -39,12 +39,14 @@ struct FocalEstimatorOptions {
   // > 0.
   double max_disagreement = 0.10;
   // ... and when the key frames match the template at that focal length
-  // with a mean ZSSD-N (eq. 26) of at most this (0.04: a correlation of
-  // about 0.98). Worse, the model does not explain the views (a face the
-  // placement fitted poorly, an expression, glasses), and a perspective
-  // read through it was 16 to 60 % off on the faces the set does not have
-  // (docs/camera.md, "The focal length from the video"). > 0.
-  double max_template_error = 0.04;
+  // with a mean ZSSD-N (eq. 26) of at most this (0.025: a correlation of
+  // about 0.99). Worse, the model does not explain the views (a face the
+  // placement fitted poorly, a turned start, an expression, glasses), and a
+  // perspective read through it was 16 to 60 % off on the faces the set
+  // does not have; on the set's faces the trusted estimates match at 0.001
+  // to 0.021, the wrong ones at 0.029 or more (docs/camera.md, "The focal
+  // length from the video"). > 0.
+  double max_template_error = 0.025;
   // The focal lengths searched, in frame widths: 0.3 is a 118 degree lens,
   // 4 a 14 degree one. 0 < min < max.
   double min_widths = 0.3, max_widths = 4.0;

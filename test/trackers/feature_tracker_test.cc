@@ -315,6 +315,39 @@ TEST_CASE("A glasses rim under the brow is painted out, the templates cut above 
   CHECK(without > 2.0 * with_removal);
 }
 
+TEST_CASE("Beyond 25 degrees of yaw the far brow's outer part keeps its unit", "[trackers][eyebrows]") {
+  // The head turned 40 degrees to the image right: the subject's left brow
+  // turns away, and its outer part lies on the side of the head, where the
+  // fit reads a raise or a frown that is not there.
+  const Pose turned(0.0, 40 * kDeg, 0.0, 130.0, 320.0, 240.0);
+  const cv::Mat neutral = SmoothFloat(RenderAt(kFrontal));
+  const cv::Mat frame = SmoothFloat(RenderAt(turned));
+  const auto outer_units = [&](double max_yaw_rad) {
+    facetrack::EyebrowTrackerOptions options;
+    options.max_yaw_rad = max_yaw_rad;
+    Eigen::Vector2d outer;  // The left brow's, the right brow's.
+    for (bool left : {true, false}) {
+      const facetrack::EyebrowModel brow =
+          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, options);
+      REQUIRE(brow.valid);
+      Eigen::VectorXd alpha = Animation({});
+      for (int f = 0; f < 5; ++f) {
+        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, options,
+                                &alpha);
+      }
+      outer[left ? 0 : 1] = alpha[brow.units[0]];
+    }
+    return outer;
+  };
+  const Eigen::Vector2d held = outer_units(facetrack::EyebrowTrackerOptions().max_yaw_rad);
+  const Eigen::Vector2d free = outer_units(kDeg * 90);
+  INFO("outer units (left, right) with the rule " << held.transpose() << ", without " << free.transpose());
+  CHECK(std::abs(free[0]) > 0.03);    // What the rule is for: -0.045 here.
+  CHECK(held[0] == 0.0);              // Held where it was.
+  CHECK(held[1] == Approx(free[1]));  // The near brow is tracked as ever...
+  CHECK(std::abs(held[1]) < 0.02);    // ...and stays neutral.
+}
+
 TEST_CASE("An eyebrow part lifted to its bound comes back through the fit from neutral", "[trackers][eyebrows]") {
   // The outer parts raised to the bound (as an occluder dragged Takeo's left
   // one) in front of neutral brows, under the Viola-Jones placement.
