@@ -27,6 +27,15 @@ Eigen::Matrix3Xd Identity() {
   return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
 }
 
+// The largest magnitude of the four mouth units in `alpha` (0 for a still mouth).
+double LargestMouthUnit(const Eigen::VectorXd& alpha) {
+  double largest = 0.0;
+  for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
+    largest = std::max(largest, std::abs(alpha[Candide().FindAnimationUnit(name)]));
+  }
+  return largest;
+}
+
 // Where the Viola-Jones detection placed takeo_eyebrows_still's first frame:
 // 4.5 % too large, 1.3 px right; the outer vertex then lies past the
 // thinning end of his left brow.
@@ -139,11 +148,7 @@ TEST_CASE("The mouth holds still through a change of light when its templates fo
       facetrack::TrackMouth(mouth, Candide(), facetrack::test::Face().identity, dim, kFrontal, kWeak,
                             Eigen::Vector2d::Zero(), 0.5, options, &alpha);
     }
-    double worst = 0.0;
-    for (int unit : {mouth.au_upper, mouth.au_jaw, mouth.au_stretch, mouth.au_depress}) {
-      worst = std::max(worst, std::abs(alpha[unit]));
-    }
-    return worst;
+    return LargestMouthUnit(alpha);
   };
   const double followed = worst_unit(true), ignored = worst_unit(false);
   INFO("worst unit with the templates in the frame's light " << followed << ", in the first frame's " << ignored);
@@ -416,10 +421,7 @@ TEST_CASE("Black frames while the mouth is tracked stop no track and move no uni
   bool tracked_again = false;
   for (int f = 0; f < 10 && !tracked_again; ++f) tracked_again = pipeline.Track(face).has_pose();
   CHECK(tracked_again);
-  for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
-    INFO(name);
-    CHECK(std::abs(pipeline.animation()[Candide().FindAnimationUnit(name)]) < 0.05);
-  }
+  CHECK(LargestMouthUnit(pipeline.animation()) < 0.05);
 }
 
 TEST_CASE("The mouth estimate recovers within ten frames of a wrong one", "[trackers][mouth][pipeline]") {
@@ -843,10 +845,7 @@ std::vector<double> WorstMouthUnits(facetrack::Pipeline* pipeline, const std::ve
     const facetrack::FrameResult r = pipeline->Track(frames[f]);
     REQUIRE(r.has_pose());
     if (adopted_at != nullptr && r.views_adopted) *adopted_at = static_cast<int>(f);
-    worst.push_back(0.0);
-    for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
-      worst.back() = std::max(worst.back(), std::abs(pipeline->animation()[Candide().FindAnimationUnit(name)]));
-    }
+    worst.push_back(LargestMouthUnit(pipeline->animation()));
   }
   return worst;
 }
