@@ -76,23 +76,46 @@ void PaintOutRim(const EyebrowModel& brow, const EyebrowTrackerOptions& options,
   }
 }
 
+// The templates and the rectified frame carrying the same motion blur
+// (TrackEyebrow): the frame's on the templates, the initial frame's on the
+// frame.
+struct BlurredMatch {
+  std::vector<cv::Mat> templates;
+  Eigen::Vector2d frame_blur = Eigen::Vector2d::Zero();
+};
+
+BlurredMatch MatchBlur(const EyebrowModel& brow, const Eigen::Vector2d& blur) {
+  BlurredMatch match{brow.templates, brow.initial_blur.value_or(Eigen::Vector2d::Zero())};
+  if (!(blur.norm() >= 0.5 || match.frame_blur.norm() >= 0.5)) return match;
+  std::vector<cv::Rect> cut;  // Where each template was cut (MakeEyebrowModel).
+  for (size_t i = 0; i < brow.templates.size(); ++i) {
+    const cv::Mat& t = brow.templates[i];
+    cut.emplace_back(cvRound(brow.centres[i].x() - (t.cols - 1) / 2.0),
+                     cvRound(brow.centres[i].y() - (t.rows - 1) / 2.0), t.cols, t.rows);
+  }
+  const cv::Mat blurred = BlurAlong(brow.initial, blur, cut);
+  for (size_t i = 0; i < cut.size(); ++i) match.templates[i] = blurred(cut[i]);
+  return match;
+}
+
 // One fit of eq. 48 in the brow rectified with `animation` (into
 // *rectified), from zero: the parts' displacements in *x, not yet clamped.
 SolveSummary FitBrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                     const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
-                     const Eigen::VectorXd& animation, cv::Mat* rectified, Eigen::Vector3d* x) {
-  *rectified = RenderBrow(brow, model, identity, image, pose, camera, options, animation);
+                     const cv::Mat& image, const Pose& pose, const Camera& camera, const BlurredMatch& match,
+                     const EyebrowTrackerOptions& options, const Eigen::VectorXd& animation, cv::Mat* rectified,
+                     Eigen::Vector3d* x) {
+  *rectified = BlurAlong(RenderBrow(brow, model, identity, image, pose, camera, options, animation), match.frame_blur);
   // eq. 48 with TinySolver (docs/solver_benchmark.md: the same result as a
   // Ceres Problem, 2.4 times faster); the step is clamped afterwards.
-  const EyebrowCost cost(*rectified, brow.centres, brow.templates, options.shape_weight);
+  const EyebrowCost cost(*rectified, brow.centres, match.templates, options.shape_weight);
   *x = Eigen::Vector3d::Zero();
   return SolveTiny<3>(options.solve, cost, x);
 }
 
 // Each part's mean squared residual of that fit at x.
-Eigen::Vector3d PartErrors(const EyebrowModel& brow, const cv::Mat& rectified, const EyebrowTrackerOptions& options,
-                           const Eigen::Vector3d& x) {
-  const EyebrowCost cost(rectified, brow.centres, brow.templates, options.shape_weight);
+Eigen::Vector3d PartErrors(const EyebrowModel& brow, const cv::Mat& rectified, const BlurredMatch& match,
+                           const EyebrowTrackerOptions& options, const Eigen::Vector3d& x) {
+  const EyebrowCost cost(rectified, brow.centres, match.templates, options.shape_weight);
   std::vector<double> residuals(cost.num_residuals());
   cost(x.data(), residuals.data());
   const int n = cost.num_residuals() / EyebrowCost::kParts;
@@ -162,6 +185,7 @@ EyebrowModel MakeEyebrowModel(const CandideModel& model, const Eigen::Matrix3Xd&
   for (int i = 0; i < 3; ++i) brow.centres.push_back(brow.region.ToPixel(parts[i]));
   FindRim(options, rectified, brow.region.ToPixel(shape.col(eye_top).head<2>()).y(), &brow);
   PaintOutRim(brow, options, &rectified);
+  brow.initial = rectified;
   for (int i = 0; i < 3; ++i) {
     cv::Rect r(cvRound(brow.centres[i].x() - (options.template_w_px - 1) / 2.0),
                cvRound(brow.centres[i].y() - (options.template_h_px - 1) / 2.0), options.template_w_px,
@@ -197,16 +221,23 @@ cv::Mat RenderBrow(const EyebrowModel& brow, const CandideModel& model, const Ei
   return rectified;
 }
 
+Eigen::Vector2d EyebrowBlur(const EyebrowModel& brow, const Eigen::Matrix3Xd& shape, const Pose& from, const Pose& to,
+                            const Camera& camera, double shutter) {
+  return RegionBlur(brow.region, shape.col(brow.left ? 16 : 49), from, to, camera, shutter);
+}
+
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                           const cv::Mat& image, const Pose& pose, const Camera& camera,
+                           const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation) {
   CHECK(brow.valid);
   EyebrowResult result;
+  const BlurredMatch match = MatchBlur(brow, blur);
   // The outer part beyond max_yaw_rad on the far side keeps its unit.
   const double outer_before = (*animation)[brow.units[0]];
   const bool outer_seen = brow.left ? pose.ry() <= options.max_yaw_rad : pose.ry() >= -options.max_yaw_rad;
   Eigen::Vector3d x;
-  result.summary = FitBrow(brow, model, identity, image, pose, camera, options, *animation, &result.rectified, &x);
+  result.summary =
+      FitBrow(brow, model, identity, image, pose, camera, match, options, *animation, &result.rectified, &x);
   if (!result.summary.usable) return result;
   const double r = brow.region.step().y();
   // Rows run down, model y up; as eq. 44: alpha += dy_model / rate, the
@@ -232,9 +263,9 @@ EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, 
     for (int unit : brow.units) neutral[unit] = 0.0;
     cv::Mat rectified;
     Eigen::Vector3d x0;
-    if (FitBrow(brow, model, identity, image, pose, camera, options, neutral, &rectified, &x0).usable) {
-      const Eigen::Vector3d error = PartErrors(brow, result.rectified, options, x);
-      const Eigen::Vector3d error0 = PartErrors(brow, rectified, options, x0);
+    if (FitBrow(brow, model, identity, image, pose, camera, match, options, neutral, &rectified, &x0).usable) {
+      const Eigen::Vector3d error = PartErrors(brow, result.rectified, match, options, x);
+      const Eigen::Vector3d error0 = PartErrors(brow, rectified, match, options, x0);
       for (int i = 0; i < 3; ++i) {
         if (error0[i] < options.neutral_recheck * error[i]) (*animation)[brow.units[i]] = update(i, 0.0, x0[i]);
       }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,13 +65,17 @@ struct EyebrowTrackerOptions {
 struct EyebrowModel {
   RectifiedRegion region;
   std::vector<Eigen::Vector2d> centres;  // Outer, middle, inner; rectified pixels.
-  std::vector<cv::Mat> templates;        // CV_32FC1.
+  std::vector<cv::Mat> templates;        // CV_32FC1 patches of `initial`.
+  cv::Mat initial;                       // The rectified brow at initialisation (rim painted out), CV_32FC1.
   int units[3] = {-1, -1, -1};           // raise_{l,r}_{o,m,i}_eyebrow.
   double rates[3] = {0, 0, 0};           // Their vertical motion per unit at the part's vertex, model units.
   // A glasses rim found below the brow at initialisation
   // (EyebrowTrackerOptions::rim_coverage): its row in the rectified image; -1: none.
   int rim_row = -1;
   bool left = true;  // The subject's left eyebrow (model x > 0).
+  // The blur of the frame of initialisation (EyebrowBlur), rectified
+  // pixels: known once the next frame's pose is; none before.
+  std::optional<Eigen::Vector2d> initial_blur;
   bool valid = false;
 };
 
@@ -87,6 +92,11 @@ cv::Mat RenderBrow(const EyebrowModel& brow, const CandideModel& model, const Ei
                    const cv::Mat& image, const Pose& pose, const Camera& camera, const EyebrowTrackerOptions& options,
                    const Eigen::VectorXd& animation);
 
+// The brow's motion blur in a frame (RegionBlur at its middle part's
+// vertex), rectified pixels. `shape` is the deformed model.
+Eigen::Vector2d EyebrowBlur(const EyebrowModel& brow, const Eigen::Matrix3Xd& shape, const Pose& from, const Pose& to,
+                            const Camera& camera, double shutter);
+
 struct EyebrowResult {
   double displacement_px[3] = {0, 0, 0};  // The fit's part offsets, rectified pixels (down positive).
   SolveSummary summary;
@@ -97,9 +107,12 @@ struct EyebrowResult {
 // fit of eq. 48 of one EyebrowCost (with ceres::TinySolver), and the units updated
 // with the parts' displacements in model units (as eq. 44) and clamped; when a
 // unit ends near its bound, a second fit from the neutral brow
-// (EyebrowTrackerOptions::neutral_recheck).
+// (EyebrowTrackerOptions::neutral_recheck). `blur` is the frame's
+// (EyebrowBlur): where it or the initial frame's is half a pixel or more,
+// the templates take the frame's blur and the rectified brow the
+// templates', so that both carry the same (as TrackMouth's).
 EyebrowResult TrackEyebrow(const EyebrowModel& brow, const CandideModel& model, const Eigen::VectorXd& identity,
-                           const cv::Mat& image, const Pose& pose, const Camera& camera,
+                           const cv::Mat& image, const Pose& pose, const Camera& camera, const Eigen::Vector2d& blur,
                            const EyebrowTrackerOptions& options, Eigen::VectorXd* animation);
 
 }  // namespace facetrack

@@ -74,12 +74,6 @@ struct MouthTrackerOptions {
   int cover_history = 150;
   int cover_lookback = 2;
   int cover_warmup = 25;
-  // The exposure, as a share of the frame interval (not in the thesis). A
-  // moving head smears the frame along the mouth's motion, over this share
-  // of the way it moves from one frame to the next; the templates, cut in
-  // the first frame, carry that frame's smear. Each is blurred by the
-  // other's before they are matched (TrackMouth). 0: no compensation. 0..1.
-  double shutter = 0.5;
   // The light (not in the thesis): eq. 42's numerator compares the
   // template's and the window's deviations from their means, so its best
   // window moves when the light's gain changes (a dimmer frame favours
@@ -166,19 +160,10 @@ std::vector<int> MouthSurround(const MouthModel& mouth, const HeadTemplate& head
                                const std::vector<Eigen::Vector3i>& triangles, const std::vector<bool>& moved,
                                double margin);
 
-// The mouth's motion blur in a frame (not in the thesis): the line, in
-// rectified pixels, that the mouth's centre sweeps while the shutter is
-// open, from its motion between the poses of the frame before (`from`) and
-// of this one (`to`), times options.shutter. `shape` is the deformed model.
+// The mouth's motion blur in a frame (RegionBlur at the mouth's centre,
+// between the corners), rectified pixels. `shape` is the deformed model.
 Eigen::Vector2d MouthBlur(const MouthModel& mouth, const Eigen::Matrix3Xd& shape, const Pose& from, const Pose& to,
-                          const Camera& camera, const MouthTrackerOptions& options);
-
-// `image` (CV_32FC1) averaged along `line` (pixels) centred on each pixel,
-// the border replicated: the motion blur of that sweep. A line shorter
-// than half a pixel leaves the image as it is. Non-empty `windows` limit
-// the pixels blurred to those inside one of them; the others keep the
-// image's values.
-cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows = {});
+                          const Camera& camera, double shutter);
 
 // Algorithm 1, step 4, for one frame: the rectified image with the current
 // animation (eq. 41), a similarity map per part (eq. 42, 43), the best

@@ -108,6 +108,7 @@ bool PipelineOptions::Check(std::string* error) const {
              .AtLeast("max_bad_frames", max_bad_frames, 0)
              .AtLeast("reacquire_tilt_frames", reacquire_tilt_frames, 0)
              .InRange("expression_point_weight", expression_point_weight, 0.0, 1.0)
+             .InRange("shutter", shutter, 0.0, 1.0)
              .InRange("smooth_region_margin", smooth_region_margin, 0.25, 10.0)
              .InRange("smooth_sigma_px", smooth_sigma_px, 0.0, 10.0)
              .AtLeast("drift_check_every", drift_check_every, 0)
@@ -457,10 +458,13 @@ void Pipeline::KeepPlacementFrame() {
 void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result) {
   shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
   // The models are cut again in the placement's frame, whose motion blur
-  // the mouth measured on the frame after it: not this frame's.
-  const std::optional<Eigen::Vector2d> placement_blur = mouth_.initial_blur;
+  // the feature trackers measured on the frame after it: not this frame's.
+  const std::optional<Eigen::Vector2d> placement_blur[3] = {mouth_.initial_blur, eyebrows_[0].initial_blur,
+                                                            eyebrows_[1].initial_blur};
   MakeModels(placement_smooth_, placed);
-  if (mouth_.valid) mouth_.initial_blur = placement_blur;
+  mouth_.initial_blur = placement_blur[0];
+  eyebrows_[0].initial_blur = placement_blur[1];
+  eyebrows_[1].initial_blur = placement_blur[2];
   shape_ = model_->Deform(shape_params_, animation_params_);
   FrameResult scratch;
   const Refinement refined = Refine(pose_, false, &scratch);
@@ -701,7 +705,7 @@ void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previo
   // The frame's motion blur at the mouth, from its motion since the last
   // frame; the first frame after the placement gives the placement frame's
   // too.
-  const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, o);
+  const Eigen::Vector2d blur = MouthBlur(mouth_, shape_, previous, pose_, camera_, options_.shutter);
   if (!mouth_.initial_blur) mouth_.initial_blur = blur;
   TrackMouth(mouth_, *model_, shape_params_, smooth, pose_, camera_, blur, surround.gain, o, &animation_params_,
              &mouth_history_);
@@ -712,10 +716,12 @@ void Pipeline::TrackFeatures(const cv::Mat& smooth, const Pose& previous, FrameR
   if (mouth_.valid) TrackMouthUnlessCovered(smooth, previous, result);
   result->timings.mouth_ms = MsSince(t0);
   t0 = Clock::now();
-  for (const EyebrowModel& brow : eyebrows_) {
-    if (brow.valid) {
-      TrackEyebrow(brow, *model_, shape_params_, smooth, pose_, camera_, options_.eyebrows, &animation_params_);
-    }
+  for (EyebrowModel& brow : eyebrows_) {
+    if (!brow.valid) continue;
+    // As the mouth's: the first frame after the placement gives the placement frame's blur too.
+    const Eigen::Vector2d blur = EyebrowBlur(brow, shape_, previous, pose_, camera_, options_.shutter);
+    if (!brow.initial_blur) brow.initial_blur = blur;
+    TrackEyebrow(brow, *model_, shape_params_, smooth, pose_, camera_, blur, options_.eyebrows, &animation_params_);
   }
   result->timings.eyebrows_ms = MsSince(t0);
   shape_ = model_->Deform(shape_params_, animation_params_);

@@ -100,6 +100,14 @@ struct PipelineOptions {
   // pull the pose less and the points still hold it (docs/decisions.md,
   // "Expression points weighted", measures the weights). In [0, 1].
   double expression_point_weight = 0.65;
+  // The exposure, as a share of the frame interval (not in the thesis). A
+  // moving head smears the frame along each feature's motion, over this
+  // share of the way it moves from one frame to the next; the feature
+  // templates, cut in the placement's frame, carry that frame's smear. The
+  // mouth's and the eyebrows' templates and the rectified frame are each
+  // blurred by the other's before they are matched (RegionBlur, BlurAlong;
+  // docs/decisions.md). 0: no compensation. 0..1.
+  double shutter = 0.5;
   // The camera every stage fits with, resolved at the first frame of each
   // size (core/camera.h): a pinhole by default, weak perspective for the
   // thesis's ablation rows. docs/camera.md.

@@ -1,8 +1,13 @@
 #include <facetrack/trackers/rectified_image.h>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include <Eigen/LU>
 
 #include <glog/logging.h>
+#include <opencv2/core.hpp>
 
 #include <facetrack/core/image_sampling.h>
 
@@ -56,6 +61,76 @@ void RectifiedRegion::Render(const cv::Mat& image, const Eigen::Matrix3Xd& shape
       if (want[col] && index[col] >= 0) render(grid_.cells[index[col]]);
     }
   }
+}
+
+namespace {
+
+// The offsets and weights of a line's box filter: points spaced at most a
+// pixel apart along the line, each split bilinearly over its four pixels.
+std::vector<std::pair<cv::Point, float>> LineTaps(const Eigen::Vector2d& line) {
+  const int points = static_cast<int>(std::ceil(line.norm())) + 1;
+  std::vector<std::pair<cv::Point, float>> taps;
+  const auto add = [&](int dx, int dy, double w) {
+    if (w <= 0.0) return;
+    for (auto& [at, weight] : taps) {
+      if (at == cv::Point(dx, dy)) {
+        weight += static_cast<float>(w);
+        return;
+      }
+    }
+    taps.push_back({cv::Point(dx, dy), static_cast<float>(w)});
+  };
+  for (int k = 0; k < points; ++k) {
+    const Eigen::Vector2d p = line * (static_cast<double>(k) / (points - 1) - 0.5);
+    const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
+    const double fx = p.x() - x, fy = p.y() - y, w = 1.0 / points;
+    add(x, y, w * (1 - fx) * (1 - fy));
+    add(x + 1, y, w * fx * (1 - fy));
+    add(x, y + 1, w * (1 - fx) * fy);
+    add(x + 1, y + 1, w * fx * fy);
+  }
+  return taps;
+}
+
+}  // namespace
+
+Eigen::Vector2d RegionBlur(const RectifiedRegion& region, const Eigen::Vector3d& centre, const Pose& from,
+                           const Pose& to, const Camera& camera, double shutter) {
+  const PoseCamera<double> before(from.data(), camera), now(to.data(), camera);
+  const Eigen::Vector2d at = now.Project(centre);
+  const Eigen::Vector2d moved = at - before.Project(centre);
+  // Image pixels per rectified pixel there (rows run down, model y up).
+  const Eigen::Vector2d r = region.step();
+  Eigen::Matrix2d image_per_cell;
+  image_per_cell.col(0) = now.Project(Eigen::Vector3d(centre + Eigen::Vector3d(r.x(), 0, 0))) - at;
+  image_per_cell.col(1) = now.Project(Eigen::Vector3d(centre - Eigen::Vector3d(0, r.y(), 0))) - at;
+  if (!(std::abs(image_per_cell.determinant()) > 1e-9)) return Eigen::Vector2d::Zero();
+  return shutter * image_per_cell.inverse() * moved;
+}
+
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  if (!(line.norm() >= 0.5)) return image;
+  const std::vector<std::pair<cv::Point, float>> taps = LineTaps(line);
+  int pad = 0;
+  for (const auto& tap : taps) pad = std::max({pad, std::abs(tap.first.x), std::abs(tap.first.y)});
+  cv::Mat padded;
+  cv::copyMakeBorder(image, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+  const cv::Rect whole(0, 0, image.cols, image.rows);
+  cv::Mat out = windows.empty() ? cv::Mat::zeros(image.size(), CV_32FC1) : image.clone();
+  for (const cv::Rect& w : windows.empty() ? std::vector<cv::Rect>{whole} : windows) {
+    const cv::Rect r = w & whole;
+    if (r.empty()) continue;
+    out(r).setTo(0.0f);
+    for (const auto& [at, weight] : taps) {
+      for (int y = r.y; y < r.y + r.height; ++y) {
+        const float* from = padded.ptr<float>(y + pad + at.y) + pad + at.x;
+        float* to = out.ptr<float>(y);
+        for (int x = r.x; x < r.x + r.width; ++x) to[x] += weight * from[x];
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace facetrack

@@ -48,4 +48,19 @@ class RectifiedRegion {
   SurfaceGrid grid_;
 };
 
+// A feature's motion blur in a frame (not in the thesis): the line, in
+// `region`'s rectified pixels, that the model point `centre` (of the deformed
+// model) sweeps while the shutter is open, from its motion between the
+// poses of the frame before (`from`) and of this one (`to`), times
+// `shutter`, the exposure's share of the frame interval (0..1).
+Eigen::Vector2d RegionBlur(const RectifiedRegion& region, const Eigen::Vector3d& centre, const Pose& from,
+                           const Pose& to, const Camera& camera, double shutter);
+
+// `image` (CV_32FC1) averaged along `line` (pixels) centred on each pixel,
+// the border replicated: the motion blur of that sweep. A line shorter
+// than half a pixel leaves the image as it is. Non-empty `windows` limit
+// the pixels blurred to those inside one of them; the others keep the
+// image's values.
+cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows = {});
+
 }  // namespace facetrack

@@ -121,8 +121,8 @@ facetrack_cli_test(track_absurd_focal_turn 2 "focal estimate min_spread_deg must
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --focal_min_turn=200)
 facetrack_cli_test(track_absurd_rim_clearance 2 "eyebrow rim_clearance_px must be in 0..15, got 99"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --eyebrow_rim_clearance_px=99)
-facetrack_cli_test(track_long_shutter 2 "mouth shutter must be in 0..1, got 2"
-                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_shutter=2)
+facetrack_cli_test(track_long_shutter 2 "shutter must be in 0..1, got 2"
+                   ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --shutter=2)
 facetrack_cli_test(track_negative_harris 2 "mouth harris_window_px must be >= 0, got -1"
                    ${track_tool} --video=a.avi --out_csv=${cli_out}/x.csv --mouth_harris_px=-1)
 facetrack_cli_test(track_absurd_confirm_score 2 "confirm_score must be in -3..3, got 9"

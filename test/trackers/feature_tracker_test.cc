@@ -22,6 +22,7 @@ namespace {
 
 constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees.
 const Pose kFrontal(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
+const Eigen::Vector2d kNoBlur = Eigen::Vector2d::Zero();  // A still frame's motion blur (TrackEyebrow).
 
 Eigen::Matrix3Xd Identity() {
   return Candide().Deform(facetrack::test::Face().identity, Eigen::VectorXd::Zero(Candide().animation_units.size()));
@@ -32,6 +33,18 @@ double LargestMouthUnit(const Eigen::VectorXd& alpha) {
   double largest = 0.0;
   for (const char* name : {"upper_lip_raiser", "jaw_drop", "lip_stretcher", "lip_corner_depressor"}) {
     largest = std::max(largest, std::abs(alpha[Candide().FindAnimationUnit(name)]));
+  }
+  return largest;
+}
+
+// The largest magnitude of the six eyebrow units in `alpha` (0 for still brows).
+double LargestBrowUnit(const Eigen::VectorXd& alpha) {
+  double largest = 0.0;
+  for (const char* side : {"l", "r"}) {
+    for (const char* part : {"i", "m", "o"}) {
+      const std::string name = std::string("raise_") + side + "_" + part + "_eyebrow";
+      largest = std::max(largest, std::abs(alpha[Candide().FindAnimationUnit(name)]));
+    }
   }
   return largest;
 }
@@ -54,7 +67,8 @@ double WorstBrowError(const facetrack::EyebrowTrackerOptions& options, const cv:
     Eigen::VectorXd alpha = Animation({});
     alpha[brow.units[0]] = outer_start;
     for (int f = 0; f < frames; ++f) {
-      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, kWeak, options, &alpha);
+      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, kWeak, kNoBlur, options,
+                              &alpha);
     }
     for (int i = 0; i < (all_units ? 3 : 1); ++i) {
       worst = std::max(worst, std::abs(alpha[brow.units[i]] - truth[brow.units[i]]));
@@ -242,8 +256,8 @@ TEST_CASE("The eyebrow tracker recovers a known raise of each part", "[trackers]
   Eigen::VectorXd alpha = Animation({});
   for (int f = 0; f < 5; ++f) {
     for (const facetrack::EyebrowModel* brow : {&left, &right}) {
-      facetrack::TrackEyebrow(*brow, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, options,
-                              &alpha);
+      facetrack::TrackEyebrow(*brow, Candide(), facetrack::test::Face().identity, frame, kFrontal, kWeak, kNoBlur,
+                              options, &alpha);
     }
   }
   for (const facetrack::EyebrowModel* brow : {&left, &right}) {
@@ -302,7 +316,8 @@ TEST_CASE("A glasses rim under the brow is painted out, the templates cut above 
       REQUIRE(brow.valid);
       Eigen::VectorXd alpha = Animation({});
       for (int f = 0; f < 8; ++f) {
-        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, o, &alpha);
+        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, kNoBlur, o,
+                                &alpha);
       }
       for (int unit : brow.units) error = std::max(error, std::abs(alpha[unit] - truth[unit]));
     }
@@ -337,8 +352,8 @@ TEST_CASE("Beyond 25 degrees of yaw the far brow's outer part keeps its unit", "
       REQUIRE(brow.valid);
       Eigen::VectorXd alpha = Animation({});
       for (int f = 0; f < 5; ++f) {
-        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, options,
-                                &alpha);
+        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, kNoBlur,
+                                options, &alpha);
       }
       outer[left ? 0 : 1] = alpha[brow.units[0]];
     }
@@ -680,24 +695,22 @@ TEST_CASE("A line's blur spreads a point evenly along the line and keeps its mas
 }
 
 TEST_CASE("The mouth's blur is the shutter's share of its motion, in rectified pixels", "[trackers][mouth]") {
-  facetrack::MouthTrackerOptions options;
-  options.shutter = 0.5;
+  const facetrack::MouthTrackerOptions options;
   const facetrack::MouthModel mouth =
       facetrack::MakeMouthModel(Candide(), Identity(), SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak, options);
   REQUIRE(mouth.valid);
   // Weak perspective at 130 px a model unit: a rectified pixel is step * 130
   // image pixels. 10 px down in the image is 5 px of exposure, down the rows.
   const Pose down(0.0, 0.0, 0.0, 130.0, 320.0, 250.0);
-  const Eigen::Vector2d blur = facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, options);
+  const Eigen::Vector2d blur = facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, 0.5);
   CHECK(std::abs(blur.x()) < 1e-6);
   CHECK(blur.y() == Approx(5.0 / (mouth.region.step().y() * 130.0)).epsilon(1e-3));
   // 8 px to the image left: along the rows' other axis, negative.
   const Pose left(0.0, 0.0, 0.0, 130.0, 312.0, 240.0);
-  const Eigen::Vector2d sideways = facetrack::MouthBlur(mouth, Identity(), kFrontal, left, kWeak, options);
+  const Eigen::Vector2d sideways = facetrack::MouthBlur(mouth, Identity(), kFrontal, left, kWeak, 0.5);
   CHECK(sideways.x() == Approx(-4.0 / (mouth.region.step().x() * 130.0)).epsilon(1e-3));
   CHECK(std::abs(sideways.y()) < 1e-6);
-  options.shutter = 0.0;
-  CHECK(facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, options).norm() == 0.0);
+  CHECK(facetrack::MouthBlur(mouth, Identity(), kFrontal, down, kWeak, 0.0).norm() == 0.0);
 }
 
 TEST_CASE("A still mouth cut from a frame blurred by the head's motion stays still once sharp", "[trackers][mouth]") {
@@ -860,7 +873,7 @@ TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and 
     facetrack::PipelineOptions options = facetrack::test::WeakOptions();
     options.use_mouth = true;
     options.init.use_landmarks = false;  // The same placement with and without dlib.
-    options.mouth.shutter = shutter;
+    options.shutter = shutter;
     facetrack::Pipeline pipeline(Candide(), options);
     std::string error;
     REQUIRE(pipeline.Init(&error));
@@ -874,6 +887,43 @@ TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and 
   CHECK(ignored > 4.0 * compensated);
 }
 
+TEST_CASE("The brows' blur is the shutter's share of their motion, in rectified pixels", "[trackers][eyebrows]") {
+  const facetrack::EyebrowModel brow =
+      facetrack::MakeEyebrowModel(Candide(), Identity(), true, SmoothFloat(RenderAt(kFrontal)), kFrontal, kWeak,
+                                  facetrack::EyebrowTrackerOptions());
+  REQUIRE(brow.valid);
+  // 10 px down in the image is 5 px of exposure at a shutter of 0.5, down the rows.
+  const Pose down(0.0, 0.0, 0.0, 130.0, 320.0, 250.0);
+  const Eigen::Vector2d blur = facetrack::EyebrowBlur(brow, Identity(), kFrontal, down, kWeak, 0.5);
+  CHECK(std::abs(blur.x()) < 1e-6);
+  CHECK(blur.y() == Approx(5.0 / (brow.region.step().y() * 130.0)).epsilon(1e-3));
+  CHECK(facetrack::EyebrowBlur(brow, Identity(), kFrontal, down, kWeak, 0.0).norm() == 0.0);
+}
+
+TEST_CASE("The pipeline keeps still brows still while the head moves fast and blurs",
+          "[trackers][eyebrows][pipeline]") {
+  const std::vector<cv::Mat> frames = BlurredBobbingHead(24, kWeak, 60.0);
+  const auto worst_unit = [&](double shutter) {
+    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+    options.init.use_landmarks = false;  // The same placement with and without dlib.
+    options.shutter = shutter;
+    facetrack::Pipeline pipeline(Candide(), options);
+    std::string error;
+    REQUIRE(pipeline.Init(&error));
+    double worst = 0.0;
+    for (const cv::Mat& frame : frames) {
+      REQUIRE(pipeline.Track(frame).has_pose());
+      worst = std::max(worst, LargestBrowUnit(pipeline.animation()));
+    }
+    return worst;
+  };
+  const double compensated = worst_unit(kShutter), ignored = worst_unit(0.0);
+  // Measured: 0.006 compensated, 0.11 not (23.6 px a frame at the fastest).
+  INFO("worst eyebrow unit over 24 frames: " << compensated << " compensated, " << ignored << " not");
+  CHECK(compensated < 0.02);
+  CHECK(ignored > 5.0 * compensated);
+}
+
 TEST_CASE("The mouth cut again at the views' placement keeps the blur of the placement's frame",
           "[trackers][mouth][pipeline]") {
   if (!facetrack::LandmarkDetector::Available()) return;  // No views without the predictor.
@@ -885,7 +935,7 @@ TEST_CASE("The mouth cut again at the views' placement keeps the blur of the pla
   const std::vector<cv::Mat> frames = BlurredBobbingHead(44, pinhole, 60.0);
   facetrack::PipelineOptions options;
   options.use_mouth = true;
-  options.mouth.shutter = kShutter;
+  options.shutter = kShutter;
   options.views.views = 4;
   options.views.every = 4;
   options.camera.fx = options.camera.fy = 576.0;

@@ -149,9 +149,9 @@ DEFINE_double(eyebrow_neutral_recheck, 0.5,
               "An eyebrow unit near its bound has the brow fitted again from neutral; a part whose error there is "
               "under this share of its error takes that fit (0..1; 0: never).");
 DEFINE_int32(mouth_lip_gap_px, 4, "Rectified pixels between the lip line and each lip template (--mouth).");
-DEFINE_double(mouth_shutter, 0.5,
-              "The exposure as a share of the frame interval: the mouth's templates and the frame are each "
-              "blurred by the other's motion blur before they are matched. 0: no compensation. 0..1 (--mouth).");
+DEFINE_double(shutter, 0.5,
+              "The exposure as a share of the frame interval: the mouth's and the eyebrows' templates and the frame "
+              "are each blurred by the other's motion blur before they are matched. 0: no compensation. 0..1.");
 DEFINE_bool(mouth_follow_light, true,
             "Scale the mouth's templates by the light's gain on the face about the mouth since the templates were "
             "cut, so that a change of light moves no lip (--mouth).");
@@ -365,7 +365,7 @@ bool PipelineOptionsFromFlags(PipelineOptions* options, std::string* error) {
   options->mouth.lip_template_gap_px = FLAGS_mouth_lip_gap_px;
   options->mouth.hold_ratio = FLAGS_mouth_hold_ratio;
   options->mouth.cover_ratio = FLAGS_mouth_cover_ratio;
-  options->mouth.shutter = FLAGS_mouth_shutter;
+  options->shutter = FLAGS_shutter;
   options->mouth.follow_light = FLAGS_mouth_follow_light;
   options->mouth.harris_window_px = FLAGS_mouth_harris_px;
   options->mouth.landmark_corners = FLAGS_mouth_landmark_corners;
