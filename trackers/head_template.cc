@@ -23,6 +23,19 @@ bool HeadTemplateOptions::Check(std::string* error) const {
       .ok();
 }
 
+namespace {
+
+// The template's mean and sum of squared deviations, from its intensities.
+void SetIntensityStats(HeadTemplate* head) {
+  double sum = 0.0;
+  for (double v : head->intensities) sum += v;
+  head->mean = head->intensities.empty() ? 0.0 : sum / head->intensities.size();
+  head->sum_sq = 0.0;
+  for (double v : head->intensities) head->sum_sq += (v - head->mean) * (v - head->mean);
+}
+
+}  // namespace
+
 HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& shape,
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                                  const HeadTemplateOptions& options, const std::vector<bool>& deformable,
@@ -62,12 +75,28 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
     head.points.push_back(cell.point);
     head.intensities.push_back(SampleBilinear(image, uv.x(), uv.y()));
     head.weights.push_back(weight);
+    head.pixels.push_back(uv);
   }
-  double sum = 0.0;
-  for (double v : head.intensities) sum += v;
-  head.mean = head.intensities.empty() ? 0.0 : sum / head.intensities.size();
-  for (double v : head.intensities) head.sum_sq += (v - head.mean) * (v - head.mean);
+  SetIntensityStats(&head);
   return head;
+}
+
+HeadTemplate BlurTemplate(const HeadTemplate& head, const cv::Mat& image, const Eigen::Vector2d& line) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  if (!(line.norm() >= 0.5)) return head;
+  // Points at most a pixel apart along the line, as BlurAlong's box filter.
+  const int samples = static_cast<int>(std::ceil(line.norm())) + 1;
+  HeadTemplate blurred = head;
+  for (size_t i = 0; i < head.pixels.size(); ++i) {
+    double sum = 0.0;
+    for (int k = 0; k < samples; ++k) {
+      const Eigen::Vector2d uv = head.pixels[i] + line * (static_cast<double>(k) / (samples - 1) - 0.5);
+      sum += SampleBilinear(image, uv.x(), uv.y());
+    }
+    blurred.intensities[i] = sum / samples;
+  }
+  SetIntensityStats(&blurred);
+  return blurred;
 }
 
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,

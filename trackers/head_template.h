@@ -18,6 +18,7 @@ struct HeadTemplate {
   std::vector<SurfacePoint> points;  // On the model surface; follow its deformation.
   std::vector<double> intensities;   // I_T, grey levels (of the smoothed frame).
   std::vector<double> weights;       // Each point's weight in the pose fit (TemplateCost), in (0, 1].
+  std::vector<Eigen::Vector2d> pixels;  // Where each point was sampled in the template's frame.
   double mean = 0.0;                 // mean of I_T.
   double sum_sq = 0.0;               // sum (I_T - mean)^2.
   int size() const { return static_cast<int>(points.size()); }
@@ -44,6 +45,14 @@ HeadTemplate ExtractHeadTemplate(const cv::Mat& image, const Eigen::Matrix3Xd& s
                                  const std::vector<Eigen::Vector3i>& triangles, const Pose& pose, const Camera& camera,
                                  const HeadTemplateOptions& options, const std::vector<bool>& deformable = {},
                                  double deformable_weight = 1.0);
+
+// The template as a frame blurred along `line` (pixels) shows it: each
+// point's intensity averaged along the line centred where it was sampled,
+// in `image`, the frame it was taken from (CV_32FC1). Not in the thesis: the
+// template's side of the head fit's motion-blur compensation
+// (PipelineOptions::shutter). A line shorter than half a pixel leaves the
+// template as it is.
+HeadTemplate BlurTemplate(const HeadTemplate& head, const cv::Mat& image, const Eigen::Vector2d& line);
 
 // The 3D positions of the template's points on a shape.
 std::vector<Eigen::Vector3d> TemplatePoints(const HeadTemplate& head, const Eigen::Matrix3Xd& shape,

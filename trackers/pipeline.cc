@@ -109,6 +109,7 @@ bool PipelineOptions::Check(std::string* error) const {
              .AtLeast("reacquire_tilt_frames", reacquire_tilt_frames, 0)
              .InRange("expression_point_weight", expression_point_weight, 0.0, 1.0)
              .InRange("shutter", shutter, 0.0, 1.0)
+             .Above("min_template_blur_px", min_template_blur_px, 0.0)
              .InRange("smooth_region_margin", smooth_region_margin, 0.25, 10.0)
              .InRange("smooth_sigma_px", smooth_sigma_px, 0.0, 10.0)
              .AtLeast("drift_check_every", drift_check_every, 0)
@@ -407,7 +408,10 @@ bool Pipeline::AdoptPlacement(const FaceInitialization& found, FrameResult* resu
   const bool known_camera = camera_.pinhole() && (estimating_focal_ || focal_given() || focal_estimate_.trusted);
   refining_placement_ = options_.focal.placement_rounds > 0 && options_.use_template && known_camera &&
                         !placement_landmarks_.empty() && !placement_refined_;
-  if (tracking_ && (views || estimating_focal_ || refining_placement_)) KeepPlacementFrame();
+  template_blur_.reset();
+  match_blurred_ = false;
+  const bool blur = options_.shutter > 0.0 && options_.use_template;  // The template resampled from its frame.
+  if (tracking_ && (views || estimating_focal_ || refining_placement_ || blur)) KeepPlacementFrame();
   StartViews(result);
   return tracking_;
 }
@@ -466,6 +470,7 @@ void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult*
   eyebrows_[0].initial_blur = placement_blur[1];
   eyebrows_[1].initial_blur = placement_blur[2];
   shape_ = model_->Deform(shape_params_, animation_params_);
+  MatchUnderBlur(pose_, pose_);  // The new template, this frame's motion not known to it.
   FrameResult scratch;
   const Refinement refined = Refine(pose_, false, &scratch);
   pose_ = accepted_pose_ = refined.acceptable ? refined.pose : fallback;
@@ -570,7 +575,7 @@ void Pipeline::AdoptViews(FrameResult* result) {
 
 void Pipeline::UpdateKeyFrames(FrameResult* result) {
   if (!WantsKeyFrame(focal_key_frames_, pose_, options_.focal)) return;
-  focal_key_frames_.push_back({pose_, smooth_.clone()});
+  focal_key_frames_.push_back({pose_, MatchImage().clone()});  // With the template frame's blur.
   const Eigen::Matrix3Xd neutral = NeutralShape();
   const TemplateAt cut_at = [&](const Camera& camera, const Pose& placement) {
     return ExtractHeadTemplate(placement_smooth_, neutral, model_->triangles, placement, camera, options_.templ.grid,
@@ -684,7 +689,7 @@ void Pipeline::TrackMouthUnlessCovered(const cv::Mat& smooth, const Pose& previo
   const MouthTrackerOptions& o = options_.mouth;
   // How the template's points about the mouth match, against how the
   // face's do (MouthTrackerOptions::cover_ratio).
-  const PartMatch surround = MatchOver(smooth, template_, shape_, model_->triangles, mouth_surround_, pose_,
+  const PartMatch surround = MatchOver(MatchImage(), MatchTemplate(), shape_, model_->triangles, mouth_surround_, pose_,
                                        template_state_.depth_gain, camera_);
   result->mouth_cover = surround.zssd / std::max(result->template_error, o.cover_error_floor);
   result->mouth_covered = result->mouth_cover > o.cover_floor && result->mouth_cover > mouth_history_.CoverAbove();
@@ -842,13 +847,32 @@ double Pipeline::MeanMotionPx(const Pose& to, const Pose& from) const {
   return sum / model_->NumVertices();
 }
 
+Eigen::Vector2d Pipeline::HeadBlur(const Pose& from, const Pose& to) const {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : TemplatePoints(template_, shape_, model_->triangles)) centre += p;
+  centre /= std::max(1, template_.size());
+  const PoseCamera<double> before(from.data(), camera_), now(to.data(), camera_);
+  return options_.shutter * (now.Project(centre) - before.Project(centre));
+}
+
+void Pipeline::MatchUnderBlur(const Pose& from, const Pose& to) {
+  match_blurred_ = false;
+  if (options_.shutter <= 0.0 || !options_.use_template || placement_smooth_.empty()) return;
+  const Eigen::Vector2d blur = HeadBlur(from, to);
+  if (!template_blur_) template_blur_ = blur;
+  if (!(template_blur_->norm() >= options_.min_template_blur_px)) return;
+  match_template_ = BlurTemplate(template_, placement_smooth_, blur);
+  BlurAlongInto(smooth_, *template_blur_, SmoothRegion(last_face_), &match_image_);
+  match_blurred_ = true;
+}
+
 Pipeline::Refinement Pipeline::Refine(const Pose& estimate, bool from_flow, FrameResult* result) const {
   Refinement r;
   r.pose = estimate;
   if (options_.use_template) {
     const auto t0 = Clock::now();
     const std::vector<Eigen::Vector3d> points = TemplatePoints(template_, shape_, model_->triangles);
-    r.templ = RefinePose(smooth_, template_, points, template_state_, estimate, camera_, options_.templ);
+    r.templ = RefinePose(MatchImage(), MatchTemplate(), points, template_state_, estimate, camera_, options_.templ);
     result->timings.template_ms = MsSince(t0);
     result->template_summary = r.templ.summary;
     result->template_error = r.templ.zssd;
@@ -858,7 +882,7 @@ Pipeline::Refinement Pipeline::Refine(const Pose& estimate, bool from_flow, Fram
     r.error = r.templ.zssd;
     if (r.error > options_.max_template_error && from_flow &&
         MeanMotionPx(r.templ.pose, estimate) <= options_.occluded_agreement_px) {
-      r.error = FaceZssd(smooth_, template_, points, template_state_, r.templ, camera_, options_.templ);
+      r.error = FaceZssd(MatchImage(), MatchTemplate(), points, template_state_, r.templ, camera_, options_.templ);
     }
     r.acceptable = r.templ.summary.usable && r.error <= options_.max_template_error;
     r.pose = r.templ.pose;
@@ -944,6 +968,7 @@ void Pipeline::TrackHead(const FlowGain& gain, FrameResult* result) {
   const std::optional<Pose> from_flow = options_.use_optical_flow ? PreEstimate(&flow, result) : std::nullopt;
   const Pose estimate = from_flow.value_or(pose_);                             // 1. (4.2.2)
   result->motion_px = MeanMotionPx(estimate, previous);                        // eq. 36
+  MatchUnderBlur(previous, estimate);
   const Refinement refined = Refine(estimate, from_flow.has_value(), result);  // 2. (4.2.3)
   if (refined.acceptable) accepted_motion_px_ = MeanMotionPx(refined.pose, previous);
   Switch(refined, flow, result);                         // 3. (4.2.4)

@@ -108,6 +108,16 @@ struct PipelineOptions {
   // blurred by the other's before they are matched (RegionBlur, BlurAlong;
   // docs/decisions.md). 0: no compensation. 0..1.
   double shutter = 0.5;
+  // The head template's motion blur on both sides of its fit (not in the
+  // thesis; Pipeline::MatchUnderBlur) where the frame the template was cut
+  // in was smeared this far or more (its centre's motion to the next
+  // frame times the shutter, working pixels): a template cut while the
+  // head moved fast carries its smear into every sharp frame after, and
+  // the fit leans to match it (a still head's pitch off by 1 to 3 degrees
+  // at each standstill). Shorter smears are left alone: the compensation's
+  // own error (one line for the whole face, and the shutter a guess) cost
+  // more there than it gained (docs/decisions.md). > 0.
+  double min_template_blur_px = 4.0;
   // The camera every stage fits with, resolved at the first frame of each
   // size (core/camera.h): a pinhole by default, weak perspective for the
   // thesis's ablation rows. docs/camera.md.
@@ -325,7 +335,20 @@ class Pipeline {
   double MeanMotionPx(const Pose& to, const Pose& from) const;         // eq. 36.
   // 4.2.3 from `estimate`; `from_flow`: the flow's pre-estimate, which may
   // vouch for a frame an occluder covers (occluded_agreement_px).
+  // It compares MatchImage() with MatchTemplate().
   Refinement Refine(const Pose& estimate, bool from_flow, FrameResult* result) const;
+  // The head template's motion blur on both sides of the fit (not in the
+  // thesis; PipelineOptions::shutter, min_template_blur_px): where the
+  // template frame's blur is min_template_blur_px or more, the template is
+  // sampled from its frame blurred by this frame's blur (the template's
+  // centre moving from `from` to `to`; BlurTemplate) and the frame around
+  // the face is blurred by the template frame's, so that both carry the
+  // same; else the two as they are. The template frame's blur is measured
+  // on the first frame after the placement.
+  void MatchUnderBlur(const Pose& from, const Pose& to);
+  Eigen::Vector2d HeadBlur(const Pose& from, const Pose& to) const;  // Working pixels.
+  const cv::Mat& MatchImage() const { return match_blurred_ ? match_image_ : smooth_; }
+  const HeadTemplate& MatchTemplate() const { return match_blurred_ ? match_template_ : template_; }
   void Switch(const Refinement& refined, const OpticalFlowResult& flow, FrameResult* result);  // 4.2.4.
   // The frame's pose, face box, next pyramid size, focal estimate.
   void Report(const Refinement& refined, const FlowGain& gain, FrameResult* result);
@@ -461,6 +484,13 @@ class Pipeline {
   bool views_open_ = false;
   int frames_to_view_ = 0;
   cv::Mat placement_gray_, placement_smooth_;
+  // The motion blur of the frame the head template was cut in (working
+  // pixels; none until the frame after it), and this frame's template and
+  // frame as the fit compares them (MatchUnderBlur).
+  std::optional<Eigen::Vector2d> template_blur_;
+  bool match_blurred_ = false;
+  HeadTemplate match_template_;
+  cv::Mat match_image_;
   Pose placement_pose_;  // Where the models were last cut at, in that frame.
   // The placement's 68 landmarks in that frame (working pixels; none from
   // the eyes or a given start): the mouth's corners are cut there.

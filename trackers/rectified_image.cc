@@ -8,6 +8,7 @@
 
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <facetrack/core/image_sampling.h>
 
@@ -108,27 +109,36 @@ Eigen::Vector2d RegionBlur(const RectifiedRegion& region, const Eigen::Vector3d&
   return shutter * image_per_cell.inverse() * moved;
 }
 
+void BlurAlongInto(const cv::Mat& image, const Eigen::Vector2d& line, const cv::Rect& region, cv::Mat* out) {
+  CHECK_EQ(image.type(), CV_32FC1);
+  CHECK(out->data != image.data);
+  if (out->size() != image.size() || out->type() != CV_32FC1) out->create(image.size(), CV_32FC1);
+  const cv::Rect r = region & cv::Rect(0, 0, image.cols, image.rows);
+  if (r.empty()) return;
+  cv::Mat into = (*out)(r);
+  if (!(line.norm() >= 0.5)) {
+    image(r).copyTo(into);
+    return;
+  }
+  // The taps as a kernel for cv::filter2D (a correlation), anchored at
+  // offset 0; it reads the image around the region, replicated past its border.
+  const std::vector<std::pair<cv::Point, float>> taps = LineTaps(line);
+  cv::Point lo(0, 0), hi(0, 0);
+  for (const auto& [at, weight] : taps) {
+    lo = cv::Point(std::min(lo.x, at.x), std::min(lo.y, at.y));
+    hi = cv::Point(std::max(hi.x, at.x), std::max(hi.y, at.y));
+  }
+  cv::Mat kernel = cv::Mat::zeros(hi.y - lo.y + 1, hi.x - lo.x + 1, CV_32FC1);
+  for (const auto& [at, weight] : taps) kernel.at<float>(at.y - lo.y, at.x - lo.x) += weight;
+  cv::filter2D(image(r), into, CV_32F, kernel, cv::Point(-lo.x, -lo.y), 0.0, cv::BORDER_REPLICATE);
+}
+
 cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows) {
   CHECK_EQ(image.type(), CV_32FC1);
   if (!(line.norm() >= 0.5)) return image;
-  const std::vector<std::pair<cv::Point, float>> taps = LineTaps(line);
-  int pad = 0;
-  for (const auto& tap : taps) pad = std::max({pad, std::abs(tap.first.x), std::abs(tap.first.y)});
-  cv::Mat padded;
-  cv::copyMakeBorder(image, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-  const cv::Rect whole(0, 0, image.cols, image.rows);
-  cv::Mat out = windows.empty() ? cv::Mat::zeros(image.size(), CV_32FC1) : image.clone();
-  for (const cv::Rect& w : windows.empty() ? std::vector<cv::Rect>{whole} : windows) {
-    const cv::Rect r = w & whole;
-    if (r.empty()) continue;
-    out(r).setTo(0.0f);
-    for (const auto& [at, weight] : taps) {
-      for (int y = r.y; y < r.y + r.height; ++y) {
-        const float* from = padded.ptr<float>(y + pad + at.y) + pad + at.x;
-        float* to = out.ptr<float>(y);
-        for (int x = r.x; x < r.x + r.width; ++x) to[x] += weight * from[x];
-      }
-    }
+  cv::Mat out = windows.empty() ? cv::Mat(image.size(), CV_32FC1) : image.clone();
+  for (const cv::Rect& w : windows.empty() ? std::vector<cv::Rect>{cv::Rect(0, 0, image.cols, image.rows)} : windows) {
+    BlurAlongInto(image, line, w, &out);
   }
   return out;
 }

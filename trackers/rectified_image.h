@@ -63,4 +63,10 @@ Eigen::Vector2d RegionBlur(const RectifiedRegion& region, const Eigen::Vector3d&
 // image's values.
 cv::Mat BlurAlong(const cv::Mat& image, const Eigen::Vector2d& line, const std::vector<cv::Rect>& windows = {});
 
+// The same for `region` of `image` alone, into that region of *out (not
+// the image; allocated at the image's size and CV_32FC1 where it is not):
+// its other pixels are left as they were. The pixels around the region are
+// read where the image has them.
+void BlurAlongInto(const cv::Mat& image, const Eigen::Vector2d& line, const cv::Rect& region, cv::Mat* out);
+
 }  // namespace facetrack

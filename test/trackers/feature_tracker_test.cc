@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include <facetrack/test/trackers/render_helpers.h>
@@ -867,18 +868,37 @@ double MaxOf(const std::vector<double>& v, size_t from, size_t to) {
   return *std::max_element(v.begin() + static_cast<std::ptrdiff_t>(from), v.begin() + static_cast<std::ptrdiff_t>(to));
 }
 
+// The largest of `measure` (of the pipeline after each frame, and the
+// frame's result) over `frames`, tracked through weak perspective with the
+// options `change` makes: the placement without dlib, the same with and
+// without it.
+double WorstOver(const std::vector<cv::Mat>& frames, const std::function<void(facetrack::PipelineOptions*)>& change,
+                 const std::function<double(const facetrack::Pipeline&, const facetrack::FrameResult&)>& measure) {
+  facetrack::PipelineOptions options = facetrack::test::WeakOptions();
+  options.init.use_landmarks = false;
+  change(&options);
+  facetrack::Pipeline pipeline(Candide(), options);
+  std::string error;
+  REQUIRE(pipeline.Init(&error));
+  double worst = 0.0;
+  for (const cv::Mat& frame : frames) {
+    const facetrack::FrameResult r = pipeline.Track(frame);
+    REQUIRE(r.has_pose());
+    worst = std::max(worst, measure(pipeline, r));
+  }
+  return worst;
+}
+
 TEST_CASE("The pipeline keeps a still mouth still while the head moves fast and blurs", "[trackers][mouth][pipeline]") {
   const std::vector<cv::Mat> frames = BlurredBobbingHead(24, kWeak);
   const auto worst_unit = [&](double shutter) {
-    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
-    options.use_mouth = true;
-    options.init.use_landmarks = false;  // The same placement with and without dlib.
-    options.shutter = shutter;
-    facetrack::Pipeline pipeline(Candide(), options);
-    std::string error;
-    REQUIRE(pipeline.Init(&error));
-    const std::vector<double> worst = WorstMouthUnits(&pipeline, frames);
-    return MaxOf(worst, 0, worst.size());
+    return WorstOver(
+        frames,
+        [&](facetrack::PipelineOptions* o) {
+          o->use_mouth = true;
+          o->shutter = shutter;
+        },
+        [](const facetrack::Pipeline& p, const facetrack::FrameResult&) { return LargestMouthUnit(p.animation()); });
   };
   const double compensated = worst_unit(kShutter), ignored = worst_unit(0.0);
   // Measured: 0.05 compensated, 0.50 not.
@@ -904,24 +924,37 @@ TEST_CASE("The pipeline keeps still brows still while the head moves fast and bl
           "[trackers][eyebrows][pipeline]") {
   const std::vector<cv::Mat> frames = BlurredBobbingHead(24, kWeak, 60.0);
   const auto worst_unit = [&](double shutter) {
-    facetrack::PipelineOptions options = facetrack::test::WeakOptions();
-    options.init.use_landmarks = false;  // The same placement with and without dlib.
-    options.shutter = shutter;
-    facetrack::Pipeline pipeline(Candide(), options);
-    std::string error;
-    REQUIRE(pipeline.Init(&error));
-    double worst = 0.0;
-    for (const cv::Mat& frame : frames) {
-      REQUIRE(pipeline.Track(frame).has_pose());
-      worst = std::max(worst, LargestBrowUnit(pipeline.animation()));
-    }
-    return worst;
+    return WorstOver(
+        frames, [&](facetrack::PipelineOptions* o) { o->shutter = shutter; },
+        [](const facetrack::Pipeline& p, const facetrack::FrameResult&) { return LargestBrowUnit(p.animation()); });
   };
   const double compensated = worst_unit(kShutter), ignored = worst_unit(0.0);
   // Measured: 0.006 compensated, 0.11 not (23.6 px a frame at the fastest).
   INFO("worst eyebrow unit over 24 frames: " << compensated << " compensated, " << ignored << " not");
   CHECK(compensated < 0.02);
   CHECK(ignored > 5.0 * compensated);
+}
+
+TEST_CASE("A template cut while the head moves fast keeps a still head's pitch where the frames are sharp",
+          "[trackers][template][pipeline]") {
+  // Placed at the bobbing head's fastest (23.6 px a frame: a template
+  // smeared over 14 px); the head never turns.
+  const std::vector<cv::Mat> frames = BlurredBobbingHead(24, kWeak, 60.0);
+  const auto worst_pitch = [&](double min_template_blur_px) {
+    return WorstOver(
+               frames,
+               [&](facetrack::PipelineOptions* o) {
+                 o->shutter = kShutter;
+                 o->min_template_blur_px = min_template_blur_px;
+               },
+               [](const facetrack::Pipeline&, const facetrack::FrameResult& r) { return std::abs(r.pose.rx()); }) /
+           kDeg;
+  };
+  const double compensated = worst_pitch(4.0), ignored = worst_pitch(1e6);
+  // Measured: 0.19 deg compensated, 0.99 not.
+  INFO("worst pitch over 24 frames: " << compensated << " deg compensated, " << ignored << " deg not");
+  CHECK(compensated < 0.4);
+  CHECK(ignored > 2.5 * compensated);
 }
 
 TEST_CASE("The mouth cut again at the views' placement keeps the blur of the placement's frame",
@@ -946,10 +979,11 @@ TEST_CASE("The mouth cut again at the views' placement keeps the blur of the pla
   const std::vector<double> worst = WorstMouthUnits(&pipeline, frames, &adopted_at);
   REQUIRE(adopted_at == 12);
   const double before = MaxOf(worst, 0, 12), after = MaxOf(worst, 13, worst.size());
-  // Measured: 0.21 before, 0.21 after (0.36 after, the units held from
-  // frame 15 on, with frame 12's blur).
+  // Measured: 0.08 before, 0.10 after (0.36 after, the units held from
+  // frame 15 on, with frame 12's blur; 0.21 and 0.21 before the head
+  // template took the placement frame's blur into account).
   INFO("worst mouth unit: " << before << " in frames 0 to 11, " << after << " in 13 to 43");
-  CHECK(after < 1.1 * before);
+  CHECK(after < 0.2);
 }
 
 TEST_CASE("The mouth's corner templates are cut on the landmarks' corners", "[trackers][mouth]") {

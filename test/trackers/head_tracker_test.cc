@@ -6,6 +6,7 @@
 
 #include <opencv2/video/tracking.hpp>
 
+#include <facetrack/core/image_sampling.h>
 #include <facetrack/test/trackers/render_helpers.h>
 #include <facetrack/trackers/face_initializer.h>
 #include <facetrack/trackers/optical_flow_tracker.h>
@@ -47,6 +48,33 @@ struct FrontalTemplate {
 };
 
 }  // namespace
+
+TEST_CASE("A template blurred along a line takes each point's mean along it in its frame", "[trackers][template]") {
+  const FrontalTemplate t;
+  const cv::Mat smooth = facetrack::test::SmoothFloat(t.frame);
+  // Each point's own mean along 6 px to the right and left, sampled as the filter samples.
+  const Eigen::Vector2d line(6.0, 0.0);
+  const facetrack::HeadTemplate blurred = facetrack::BlurTemplate(t.head, smooth, line);
+  REQUIRE(blurred.size() == t.head.size());
+  REQUIRE(static_cast<int>(t.head.pixels.size()) == t.head.size());
+  double worst = 0.0, moved = 0.0;
+  for (int i = 0; i < t.head.size(); ++i) {
+    double sum = 0.0;
+    for (int k = 0; k <= 6; ++k) {
+      const Eigen::Vector2d uv = t.head.pixels[i] + line * (k / 6.0 - 0.5);
+      sum += facetrack::SampleBilinear(smooth, uv.x(), uv.y());
+    }
+    worst = std::max(worst, std::abs(blurred.intensities[i] - sum / 7.0));
+    moved = std::max(moved, std::abs(blurred.intensities[i] - t.head.intensities[i]));
+  }
+  CHECK(worst < 1e-9);
+  CHECK(moved > 5.0);  // Grey levels: the face's edges smear.
+  double mean = 0.0;
+  for (double v : blurred.intensities) mean += v / blurred.size();
+  CHECK(blurred.mean == Approx(mean).epsilon(1e-12));
+  // Under half a pixel: the template as it was.
+  CHECK(facetrack::BlurTemplate(t.head, smooth, Eigen::Vector2d(0.3, 0.2)).intensities == t.head.intensities);
+}
 
 TEST_CASE("The head template weighs the points the expressions move, or leaves them out", "[trackers][template]") {
   const Pose pose(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);
