@@ -62,8 +62,8 @@ struct MouthTrackerOptions {
   // over the last cover_history frames (MouthMatchHistory). An occluder that
   // comes from the side covers those points before the lips. cover_ratio 0:
   // never. Where the cover starts, the units go back to where they were
-  // cover_lookback frames before: an occluder can reach the lips a frame or
-  // two before the ratio rises far enough. No cover is judged in the first
+  // cover_lookback frames before: an occluder can reach the lips a few
+  // frames before the ratio rises far enough (docs/decisions.md). No cover is judged in the first
   // cover_warmup frames of the history. cover_ratio, cover_floor,
   // surround_margin >= 0; cover_error_floor > 0; cover_history >= 1;
   // cover_lookback >= 1; cover_warmup in [1, cover_history].
@@ -72,7 +72,7 @@ struct MouthTrackerOptions {
   double surround_margin = 0.5;
   double cover_error_floor = 0.02;
   int cover_history = 150;
-  int cover_lookback = 2;
+  int cover_lookback = 4;
   int cover_warmup = 25;
   // The light (not in the thesis): eq. 42's numerator compares the
   // template's and the window's deviations from their means, so its best
