@@ -63,10 +63,10 @@ struct MouthTrackerOptions {
   // comes from the side covers those points before the lips. cover_ratio 0:
   // never. Where the cover starts, the units go back to where they were
   // cover_lookback frames before: an occluder can reach the lips a few
-  // frames before the ratio rises far enough (docs/decisions.md). No cover is judged in the first
-  // cover_warmup frames of the history. cover_ratio, cover_floor,
-  // surround_margin >= 0; cover_error_floor > 0; cover_history >= 1;
-  // cover_lookback >= 1; cover_warmup in [1, cover_history].
+  // frames before the ratio rises far enough (docs/decisions.md). No cover
+  // is judged in the first cover_warmup frames of the history. cover_ratio,
+  // cover_floor, surround_margin >= 0; cover_error_floor > 0; cover_history
+  // >= 1; cover_lookback >= 1; cover_warmup in [1, cover_history].
   double cover_ratio = 10.0;
   double cover_floor = 0.5;
   double surround_margin = 0.5;

@@ -858,10 +858,9 @@ Eigen::Vector2d Pipeline::HeadBlur(const Pose& from, const Pose& to) const {
 void Pipeline::MatchUnderBlur(const Pose& from, const Pose& to) {
   match_blurred_ = false;
   if (options_.shutter <= 0.0 || !options_.use_template || placement_smooth_.empty()) return;
-  const Eigen::Vector2d blur = HeadBlur(from, to);
-  if (!template_blur_) template_blur_ = blur;
+  if (!template_blur_) template_blur_ = HeadBlur(from, to);
   if (!(template_blur_->norm() >= options_.min_template_blur_px)) return;
-  match_template_ = BlurTemplate(template_, placement_smooth_, blur);
+  match_template_ = BlurTemplate(template_, placement_smooth_, HeadBlur(from, to));
   BlurAlongInto(smooth_, *template_blur_, SmoothRegion(last_face_), &match_image_);
   match_blurred_ = true;
 }

@@ -55,6 +55,22 @@ double LargestBrowUnit(const Eigen::VectorXd& alpha) {
 // thinning end of his left brow.
 const Pose kTakeoPlaced(0.0, 0.0, -0.0061, 135.84, 321.33, 240.52);
 
+// One eyebrow's model made on `neutral` at `placed`, then `frames` copies
+// of `frame` tracked at `pose` from *alpha (alpha of eq. 5, updated): the
+// model, for its units.
+facetrack::EyebrowModel TrackBrowOver(bool left, const facetrack::EyebrowTrackerOptions& options,
+                                      const cv::Mat& neutral, const Pose& placed, const cv::Mat& frame,
+                                      const Pose& pose, int frames, Eigen::VectorXd* alpha) {
+  facetrack::EyebrowModel brow =
+      facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, placed, kWeak, options);
+  REQUIRE(brow.valid);
+  for (int f = 0; f < frames; ++f) {
+    facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, kWeak, kNoBlur, options,
+                            alpha);
+  }
+  return brow;
+}
+
 // Both eyebrows, their models made on `neutral` at `pose`, tracked over
 // `frames` copies of `frame` with each outer unit starting at `outer_start`:
 // the worst error against `truth` of the outer units, or of all (all_units).
@@ -62,15 +78,9 @@ double WorstBrowError(const facetrack::EyebrowTrackerOptions& options, const cv:
                       const Pose& pose, const Eigen::VectorXd& truth, double outer_start, int frames, bool all_units) {
   double worst = 0.0;
   for (bool left : {true, false}) {
-    const facetrack::EyebrowModel brow =
-        facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, pose, kWeak, options);
-    REQUIRE(brow.valid);
     Eigen::VectorXd alpha = Animation({});
-    alpha[brow.units[0]] = outer_start;
-    for (int f = 0; f < frames; ++f) {
-      facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, pose, kWeak, kNoBlur, options,
-                              &alpha);
-    }
+    alpha[Candide().FindAnimationUnit(left ? "raise_l_o_eyebrow" : "raise_r_o_eyebrow")] = outer_start;
+    const facetrack::EyebrowModel brow = TrackBrowOver(left, options, neutral, pose, frame, pose, frames, &alpha);
     for (int i = 0; i < (all_units ? 3 : 1); ++i) {
       worst = std::max(worst, std::abs(alpha[brow.units[i]] - truth[brow.units[i]]));
     }
@@ -312,14 +322,8 @@ TEST_CASE("A glasses rim under the brow is painted out, the templates cut above 
   auto worst = [&](const facetrack::EyebrowTrackerOptions& o) {
     double error = 0.0;
     for (bool left : {true, false}) {
-      const facetrack::EyebrowModel brow =
-          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, o);
-      REQUIRE(brow.valid);
       Eigen::VectorXd alpha = Animation({});
-      for (int f = 0; f < 8; ++f) {
-        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, kNoBlur, o,
-                                &alpha);
-      }
+      const facetrack::EyebrowModel brow = TrackBrowOver(left, o, neutral, kFrontal, frame, turned, 8, &alpha);
       for (int unit : brow.units) error = std::max(error, std::abs(alpha[unit] - truth[unit]));
     }
     return error;
@@ -348,14 +352,8 @@ TEST_CASE("Beyond 25 degrees of yaw the far brow's outer part keeps its unit", "
     options.max_yaw_rad = max_yaw_rad;
     Eigen::Vector2d outer;  // The left brow's, the right brow's.
     for (bool left : {true, false}) {
-      const facetrack::EyebrowModel brow =
-          facetrack::MakeEyebrowModel(Candide(), Identity(), left, neutral, kFrontal, kWeak, options);
-      REQUIRE(brow.valid);
       Eigen::VectorXd alpha = Animation({});
-      for (int f = 0; f < 5; ++f) {
-        facetrack::TrackEyebrow(brow, Candide(), facetrack::test::Face().identity, frame, turned, kWeak, kNoBlur,
-                                options, &alpha);
-      }
+      const facetrack::EyebrowModel brow = TrackBrowOver(left, options, neutral, kFrontal, frame, turned, 5, &alpha);
       outer[left ? 0 : 1] = alpha[brow.units[0]];
     }
     return outer;
