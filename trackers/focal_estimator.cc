@@ -78,6 +78,8 @@ void Moved(const Pose& given, PlacementRefinement* refinement) {
   refinement->dx = at.tx() - given.tx();
   refinement->dy = at.ty() - given.ty();
   refinement->droll = at.rz() - given.rz();
+  refinement->drx = at.rx() - given.rx();
+  refinement->dry = at.ry() - given.ry();
 }
 
 double MeanZssd(const Trial& trial) {
@@ -158,10 +160,14 @@ std::string PlacementRefinement::Describe() const {
     std::snprintf(text, sizeof(text), "placement not refined: template error %.4f, %d placements tried", before,
                   evaluations);
   } else {
+    char tilt[64] = "";
+    if (drx != 0.0 || dry != 0.0) {
+      std::snprintf(tilt, sizeof(tilt), ", tilt %+.2f, %+.2f deg", drx * kDegreesPerRadian, dry * kDegreesPerRadian);
+    }
     std::snprintf(text, sizeof(text),
-                  "placement refined: scale %+.1f %%, position %+.1f, %+.1f px, roll %+.2f deg, template error "
+                  "placement refined: scale %+.1f %%, position %+.1f, %+.1f px, roll %+.2f deg%s, template error "
                   "%.4f -> %.4f, %d placements tried in %.0f ms",
-                  100.0 * scale_change, dx, dy, droll * kDegreesPerRadian, before, after, evaluations, time_ms);
+                  100.0 * scale_change, dx, dy, droll * kDegreesPerRadian, tilt, before, after, evaluations, time_ms);
   }
   return text;
 }
@@ -235,10 +241,22 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
   return estimate;
 }
 
+std::vector<FocalKeyFrame> KeyFramesFrom(const std::vector<FocalKeyFrame>& key_frames, const Pose& from,
+                                         const Pose& to) {
+  const Eigen::Matrix3d turn =
+      RotationMatrix(from.rx(), from.ry(), from.rz()).transpose() * RotationMatrix(to.rx(), to.ry(), to.rz());
+  std::vector<FocalKeyFrame> turned = key_frames;
+  for (FocalKeyFrame& k : turned) {
+    const Eigen::Vector3d e = EulerAnglesFromRotation(RotationMatrix(k.pose.rx(), k.pose.ry(), k.pose.rz()) * turn);
+    for (int a = 0; a < 3; ++a) k.pose.params[Pose::kRx + a] = e[a];
+  }
+  return turned;
+}
+
 PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames, const TemplateAt& cut,
                                     const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
                                     const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
-                                    const FocalEstimatorOptions& options) {
+                                    const FocalEstimatorOptions& options, bool search_tilt) {
   constexpr int kMaxStepsOneWay = 5;  // At the first step: 10 % of the scale, 10 px, 5 degrees.
   const auto t0 = std::chrono::steady_clock::now();
   const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
@@ -246,15 +264,24 @@ PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames
   auto cost = [&](const Pose& p) {
     ++result.evaluations;
     const TemplateThrough at = [&](const Camera& c) { return cut(c, p); };
-    return MeanZssd(Try(key_frames, at, shape, triangles, camera, fit, options.min_facing_cos));
+    // A tilt moved by several degrees leaves the key frames' tracked poses
+    // beyond their fits' reach: they start turned with the placement.
+    const std::vector<FocalKeyFrame> from = search_tilt ? KeyFramesFrom(key_frames, placement, p) : key_frames;
+    return MeanZssd(Try(from, at, shape, triangles, camera, fit, options.min_facing_cos));
   };
   result.placement = placement;
   result.before = result.after = cost(placement);
-  const int params[4] = {Pose::kScale, Pose::kTx, Pose::kTy, Pose::kRz};
-  double step[4] = {options.placement_scale_step * placement.scale(), options.placement_shift_px,
-                    options.placement_shift_px, options.placement_roll_deg * kRadiansPerDegree};
+  const int params[6] = {Pose::kScale, Pose::kTx, Pose::kTy, Pose::kRz, Pose::kRx, Pose::kRy};
+  const double tilt = options.placement_tilt_deg * kRadiansPerDegree;
+  double step[6] = {options.placement_scale_step * placement.scale(),
+                    options.placement_shift_px,
+                    options.placement_shift_px,
+                    options.placement_roll_deg * kRadiansPerDegree,
+                    tilt,
+                    tilt};
+  const int searched = search_tilt ? 6 : 4;
   for (int round = 0; round <= options.placement_halvings; ++round) {
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < searched; ++j) {
       // A step each way; the way that improves is taken again while it
       // improves.
       for (double sign : {-1.0, 1.0}) {
@@ -282,23 +309,37 @@ FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::
                                       const TemplateAt& cut, const Eigen::Matrix3Xd& shape,
                                       const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, int width,
                                       const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options,
-                                      Pose* placement) {
-  CHECK(estimate.trusted) << "the placement is refined with a trusted estimate";
+                                      Pose* placement, bool search_tilt) {
+  // An estimate the template does not explain, at a placement whose tilt is
+  // searched: a turn the landmarks misread is one reason (the first round
+  // at the camera's own focal length, one more round).
+  const bool unexplained =
+      search_tilt && estimate.solved && !estimate.trusted && estimate.zssd > options.max_template_error;
+  if (!estimate.trusted && !unexplained) return estimate;
   const auto t0 = std::chrono::steady_clock::now();
   FocalEstimate best = estimate;
   Pose at = *placement;
   int evaluations = 0, focal_evaluations = estimate.evaluations;
   const double aspect = camera.fy / camera.fx;
-  for (int round = 0; round < options.placement_rounds; ++round) {
+  // The key frames as tracked from a placement: turned with it where its
+  // tilt is searched (RefinePlacement).
+  const auto tracked_from = [&](const Pose& to) {
+    return search_tilt ? KeyFramesFrom(key_frames, *placement, to) : key_frames;
+  };
+  const int rounds = options.placement_rounds + (unexplained ? 1 : 0);
+  for (int round = 0; round < rounds; ++round) {
     Camera through = camera;
-    through.fx = best.fx;
-    through.fy = best.fx * aspect;
-    const PlacementRefinement moved = RefinePlacement(key_frames, cut, shape, triangles, through, at, templ, options);
+    if (best.trusted) {
+      through.fx = best.fx;
+      through.fy = best.fx * aspect;
+    }
+    const PlacementRefinement moved =
+        RefinePlacement(tracked_from(at), cut, shape, triangles, through, at, templ, options, search_tilt);
     evaluations += moved.evaluations;
     if (!(moved.after < moved.before)) break;  // Nowhere better.
     const TemplateThrough cut_there = [&](const Camera& c) { return cut(c, moved.placement); };
     const FocalEstimate next =
-        EstimateFocalLength(key_frames, cut_there, shape, triangles, through, width, templ, options);
+        EstimateFocalLength(tracked_from(moved.placement), cut_there, shape, triangles, through, width, templ, options);
     focal_evaluations += next.evaluations;
     if (!next.trusted) break;
     best = next;

@@ -69,6 +69,9 @@ struct FocalEstimatorOptions {
   // The placement search's first steps, each halved placement_halvings
   // times: a share of the scale, pixels of position, degrees of roll. > 0.
   double placement_scale_step = 0.02, placement_shift_px = 2.0, placement_roll_deg = 1.0;
+  // The tilt's first step (rx and ry), degrees, where RefinePlacement is
+  // asked to search it. > 0.
+  double placement_tilt_deg = 2.0;
   int placement_halvings = 4;  // >= 0.
   bool Check(std::string* error) const;
 };
@@ -84,8 +87,9 @@ struct FocalKeyFrame {
 struct PlacementRefinement {
   bool refined = false;  // The placement moved (its template matches the key frames better).
   Pose placement;        // The refined placement (the one given where not refined).
-  // How it moved: a share of the scale, pixels, radians.
-  double scale_change = 0.0, dx = 0.0, dy = 0.0, droll = 0.0;
+  // How it moved: a share of the scale, pixels, radians (the tilt, drx and
+  // dry, where it was searched).
+  double scale_change = 0.0, dx = 0.0, dy = 0.0, droll = 0.0, drx = 0.0, dry = 0.0;
   double before = 0.0;  // The key frames' mean ZSSD-N (eq. 26) at the placement given,
   double after = 0.0;   // and at the refined one.
   int evaluations = 0;  // Placements tried.
@@ -140,33 +144,47 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
                                   const Camera& camera, int width, const TemplateTrackerOptions& templ,
                                   const FocalEstimatorOptions& options);
 
+// The key frames as they would have been tracked from placement `to`
+// instead of `from`: each pose's rotation R turned to R * R_from^T * R_to
+// (the tracker follows the head's motion from the placement's rotation).
+std::vector<FocalKeyFrame> KeyFramesFrom(const std::vector<FocalKeyFrame>& key_frames, const Pose& from,
+                                         const Pose& to);
+
 // The placement's template cut through `camera` at `placement` (a pose in
 // the placement's frame), as TemplateThrough cuts it at the placement's own.
 using TemplateAt = std::function<HeadTemplate(const Camera& camera, const Pose& placement)>;
 
-// The placement's in-plane pose (scale, tx, ty, rz; its tilt kept) under
-// which the template cut at it best matches the key frames through `camera`
-// (each key frame's pose fitted to it as EstimateFocalLength fits them): a
-// search coordinate by coordinate, a step each way and again that way while
-// it improves (up to five), the steps of FocalEstimatorOptions halved
-// placement_halvings times. Where the head turns out of the picture's
-// plane, a template cut at a misplaced model has its texture on the wrong
-// depths, and no pose matches every view.
+// The placement's in-plane pose (scale, tx, ty, rz; its tilt kept, or
+// with search_tilt searched as well, rx and ry) under which the template
+// cut at it best matches the key frames through `camera` (each key frame's
+// pose fitted to it as EstimateFocalLength fits them, from its tracked
+// pose, or with search_tilt from that pose turned with the placement,
+// KeyFramesFrom): a search coordinate by coordinate, a step each way and
+// again that way while it improves (up to five), the steps of
+// FocalEstimatorOptions halved placement_halvings times. Where the head
+// turns out of the picture's plane, a template cut at a misplaced model
+// has its texture on the wrong depths, and no pose matches every view.
 PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames, const TemplateAt& cut,
                                     const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
                                     const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
-                                    const FocalEstimatorOptions& options);
+                                    const FocalEstimatorOptions& options, bool search_tilt = false);
 
 // A trusted `estimate` (EstimateFocalLength at *placement) and its
 // placement refined together: placement_rounds rounds of RefinePlacement at
 // the estimate's focal length, each followed by EstimateFocalLength at the
 // placement it gave, while that stays trusted and the placement improves.
 // Returns the last trusted estimate (its `placement` refined where the
-// placement moved) and leaves its placement in *placement.
+// placement moved) and leaves its placement in *placement. With
+// search_tilt (a placement whose tilt the landmarks read: a turned face)
+// the placement's tilt is searched too, and an estimate the template does
+// not explain (solved, its template error above max_template_error) is
+// refined as well: a first round at `camera`'s focal length, then the
+// rounds as above; where none is trusted, `estimate` is returned and
+// *placement left as it was.
 FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::vector<FocalKeyFrame>& key_frames,
                                       const TemplateAt& cut, const Eigen::Matrix3Xd& shape,
                                       const std::vector<Eigen::Vector3i>& triangles, const Camera& camera, int width,
                                       const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options,
-                                      Pose* placement);
+                                      Pose* placement, bool search_tilt = false);
 
 }  // namespace facetrack

@@ -594,9 +594,9 @@ void Pipeline::UpdateFocalEstimate(const TemplateAt& cut_at, const Eigen::Matrix
                                                frame_size_.width, options_.templ, options_.focal);
   // The landmark placement refined with it (refining_placement_).
   Pose placed = placement_pose_;
-  if (estimate.trusted && refining_placement_) {
+  if (refining_placement_) {
     estimate = RefinePlacementAndFocal(estimate, focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
-                                       frame_size_.width, options_.templ, options_.focal, &placed);
+                                       frame_size_.width, options_.templ, options_.focal, &placed, PlacedTurned());
   }
   if (estimate.solved || !focal_estimate_.solved) focal_estimate_ = InFrame(estimate, scale_);  // A solved one is kept.
   if (!estimate.trusted) return;
@@ -619,7 +619,7 @@ void Pipeline::RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eige
   const FocalEstimatorOptions& o = options_.focal;
   if (!EnoughTurn(focal_key_frames_, o)) return;
   PlacementRefinement refined = RefinePlacement(focal_key_frames_, cut_at, neutral, model_->triangles, camera_,
-                                                placement_pose_, options_.templ, o);
+                                                placement_pose_, options_.templ, o, PlacedTurned());
   // Where the key frames do not match the template even there, the model
   // does not explain the views (a turn the placement missed, glasses, an
   // expression): as for a focal estimate, nothing is taken from them.
@@ -627,6 +627,8 @@ void Pipeline::RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eige
   if (refined.refined) PlaceAgain(refined.placement, pose_, result);
   KeepRefinedPlacement(InFrame(refined, scale_), refined.placement, result);
 }
+
+bool Pipeline::PlacedTurned() const { return placement_pose_.rx() != 0.0 || placement_pose_.ry() != 0.0; }
 
 void Pipeline::KeepRefinedPlacement(const PlacementRefinement& refinement, const Pose& placed, FrameResult* result) {
   placement_refinement_ = refinement;

@@ -396,6 +396,10 @@ class Pipeline {
   // landmark placement refined (RefinePlacement) and the models made again
   // there where it moved.
   void RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eigen::Matrix3Xd& neutral, FrameResult* result);
+  // Whether the models were cut at a turned pose (the landmarks read a
+  // turn, FaceInitializer::FitTurn, or a re-acquisition kept the tracked
+  // tilt): its refinements search the tilt too (RefinePlacement).
+  bool PlacedTurned() const;
   // The refinement reported, and its placement (`placed`, working pixels)
   // kept for Rewind() where it moved; none again for this placement.
   void KeepRefinedPlacement(const PlacementRefinement& refinement, const Pose& placed, FrameResult* result);

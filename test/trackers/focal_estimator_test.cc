@@ -18,6 +18,12 @@ constexpr double kDeg = facetrack::kRadiansPerDegree;  // 10 * kDeg: ten degrees
 
 const Pose kStart(0.0, 0.0, 0.0, 130.0, 320.0, 240.0);  // The placement's frame: frontal.
 
+// The rendered face's neutral shape, which its templates are cut on.
+Eigen::Matrix3Xd FaceShape() {
+  return facetrack::test::Candide().Deform(facetrack::test::Face().identity,
+                                           Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+}
+
 // Key frames of the rendered head seen through `truth`, the even ones
 // through `even` where given, at poses turning by up to `turn_deg` on each
 // axis; the poses given to the estimate are the true ones perturbed (1 deg,
@@ -46,8 +52,7 @@ std::vector<FocalKeyFrame> RenderedKeyFrames(const Camera& truth, double turn_de
 // rendered through `truth`.
 facetrack::TemplateThrough Cut(const Camera& truth) {
   const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(kStart, truth));
-  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
-      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  const Eigen::Matrix3Xd shape = FaceShape();
   return [placed, shape](const Camera& camera) {
     return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, kStart, camera, {});
   };
@@ -56,8 +61,7 @@ facetrack::TemplateThrough Cut(const Camera& truth) {
 facetrack::FocalEstimate Estimate(const std::vector<FocalKeyFrame>& frames, const Camera& truth,
                                   const facetrack::FocalEstimatorOptions& options) {
   const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
-  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
-      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  const Eigen::Matrix3Xd shape = FaceShape();
   return facetrack::EstimateFocalLength(frames, Cut(truth), shape, facetrack::test::Candide().triangles, prior, 640,
                                         facetrack::TemplateTrackerOptions(), options);
 }
@@ -268,14 +272,30 @@ TEST_CASE("Rewound after a trusted estimate, the pipeline tracks the first frame
 namespace {
 
 // The placement's template through a camera at a placement, cut from the
-// frontal frame rendered at kStart through `truth`.
-facetrack::TemplateAt CutAt(const Camera& truth) {
-  const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(kStart, truth));
-  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
-      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+// frame rendered at `shown` (the frontal kStart) through `truth`.
+facetrack::TemplateAt CutAt(const Camera& truth, const Pose& shown = kStart) {
+  const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(shown, truth));
+  const Eigen::Matrix3Xd shape = FaceShape();
   return [placed, shape](const Camera& camera, const Pose& placement) {
     return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, placement, camera, {});
   };
+}
+
+// The estimate through the prior (640 px) at the placement *placed, then
+// the placement and the focal length refined together from it
+// (RefinePlacementAndFocal, *placed moved): the two estimates.
+std::pair<facetrack::FocalEstimate, facetrack::FocalEstimate> EstimateThenRefine(
+    const std::vector<FocalKeyFrame>& frames, const facetrack::TemplateAt& cut_at, bool search_tilt, Pose* placed) {
+  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
+  const Pose at = *placed;
+  const facetrack::TemplateThrough cut = [&](const Camera& c) { return cut_at(c, at); };
+  const facetrack::FocalEstimate first =
+      facetrack::EstimateFocalLength(frames, cut, FaceShape(), facetrack::test::Candide().triangles, prior, 640,
+                                     facetrack::TemplateTrackerOptions(), facetrack::FocalEstimatorOptions());
+  const facetrack::FocalEstimate refined = facetrack::RefinePlacementAndFocal(
+      first, frames, cut_at, FaceShape(), facetrack::test::Candide().triangles, prior, 640,
+      facetrack::TemplateTrackerOptions(), facetrack::FocalEstimatorOptions(), placed, search_tilt);
+  return {first, refined};
 }
 
 }  // namespace
@@ -284,8 +304,7 @@ TEST_CASE("The turned views move a misplaced placement back onto the face", "[tr
   const facetrack::FocalEstimatorOptions options;
   const Camera truth = Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
   const std::vector<FocalKeyFrame> frames = RenderedKeyFrames(truth, 20.0, 7);
-  const Eigen::Matrix3Xd shape = facetrack::test::Candide().Deform(
-      facetrack::test::Face().identity, Eigen::VectorXd::Zero(facetrack::test::Candide().animation_units.size()));
+  const Eigen::Matrix3Xd shape = FaceShape();
   const auto& triangles = facetrack::test::Candide().triangles;
   // As the landmarks place a face: 4 % small, 2.5 and 2 px off, 1.5 deg rolled.
   Pose misplaced = kStart;
@@ -307,15 +326,9 @@ TEST_CASE("The turned views move a misplaced placement back onto the face", "[tr
 
   // With the focal length: the estimate at the misplaced model, then the
   // two refined together.
-  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
-  const facetrack::TemplateAt cut_at = CutAt(truth);
-  const facetrack::TemplateThrough cut = [&](const Camera& c) { return cut_at(c, misplaced); };
-  const facetrack::FocalEstimate first = facetrack::EstimateFocalLength(frames, cut, shape, triangles, prior, 640,
-                                                                        facetrack::TemplateTrackerOptions(), options);
-  REQUIRE(first.trusted);
   Pose placed = misplaced;
-  const facetrack::FocalEstimate both = facetrack::RefinePlacementAndFocal(
-      first, frames, cut_at, shape, triangles, prior, 640, facetrack::TemplateTrackerOptions(), options, &placed);
+  const auto [first, both] = EstimateThenRefine(frames, CutAt(truth), false, &placed);
+  REQUIRE(first.trusted);
   INFO(first.Describe() << " | " << both.Describe());
   CHECK(both.trusted);
   CHECK(both.placement.refined);
@@ -323,4 +336,77 @@ TEST_CASE("The turned views move a misplaced placement back onto the face", "[tr
   CHECK(std::abs(both.fx / truth.fx - 1.0) < 0.05);
   CHECK(std::abs(placed.rz()) < 0.5 * kDeg);
   CHECK(both.zssd < first.zssd);
+}
+
+TEST_CASE("Key frames tracked from one placement are turned to another", "[trackers][focal]") {
+  // A tracker follows the head's motion from the placement's rotation: a
+  // key frame at the placement's own pose moves with it, and one turned
+  // 20 degrees in yaw from a placement rolled 5 degrees keeps that turn
+  // from the unrolled one.
+  const Pose from(0.0, 0.0, 5.0 * kDeg, 130.0, 320.0, 240.0);
+  const Pose to(2.0 * kDeg, -3.0 * kDeg, 0.0, 120.0, 300.0, 250.0);
+  std::vector<FocalKeyFrame> frames(2);
+  frames[0].pose = from;
+  const Eigen::Matrix3d turned_from =
+      facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) * facetrack::RotationMatrix(0.0, 0.0, 5.0 * kDeg);
+  const Eigen::Vector3d e = facetrack::EulerAnglesFromRotation(turned_from);
+  frames[1].pose = Pose(e[0], e[1], e[2], 131.0, 330.0, 241.0);
+  const std::vector<FocalKeyFrame> moved = facetrack::KeyFramesFrom(frames, from, to);
+  REQUIRE(moved.size() == 2);
+  for (int a = 0; a < 3; ++a) CHECK(moved[0].pose.params[a] == Approx(to.params[a]).margin(1e-12));
+  const Eigen::Matrix3d expected =
+      facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) * facetrack::RotationMatrix(to.rx(), to.ry(), to.rz());
+  const Eigen::Matrix3d got = facetrack::RotationMatrix(moved[1].pose.rx(), moved[1].pose.ry(), moved[1].pose.rz());
+  CHECK((got - expected).norm() < 1e-12);
+  // Scale and position stay the tracked ones.
+  CHECK(moved[1].pose.scale() == 131.0);
+  CHECK(moved[1].pose.tx() == 330.0);
+  CHECK(moved[1].pose.ty() == 241.0);
+}
+
+TEST_CASE("A turned placement's misread tilt is found from the turned views", "[trackers][focal]") {
+  const Camera truth = Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
+  // The head placed 10 degrees down and 20 to the side, the landmarks
+  // reading that turn 6 and 8 degrees off (lenna_turned_start's first
+  // placement: +5.9 and +7.9).
+  const Pose shown(-10.0 * kDeg, 20.0 * kDeg, 0.0, 130.0, 320.0, 240.0);
+  Pose misread = shown;
+  misread.params[Pose::kRx] += 6.0 * kDeg;
+  misread.params[Pose::kRy] += 8.0 * kDeg;
+  // Key frames of the head turning back and across, as tracked from the
+  // misread placement: each true rotation R seen as R * R_shown^T * R_misread.
+  const Eigen::Matrix3d misread_from_shown = facetrack::RotationMatrix(shown.rx(), shown.ry(), shown.rz()).transpose() *
+                                             facetrack::RotationMatrix(misread.rx(), misread.ry(), misread.rz());
+  std::vector<FocalKeyFrame> frames;
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / 8.0;
+    const Pose pose((-5.0 + 10.0 * std::sin(a)) * kDeg, (5.0 + 20.0 * std::cos(a)) * kDeg, 0.0,
+                    130.0 + 5.0 * std::sin(a), 320.0 + 40.0 * std::cos(a), 240.0 + 20.0 * std::sin(a));
+    FocalKeyFrame frame;
+    frame.smooth = facetrack::test::SmoothFloat(facetrack::test::RenderAt(pose, truth));
+    const Eigen::Vector3d e = facetrack::EulerAnglesFromRotation(
+        facetrack::RotationMatrix(pose.rx(), pose.ry(), pose.rz()) * misread_from_shown);
+    frame.pose = Pose(e[0], e[1], e[2], pose.scale(), pose.tx(), pose.ty());
+    frames.push_back(frame);
+  }
+  // Without the tilt searched the misread turn stays.
+  Pose kept = misread;
+  const auto [first, frontal] = EstimateThenRefine(frames, CutAt(truth, shown), false, &kept);
+  REQUIRE(first.solved);
+  CHECK(kept.rx() == misread.rx());
+  CHECK(kept.ry() == misread.ry());
+
+  Pose placed = misread;
+  const facetrack::FocalEstimate both = EstimateThenRefine(frames, CutAt(truth, shown), true, &placed).second;
+  INFO(first.Describe() << " | " << frontal.Describe() << " | " << both.Describe() << " | placed rx "
+                        << placed.rx() / kDeg << " ry " << placed.ry() / kDeg << " rz " << placed.rz() / kDeg);
+  // Measured: the first estimate 413 px, not trusted (template error
+  // 0.042); then 602 px (0.002) at rx -9.9, ry 20.1, rz 0.06 deg.
+  CHECK(both.trusted);
+  CHECK(both.placement.refined);
+  CHECK(both.zssd < first.zssd);
+  CHECK(std::abs(placed.rx() - shown.rx()) < 1.5 * kDeg);
+  CHECK(std::abs(placed.ry() - shown.ry()) < 1.5 * kDeg);
+  CHECK(std::abs(placed.rz() - shown.rz()) < 1.0 * kDeg);
+  CHECK(std::abs(both.fx / truth.fx - 1.0) < 0.1);
 }
