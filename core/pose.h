@@ -68,6 +68,18 @@ inline Eigen::Vector3d EulerAnglesFromRotation(const Eigen::Matrix3d& r) {
   return Eigen::Vector3d(std::atan2(-r(1, 2), r(2, 2)), ry, std::atan2(-r(0, 1), r(0, 0)));
 }
 
+// A pose tracked from one placement (`from`) as it would have been tracked
+// from another (`to`): the tracker follows the head's motion from the
+// placement's rotation, so the rotation R becomes R * R_from^T * R_to (a
+// placement rolled by d: rz + d); scale and position are kept.
+inline Pose TrackedFrom(const Pose& tracked, const Pose& from, const Pose& to) {
+  const Eigen::Matrix3d r = RotationMatrix(tracked.rx(), tracked.ry(), tracked.rz()) *
+                            RotationMatrix(from.rx(), from.ry(), from.rz()).transpose() *
+                            RotationMatrix(to.rx(), to.ry(), to.rz());
+  const Eigen::Vector3d e = EulerAnglesFromRotation(r);
+  return Pose(e[0], e[1], e[2], tracked.scale(), tracked.tx(), tracked.ty());
+}
+
 // Pixel (u, v) of model point g under pose (a 6-array as Pose::params)
 // through the weak perspective of docs/conventions.md (eq. 4, 6, 19):
 // X = R * g, u = tx + s * X.x, v = ty - s * X.y. core/camera.h has the

@@ -243,13 +243,8 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
 
 std::vector<FocalKeyFrame> KeyFramesFrom(const std::vector<FocalKeyFrame>& key_frames, const Pose& from,
                                          const Pose& to) {
-  const Eigen::Matrix3d turn =
-      RotationMatrix(from.rx(), from.ry(), from.rz()).transpose() * RotationMatrix(to.rx(), to.ry(), to.rz());
   std::vector<FocalKeyFrame> turned = key_frames;
-  for (FocalKeyFrame& k : turned) {
-    const Eigen::Vector3d e = EulerAnglesFromRotation(RotationMatrix(k.pose.rx(), k.pose.ry(), k.pose.rz()) * turn);
-    for (int a = 0; a < 3; ++a) k.pose.params[Pose::kRx + a] = e[a];
-  }
+  for (FocalKeyFrame& k : turned) k.pose = TrackedFrom(k.pose, from, to);
   return turned;
 }
 

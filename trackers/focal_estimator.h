@@ -145,8 +145,7 @@ FocalEstimate EstimateFocalLength(const std::vector<FocalKeyFrame>& key_frames, 
                                   const FocalEstimatorOptions& options);
 
 // The key frames as they would have been tracked from placement `to`
-// instead of `from`: each pose's rotation R turned to R * R_from^T * R_to
-// (the tracker follows the head's motion from the placement's rotation).
+// instead of `from` (each pose's TrackedFrom, core/pose.h).
 std::vector<FocalKeyFrame> KeyFramesFrom(const std::vector<FocalKeyFrame>& key_frames, const Pose& from,
                                          const Pose& to);
 

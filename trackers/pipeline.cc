@@ -459,7 +459,9 @@ void Pipeline::KeepPlacementFrame() {
   placement_smooth_ = smooth_.clone();
 }
 
-void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result) {
+void Pipeline::PlaceAgain(const Pose& placed, FrameResult* result, const std::optional<Pose>& fallback) {
+  pose_ = TrackedFrom(pose_, placement_pose_, placed);  // This frame's start under the new models.
+  const Pose turned = pose_;
   shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
   // The models are cut again in the placement's frame, whose motion blur
   // the feature trackers measured on the frame after it: not this frame's.
@@ -473,7 +475,7 @@ void Pipeline::PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult*
   MatchUnderBlur(pose_, pose_);  // The new template, this frame's motion not known to it.
   FrameResult scratch;
   const Refinement refined = Refine(pose_, false, &scratch);
-  pose_ = accepted_pose_ = refined.acceptable ? refined.pose : fallback;
+  pose_ = accepted_pose_ = refined.acceptable ? refined.pose : fallback.value_or(turned);
   if (refined.acceptable && options_.use_template) template_state_ = refined.templ.next;
   ResetFlowPoints(pose_);
   focal_key_frames_.clear();  // Of the models replaced.
@@ -567,9 +569,8 @@ void Pipeline::AdoptViews(FrameResult* result) {
   VLOG(1) << "frame " << frame_ << ": the placement's roll corrected by " << roll / kRadiansPerDegree << " deg from "
           << fitted.size() << " views";
   placed.params[Pose::kRz] = views_.front().pose.rz() + roll;
-  pose_.params[Pose::kRz] += roll;
   shape_params_ = shape;
-  PlaceAgain(placed, pose_, result);
+  PlaceAgain(placed, result);
   result->views_adopted = true;
 }
 
@@ -608,7 +609,7 @@ void Pipeline::UpdateFocalEstimate(const TemplateAt& cut_at, const Eigen::Matrix
   camera_.fx = estimate.fx;
   camera_.fy = estimate.fx * aspect;
   input_camera_ = scale_.ToFrame(camera_);
-  PlaceAgain(placed, estimate.poses.back(), result);
+  PlaceAgain(placed, result, estimate.poses.back());
   if (refining_placement_) KeepRefinedPlacement(focal_estimate_.placement, placed, result);
   estimating_focal_ = false;
   result->focal_updated = true;
@@ -624,7 +625,7 @@ void Pipeline::RefinePlacementThroughCamera(const TemplateAt& cut_at, const Eige
   // does not explain the views (a turn the placement missed, glasses, an
   // expression): as for a focal estimate, nothing is taken from them.
   refined.refined = refined.refined && refined.after <= o.max_template_error;
-  if (refined.refined) PlaceAgain(refined.placement, pose_, result);
+  if (refined.refined) PlaceAgain(refined.placement, result);
   KeepRefinedPlacement(InFrame(refined, scale_), refined.placement, result);
 }
 

@@ -367,9 +367,10 @@ class Pipeline {
   void KeepPlacementFrame();
   // The placement made again at `placed` from its frame, through camera_:
   // eq. 18's lip line located again, the models cut again; then this
-  // frame's pose refined by the new template (`fallback` where that is not
-  // acceptable) and the flow's points put back on the model.
-  void PlaceAgain(const Pose& placed, const Pose& fallback, FrameResult* result);
+  // frame's pose, turned as the placement was (TrackedFrom), refined by the
+  // new template (where that is not acceptable: `fallback`, or the turned
+  // pose) and the flow's points put back on the model.
+  void PlaceAgain(const Pose& placed, FrameResult* result, const std::optional<Pose>& fallback = std::nullopt);
   // The placement's views (PlacementViewsOptions): the placement's view
   // taken; a tracked frame's view taken when it qualifies; with the last
   // view, the fit, and the models made again at the corrected placement.

@@ -90,6 +90,33 @@ TEST_CASE("EulerAnglesFromRotation inverts RotationMatrix", "[core][pose]") {
   CHECK(facetrack::RotationMatrix(e[0], e[1], e[2]).isApprox(lock, 1e-9));
 }
 
+TEST_CASE("TrackedFrom turns a tracked pose from one placement to another", "[core][pose]") {
+  // A placement rolled by 2 more degrees: the tracked roll too.
+  const Pose rolled = facetrack::TrackedFrom(Pose(0.0, 0.0, 10.0 * kDeg, 120.0, 300.0, 250.0),
+                                             Pose(0.0, 0.0, 5.0 * kDeg, 130.0, 320.0, 240.0),
+                                             Pose(0.0, 0.0, 7.0 * kDeg, 130.0, 320.0, 240.0));
+  CHECK(rolled.rx() == Approx(0.0).margin(1e-12));
+  CHECK(rolled.ry() == Approx(0.0).margin(1e-12));
+  CHECK(rolled.rz() == Approx(12.0 * kDeg).margin(1e-12));
+  // Scale and position stay the tracked ones.
+  CHECK(rolled.scale() == 120.0);
+  CHECK(rolled.tx() == 300.0);
+  CHECK(rolled.ty() == 250.0);
+  // The pose at the placement becomes the other placement's rotation; a
+  // head turned 20 degrees in yaw from a placement rolled 5 keeps that turn
+  // from a placement tilted instead.
+  const Pose from(0.0, 0.0, 5.0 * kDeg, 130.0, 320.0, 240.0);
+  const Pose to(2.0 * kDeg, -3.0 * kDeg, 0.0, 120.0, 300.0, 250.0);
+  const Pose at_placement = facetrack::TrackedFrom(from, from, to);
+  for (int a = 0; a < 3; ++a) CHECK(at_placement.params[a] == Approx(to.params[a]).margin(1e-12));
+  const Eigen::Vector3d e = facetrack::EulerAnglesFromRotation(facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) *
+                                                               facetrack::RotationMatrix(0.0, 0.0, 5.0 * kDeg));
+  const Pose turned = facetrack::TrackedFrom(Pose(e[0], e[1], e[2], 131.0, 330.0, 241.0), from, to);
+  const Eigen::Matrix3d expected =
+      facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) * facetrack::RotationMatrix(to.rx(), to.ry(), to.rz());
+  CHECK((facetrack::RotationMatrix(turned.rx(), turned.ry(), turned.rz()) - expected).norm() < 1e-12);
+}
+
 TEST_CASE("The projection's autodiff Jacobian matches finite differences", "[core][pose]") {
   for (const Eigen::Vector3d& g : {Eigen::Vector3d(0.2, 0.3, 0.1), Eigen::Vector3d(-0.5, -0.4, -0.3)}) {
     std::unique_ptr<ceres::CostFunction> cost(

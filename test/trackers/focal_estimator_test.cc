@@ -338,32 +338,6 @@ TEST_CASE("The turned views move a misplaced placement back onto the face", "[tr
   CHECK(both.zssd < first.zssd);
 }
 
-TEST_CASE("Key frames tracked from one placement are turned to another", "[trackers][focal]") {
-  // A tracker follows the head's motion from the placement's rotation: a
-  // key frame at the placement's own pose moves with it, and one turned
-  // 20 degrees in yaw from a placement rolled 5 degrees keeps that turn
-  // from the unrolled one.
-  const Pose from(0.0, 0.0, 5.0 * kDeg, 130.0, 320.0, 240.0);
-  const Pose to(2.0 * kDeg, -3.0 * kDeg, 0.0, 120.0, 300.0, 250.0);
-  std::vector<FocalKeyFrame> frames(2);
-  frames[0].pose = from;
-  const Eigen::Matrix3d turned_from =
-      facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) * facetrack::RotationMatrix(0.0, 0.0, 5.0 * kDeg);
-  const Eigen::Vector3d e = facetrack::EulerAnglesFromRotation(turned_from);
-  frames[1].pose = Pose(e[0], e[1], e[2], 131.0, 330.0, 241.0);
-  const std::vector<FocalKeyFrame> moved = facetrack::KeyFramesFrom(frames, from, to);
-  REQUIRE(moved.size() == 2);
-  for (int a = 0; a < 3; ++a) CHECK(moved[0].pose.params[a] == Approx(to.params[a]).margin(1e-12));
-  const Eigen::Matrix3d expected =
-      facetrack::RotationMatrix(0.0, 20.0 * kDeg, 0.0) * facetrack::RotationMatrix(to.rx(), to.ry(), to.rz());
-  const Eigen::Matrix3d got = facetrack::RotationMatrix(moved[1].pose.rx(), moved[1].pose.ry(), moved[1].pose.rz());
-  CHECK((got - expected).norm() < 1e-12);
-  // Scale and position stay the tracked ones.
-  CHECK(moved[1].pose.scale() == 131.0);
-  CHECK(moved[1].pose.tx() == 330.0);
-  CHECK(moved[1].pose.ty() == 241.0);
-}
-
 TEST_CASE("A turned placement's misread tilt is found from the turned views", "[trackers][focal]") {
   const Camera truth = Camera::Pinhole(576.0, 576.0, 319.5, 239.5);
   // The head placed 10 degrees down and 20 to the side, the landmarks
