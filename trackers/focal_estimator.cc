@@ -135,6 +135,7 @@ bool FocalEstimatorOptions::Check(std::string* error) const {
       .Above("placement_scale_step", placement_scale_step, 0.0)
       .Above("placement_shift_px", placement_shift_px, 0.0)
       .Above("placement_roll_deg", placement_roll_deg, 0.0)
+      .Above("placement_tilt_deg", placement_tilt_deg, 0.0)
       .AtLeast("placement_halvings", placement_halvings, 0)
       .ok();
 }
@@ -306,8 +307,8 @@ FocalEstimate RefinePlacementAndFocal(const FocalEstimate& estimate, const std::
                                       const TemplateTrackerOptions& templ, const FocalEstimatorOptions& options,
                                       Pose* placement, bool search_tilt) {
   // An estimate the template does not explain, at a placement whose tilt is
-  // searched: a turn the landmarks misread is one reason (the first round
-  // at the camera's own focal length, one more round).
+  // searched: a turn the landmarks misread is one reason. It gets one round
+  // more than a trusted one, the first through `camera`'s own focal length.
   const bool unexplained =
       search_tilt && estimate.solved && !estimate.trusted && estimate.zssd > options.max_template_error;
   if (!estimate.trusted && !unexplained) return estimate;

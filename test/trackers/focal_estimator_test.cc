@@ -162,6 +162,10 @@ TEST_CASE("FocalEstimatorOptions::Check names the value refused", "[trackers][fo
   options.max_template_error = 0.0;
   CHECK_FALSE(options.Check(&error));
   CHECK(error.find("max_template_error") != std::string::npos);
+  options = facetrack::FocalEstimatorOptions();
+  options.placement_tilt_deg = -1.0;
+  CHECK_FALSE(options.Check(&error));
+  CHECK(error.find("placement_tilt_deg") != std::string::npos);
 }
 
 TEST_CASE("The pipeline finds a wide lens's focal length from a turning head and tracks on with it",
