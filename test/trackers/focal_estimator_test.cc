@@ -277,29 +277,39 @@ namespace {
 
 // The placement's template through a camera at a placement, cut from the
 // frame rendered at `shown` (the frontal kStart) through `truth`.
-facetrack::TemplateAt CutAt(const Camera& truth, const Pose& shown = kStart) {
+facetrack::TemplateAt CutAt(const Camera& truth, const Pose& shown = kStart,
+                            const facetrack::HeadTemplateOptions& grid = facetrack::HeadTemplateOptions()) {
   const cv::Mat placed = facetrack::test::SmoothFloat(facetrack::test::RenderAt(shown, truth));
   const Eigen::Matrix3Xd shape = FaceShape();
-  return [placed, shape](const Camera& camera, const Pose& placement) {
-    return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, placement, camera, {});
+  return [placed, shape, grid](const Camera& camera, const Pose& placement) {
+    return facetrack::ExtractHeadTemplate(placed, shape, facetrack::test::Candide().triangles, placement, camera, grid);
   };
 }
 
+const Camera kPrior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
+
+// The placement *placed and the focal length refined together from the
+// estimate `first` through the prior (RefinePlacementAndFocal, *placed
+// moved).
+facetrack::FocalEstimate Refine(const facetrack::FocalEstimate& first, const std::vector<FocalKeyFrame>& frames,
+                                const facetrack::TemplateAt& cut_at, bool search_tilt, Pose* placed,
+                                const facetrack::FocalEstimatorOptions& options) {
+  return facetrack::RefinePlacementAndFocal(first, frames, cut_at, FaceShape(), facetrack::test::Candide().triangles,
+                                            kPrior, 640, facetrack::TemplateTrackerOptions(), options, placed,
+                                            search_tilt);
+}
+
 // The estimate through the prior (640 px) at the placement *placed, then
-// the placement and the focal length refined together from it
-// (RefinePlacementAndFocal, *placed moved): the two estimates.
+// Refine() from it: the two estimates.
 std::pair<facetrack::FocalEstimate, facetrack::FocalEstimate> EstimateThenRefine(
-    const std::vector<FocalKeyFrame>& frames, const facetrack::TemplateAt& cut_at, bool search_tilt, Pose* placed) {
-  const Camera prior = Camera::Pinhole(640.0, 640.0, 319.5, 239.5);
+    const std::vector<FocalKeyFrame>& frames, const facetrack::TemplateAt& cut_at, bool search_tilt, Pose* placed,
+    const facetrack::FocalEstimatorOptions& options = facetrack::FocalEstimatorOptions()) {
   const Pose at = *placed;
   const facetrack::TemplateThrough cut = [&](const Camera& c) { return cut_at(c, at); };
   const facetrack::FocalEstimate first =
-      facetrack::EstimateFocalLength(frames, cut, FaceShape(), facetrack::test::Candide().triangles, prior, 640,
-                                     facetrack::TemplateTrackerOptions(), facetrack::FocalEstimatorOptions());
-  const facetrack::FocalEstimate refined = facetrack::RefinePlacementAndFocal(
-      first, frames, cut_at, FaceShape(), facetrack::test::Candide().triangles, prior, 640,
-      facetrack::TemplateTrackerOptions(), facetrack::FocalEstimatorOptions(), placed, search_tilt);
-  return {first, refined};
+      facetrack::EstimateFocalLength(frames, cut, FaceShape(), facetrack::test::Candide().triangles, kPrior, 640,
+                                     facetrack::TemplateTrackerOptions(), options);
+  return {first, Refine(first, frames, cut_at, search_tilt, placed, options)};
 }
 
 }  // namespace
@@ -367,19 +377,27 @@ TEST_CASE("A turned placement's misread tilt is found from the turned views", "[
     frame.pose = Pose(e[0], e[1], e[2], pose.scale(), pose.tx(), pose.ty());
     frames.push_back(frame);
   }
+  // The pipeline's search on a template of fewer points (a grid 14 px
+  // apart, not 8): as precise here, in 0.8 s instead of 2.1 (and of 137
+  // under the sanitizers).
+  const facetrack::FocalEstimatorOptions options;
+  facetrack::HeadTemplateOptions grid;
+  grid.grid_step_px = 14;
   // Without the tilt searched the misread turn stays.
+  const facetrack::TemplateAt cut_at = CutAt(truth, shown, grid);
   Pose kept = misread;
-  const auto [first, frontal] = EstimateThenRefine(frames, CutAt(truth, shown), false, &kept);
+  const auto [first, frontal] = EstimateThenRefine(frames, cut_at, false, &kept, options);
   REQUIRE(first.solved);
   CHECK(kept.rx() == misread.rx());
   CHECK(kept.ry() == misread.ry());
 
   Pose placed = misread;
-  const facetrack::FocalEstimate both = EstimateThenRefine(frames, CutAt(truth, shown), true, &placed).second;
+  const facetrack::FocalEstimate both = Refine(first, frames, cut_at, true, &placed, options);
   INFO(first.Describe() << " | " << frontal.Describe() << " | " << both.Describe() << " | placed rx "
                         << placed.rx() / kDeg << " ry " << placed.ry() / kDeg << " rz " << placed.rz() / kDeg);
-  // Measured: the first estimate 413 px, not trusted (template error
-  // 0.042); then 602 px (0.002) at rx -9.9, ry 20.1, rz 0.06 deg.
+  // Measured: the first estimate not trusted (template error 0.034); then
+  // 585 px (0.001) at rx -9.75, ry 20.4, rz 0.5 deg (with the 8 px grid:
+  // 602 px at -9.9, 20.1, 0.06).
   CHECK(both.trusted);
   CHECK(both.placement.refined);
   CHECK(both.zssd < first.zssd);
