@@ -253,7 +253,7 @@ PlacementRefinement RefinePlacement(const std::vector<FocalKeyFrame>& key_frames
                                     const Eigen::Matrix3Xd& shape, const std::vector<Eigen::Vector3i>& triangles,
                                     const Camera& camera, const Pose& placement, const TemplateTrackerOptions& templ,
                                     const FocalEstimatorOptions& options, bool search_tilt) {
-  constexpr int kMaxStepsOneWay = 5;  // At the first step: 10 % of the scale, 10 px, 5 degrees.
+  constexpr int kMaxStepsOneWay = 5;  // At the first step: 10 % of the scale, 10 px, 5 degrees of roll, 10 of tilt.
   const auto t0 = std::chrono::steady_clock::now();
   const TemplateTrackerOptions fit = KeyFrameFit(templ, options);
   PlacementRefinement result;

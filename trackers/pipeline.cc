@@ -460,8 +460,8 @@ void Pipeline::KeepPlacementFrame() {
 }
 
 void Pipeline::PlaceAgain(const Pose& placed, FrameResult* result, const std::optional<Pose>& fallback) {
-  pose_ = TrackedFrom(pose_, placement_pose_, placed);  // This frame's start under the new models.
-  const Pose turned = pose_;
+  const Pose turned = TrackedFrom(pose_, placement_pose_, placed);  // This frame's start under the new models.
+  pose_ = turned;
   shape_params_[mouth_shape_unit_] = initializer_.PlaceAt(placement_gray_, camera_, placed).mouth_shape;  // eq. 18
   // The models are cut again in the placement's frame, whose motion blur
   // the feature trackers measured on the frame after it: not this frame's.
